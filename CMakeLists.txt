@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.16)
+project(prescient VERSION 0.1.0 LANGUAGES C CXX)
+
+# ---------------------------------------------------------------------------
+# Options
+#   PRESCIENT_HOST_TOOLS  code generator and HIL tools (need urdfdom); off when
+#                         cross-compiling the runtime for the robot.
+#   PRESCIENT_TESTS       unit tests (GoogleTest).
+#   PRESCIENT_BENCHMARKS  Google Benchmark programs (never run by ctest).
+#   PRESCIENT_SHARED_DIR  the shared data folder (robots, demos, QP set); tests
+#                         that need it skip themselves when it is absent.
+# ---------------------------------------------------------------------------
+option(PRESCIENT_HOST_TOOLS "Build host tools (codegen, hil)" ON)
+option(PRESCIENT_TESTS "Build unit tests" ON)
+option(PRESCIENT_BENCHMARKS "Build benchmarks" ON)
+get_filename_component(_prescient_default_shared "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
+set(PRESCIENT_SHARED_DIR "${_prescient_default_shared}" CACHE PATH "Path to the shared data folder")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Flags every runtime translation unit gets: firmware rules.
+set(PRESCIENT_RUNTIME_FLAGS -fno-exceptions -fno-rtti -Wall -Wextra -Werror -fstack-usage)
+set(PRESCIENT_WARN_FLAGS -Wall -Wextra)
+
+# ---------------------------------------------------------------------------
+# The runtime library: prescient::runtime
+# ---------------------------------------------------------------------------
+add_library(prescient_runtime STATIC)
+add_library(prescient::runtime ALIAS prescient_runtime)
+set_target_properties(prescient_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME prescient_runtime)
+target_include_directories(prescient_runtime PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated>)
+target_link_libraries(prescient_runtime PUBLIC Eigen3::Eigen)
+target_compile_features(prescient_runtime PUBLIC cxx_std_17)
+target_compile_options(prescient_runtime PRIVATE ${PRESCIENT_RUNTIME_FLAGS})
+add_subdirectory(src)
+
+# ---------------------------------------------------------------------------
+# Host tools
+# ---------------------------------------------------------------------------
+if(PRESCIENT_HOST_TOOLS)
+  add_subdirectory(codegen)
+  add_subdirectory(hil)
+endif()
+
+# ---------------------------------------------------------------------------
+# Tests and benchmarks
+# ---------------------------------------------------------------------------
+if(PRESCIENT_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---------------------------------------------------------------------------
+# Install + exported CMake package: find_package(prescient) -> prescient::runtime
+# ---------------------------------------------------------------------------
+install(TARGETS prescient_runtime EXPORT prescientTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/prescient DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY generated/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated
+  FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT prescientTargets NAMESPACE prescient::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prescient)
+file(WRITE ${PROJECT_BINARY_DIR}/prescientConfig.cmake.in
+"@PACKAGE_INIT@\ninclude(CMakeFindDependencyMacro)\nfind_dependency(Eigen3 NO_MODULE)\ninclude(\"\${CMAKE_CURRENT_LIST_DIR}/prescientTargets.cmake\")\n")
+configure_package_config_file(${PROJECT_BINARY_DIR}/prescientConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/prescientConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prescient)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/prescientConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/prescientConfig.cmake ${PROJECT_BINARY_DIR}/prescientConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prescient)

@@ -1,0 +1,12 @@
+# Host tools that drive the real runtime: prescient-hil (summary, datasets,
+# replay, reports) and prescient-qp. Parts live in sub-folders, each adding its
+# sources to an executable and registering subcommands (codegen/common/subcommand.hpp).
+add_executable(prescient-hil main.cpp)
+target_link_libraries(prescient-hil PRIVATE prescient_codegen_common prescient::runtime)
+target_compile_options(prescient-hil PRIVATE ${PRESCIENT_WARN_FLAGS})
+
+foreach(part summary qp promp datasets replay udp)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()
