@@ -1,5 +1,9 @@
 # Unit tests, one executable per module, plus shared test support.
-find_package(GTest REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  include(${PROJECT_SOURCE_DIR}/toolchain/gtest-from-source.cmake)
+else()
+  find_package(GTest REQUIRED)
+endif()
 
 add_library(prescient_test_support STATIC support/alloc_counter.cpp support/shared_data.cpp)
 target_include_directories(prescient_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

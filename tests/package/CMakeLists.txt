@@ -1,0 +1,31 @@
+# Toolchain and packaging tests.
+#
+# platform_test: runs on every build, host and target (under qemu-aarch64 when
+#   cross-compiling): the binary really runs on the architecture it was built
+#   for, ctest's environment (PRESCIENT_SHARED_DIR) reaches it, the counting
+#   allocator works there, and the runtime links and answers.
+prescient_add_test(platform_test SOURCES platform_test.cpp TIMEOUT 120)
+target_compile_definitions(platform_test PRIVATE
+  PRESCIENT_EXPECTED_VERSION="${PROJECT_VERSION}"
+  PRESCIENT_EXPECTED_MACHINE="${CMAKE_SYSTEM_PROCESSOR}")
+set_property(TEST platform_test APPEND PROPERTY ENVIRONMENT "PRESCIENT_PLATFORM_UNDER_CTEST=1")
+
+# package_consumer_test: `cmake --install` this build tree into a prefix inside
+#   the build folder, then configure, build and run a downstream project that
+#   does find_package(prescient) and links prescient::runtime. Host builds only:
+#   the consumer is built with the host compiler and must run here.
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME package_consumer_test
+    COMMAND ${CMAKE_COMMAND}
+      -DBUILD_DIR=${PROJECT_BINARY_DIR}
+      -DPROJECT_SOURCE=${PROJECT_SOURCE_DIR}
+      -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_consumer
+      -DCONFIG=$<CONFIG>
+      -DGENERATOR=${CMAKE_GENERATOR}
+      -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+      -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+      -DEXPECTED_VERSION=${PROJECT_VERSION}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
+  set_tests_properties(package_consumer_test PROPERTIES TIMEOUT 300 LABELS package)
+endif()
