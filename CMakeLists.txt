@@ -15,6 +15,9 @@ option(PRESCIENT_TESTS "Build unit tests" ON)
 option(PRESCIENT_BENCHMARKS "Build benchmarks" ON)
 get_filename_component(_prescient_default_shared "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 set(PRESCIENT_SHARED_DIR "${_prescient_default_shared}" CACHE PATH "Path to the shared data folder")
+# Developer convenience: leave modules out of a build (e.g. "qp;promp") while
+# another module is being worked on in the same tree. Empty in CI.
+set(PRESCIENT_SKIP_MODULES "" CACHE STRING "Modules (src/, tests/, hil/, codegen/ parts) to leave out")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -14,7 +14,7 @@ target_link_libraries(prescient-codegen PRIVATE prescient_codegen_common prescie
 target_compile_options(prescient-codegen PRIVATE ${PRESCIENT_WARN_FLAGS})
 
 foreach(part robot promp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt AND NOT part IN_LIST PRESCIENT_SKIP_MODULES)
     add_subdirectory(${part})
   endif()
 endforeach()

@@ -6,7 +6,7 @@ target_link_libraries(prescient-hil PRIVATE prescient_codegen_common prescient::
 target_compile_options(prescient-hil PRIVATE ${PRESCIENT_WARN_FLAGS})
 
 foreach(part summary qp promp datasets replay udp)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt AND NOT part IN_LIST PRESCIENT_SKIP_MODULES)
     add_subdirectory(${part})
   endif()
 endforeach()

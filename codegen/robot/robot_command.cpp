@@ -1,0 +1,61 @@
+// `prescient-codegen robot --urdf <model.urdf> --package-root <dir> --out <dir>
+//   [--name <ns>] [--joint-table <tsv>] [--frame-table <tsv>] [--floating-base <link>]
+//   [--pair-samples N] [--seed S]`
+#include <cstdio>
+#include <filesystem>
+
+#include "common/output.hpp"
+#include "common/subcommand.hpp"
+#include "robot/robot_gen.hpp"
+
+namespace prescient::codegen {
+namespace {
+
+int runRobot(const std::vector<std::string>& args) {
+  RobotGenOptions o;
+  o.joint_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_joints.tsv";
+  o.frame_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_frames.tsv";
+  std::string out, name;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw CodegenError("option " + args[i] + " needs a value");
+      return args[++i];
+    };
+    const std::string& a = args[i];
+    if (a == "--urdf") o.urdf = value();
+    else if (a == "--package-root") o.package_root = value();
+    else if (a == "--out") out = value();
+    else if (a == "--name") name = value();
+    else if (a == "--joint-table") o.joint_table = value();
+    else if (a == "--frame-table") o.frame_table = value();
+    else if (a == "--floating-base") o.floating_base = value();
+    else if (a == "--pair-samples") o.pair_samples = std::stoi(value());
+    else if (a == "--seed") o.seed = std::stoull(value());
+    else throw CodegenError("unknown option '" + a + "' (see --help of prescient-codegen)");
+  }
+  if (o.urdf.empty() || out.empty())
+    throw CodegenError("usage: prescient-codegen robot --urdf <model.urdf> --package-root <dir> --out generated/<name>/");
+  if (o.package_root.empty()) o.package_root = std::filesystem::path(o.urdf).parent_path().string();
+  if (name.empty()) name = std::filesystem::path(out).lexically_normal().filename().string();
+  if (name.empty()) name = std::filesystem::path(out).lexically_normal().parent_path().filename().string();
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+
+  GenRobot robot = buildRobot(o);
+  std::vector<InputFile> inputs;
+  for (const auto& [n, sha] : robot.inputs) inputs.push_back({n, sha});
+  const std::string header = emitRobotHeader(robot, name, banner("prescient-codegen robot", inputs));
+  const std::string report = emitRobotReport(robot);
+  writeOutputAtomically(out, {{"robot.hpp", header}, {"report.md", report}});
+  const PairReport& p = robot.pair_report;
+  std::printf("%s: %zu joints, %zu bodies, %zu frames, %zu capsules; collision pairs: %d candidates, removed %d same-body, "
+              "%d adjacent, %d in contact at home, %d never within %.0f cm; kept %d\n",
+              robot.name.c_str(), robot.joints.size(), robot.bodies.size(), robot.frames.size(), robot.capsules.size(),
+              p.candidates, p.same_body, p.adjacent, p.home_contact, p.never_close, o.pair_distance * 100, p.kept);
+  return 0;
+}
+
+const tools::Subcommand kRobot{"robot", "URDF + meshes -> generated/<name>/robot.hpp (kinematics, capsules, pairs)", &runRobot};
+
+}  // namespace
+}  // namespace prescient::codegen

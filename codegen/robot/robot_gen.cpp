@@ -1,0 +1,385 @@
+// URDF -> GenRobot: parse with urdfdom, choose the floating base, merge fixed
+// joints, order the actuated joints by the joint table, fit one capsule per
+// link with a collision mesh, and prune the self-collision pair list.
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "common/output.hpp"
+#include "common/sha256.hpp"
+#include "prescient/model/robot_model.hpp"
+#include "robot/robot_gen.hpp"
+
+namespace prescient::codegen {
+namespace {
+
+// Captures urdfdom's console_bridge messages so its error (which names the
+// element) becomes part of our one-line error instead of going to stderr.
+class CaptureHandler : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      if (!messages.empty()) messages += "; ";
+      messages += text;
+    }
+  }
+  std::string messages;
+};
+
+Eigen::Isometry3d toIsometry(const urdf::Pose& p) {
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
+  return T;
+}
+
+std::vector<std::vector<std::string>> readTable(const std::string& path, std::size_t columns) {
+  std::ifstream in(path);
+  if (!in) throw CodegenError(path + ": cannot open table");
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream ss(line);
+    std::vector<std::string> cols;
+    std::string c;
+    while (ss >> c) cols.push_back(c);
+    if (cols.empty()) continue;
+    if (cols.size() != columns)
+      throw CodegenError(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(columns) + " columns, got " +
+                         std::to_string(cols.size()));
+    cols.push_back(std::to_string(lineno));
+    rows.push_back(cols);
+  }
+  return rows;
+}
+
+double parseNumber(const std::string& path, const std::vector<std::string>& row, std::size_t col) {
+  char* end = nullptr;
+  const double v = std::strtod(row[col].c_str(), &end);
+  if (*end != '\0' || !std::isfinite(v))
+    throw CodegenError(path + ":" + row.back() + ": column " + std::to_string(col + 1) + ": not a number: '" + row[col] + "'");
+  return v;
+}
+
+std::string relativeName(const std::string& path, const std::string& root) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(path, ec), r = fs::weakly_canonical(root, ec);
+  const fs::path rel = p.lexically_relative(r);
+  if (!rel.empty() && *rel.begin() != "..") return rel.generic_string();
+  return fs::path(path).filename().string();
+}
+
+// Uniform random numbers from a fixed generator (splitmix64), so pair pruning
+// gives the same bytes with any standard library.
+struct Rng {
+  unsigned long long s;
+  unsigned long long next() {
+    unsigned long long z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+};
+
+struct LinkPlace {
+  int body;
+  Eigen::Isometry3d in_body;
+};
+
+}  // namespace
+
+GenRobot buildRobot(const RobotGenOptions& o) {
+  namespace fs = std::filesystem;
+  const std::string& file = o.urdf;
+  if (!fs::exists(file)) throw CodegenError(file + ": URDF file not found");
+  CaptureHandler capture;
+  console_bridge::useOutputHandler(&capture);
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file);
+  console_bridge::restorePreviousOutputHandler();
+  if (!model)
+    throw CodegenError(file + ": malformed URDF: " + (capture.messages.empty() ? "urdfdom could not parse it" : capture.messages));
+
+  // Joint table (order, velocity limits, home) and frame table.
+  std::vector<JointSpec> specs;
+  std::map<std::string, int> joint_index;
+  for (const auto& row : readTable(o.joint_table, 3)) {
+    JointSpec s{row[0], parseNumber(o.joint_table, row, 1) * M_PI / 180.0, parseNumber(o.joint_table, row, 2) * M_PI / 180.0};
+    if (!(s.max_velocity > 0)) throw CodegenError(o.joint_table + ":" + row.back() + ": joint '" + s.name + "': max velocity must be > 0");
+    if (joint_index.count(s.name)) throw CodegenError(o.joint_table + ":" + row.back() + ": joint '" + s.name + "' listed twice");
+    joint_index[s.name] = static_cast<int>(specs.size());
+    specs.push_back(s);
+  }
+  std::vector<FrameSpec> frame_specs;
+  for (const auto& row : readTable(o.frame_table, 2)) frame_specs.push_back({row[0], row[1]});
+
+  const urdf::LinkConstSharedPtr base = model->getLink(o.floating_base);
+  if (!base) throw CodegenError(file + ": <link name=\"" + o.floating_base + "\">: floating-base link not found");
+  // Everything outside the base's subtree must be the massless chain up to the URDF root.
+  for (urdf::LinkConstSharedPtr up = base->getParent(); up; up = up->getParent()) {
+    if (up->inertial && up->inertial->mass > 0)
+      throw CodegenError(file + ": <link name=\"" + up->name + "\">: link above the floating base '" + o.floating_base +
+                         "' has mass; choose it as the floating base instead");
+    if (up->child_links.size() > 1)
+      throw CodegenError(file + ": <link name=\"" + up->name + "\">: link above the floating base has other children");
+  }
+
+  // Count and check the actuated joints below the base first (capacity, types).
+  int actuated = 0;
+  std::vector<urdf::LinkConstSharedPtr> stack = {base};
+  std::set<std::string> seen;
+  while (!stack.empty()) {
+    auto l = stack.back();
+    stack.pop_back();
+    if (!seen.insert(l->name).second) throw CodegenError(file + ": <link name=\"" + l->name + "\">: kinematic loop");
+    for (const auto& j : l->child_joints) {
+      switch (j->type) {
+        case urdf::Joint::FIXED: break;
+        case urdf::Joint::REVOLUTE: ++actuated; break;
+        default: {
+          static const char* names[] = {"unknown", "revolute", "continuous", "prismatic", "floating", "planar", "fixed"};
+          const int t = static_cast<int>(j->type);
+          throw CodegenError(file + ": <joint name=\"" + j->name + "\">: type '" + (t >= 0 && t <= 6 ? names[t] : "?") +
+                             "' is not supported by the runtime (revolute and fixed only)");
+        }
+      }
+    }
+    for (const auto& c : l->child_links) stack.push_back(c);
+  }
+  if (actuated > model::kMaxDofs)
+    throw CodegenError(file + ": <robot name=\"" + model->getName() + "\">: " + std::to_string(actuated) +
+                       " actuated joints, more than the runtime's capacity of " + std::to_string(model::kMaxDofs));
+  if (actuated != static_cast<int>(specs.size()))
+    throw CodegenError(file + ": <robot name=\"" + model->getName() + "\">: " + std::to_string(actuated) +
+                       " actuated joints but the joint table " + o.joint_table + " lists " + std::to_string(specs.size()));
+
+  GenRobot robot;
+  robot.name = model->getName();
+  robot.joints.resize(specs.size());
+  std::map<std::string, LinkPlace> places;
+
+  // Depth-first over bodies; a body absorbs its fixed-joint descendants, and
+  // its revolute exits are visited in joint-table order.
+  struct Exit {
+    int table_index;
+    urdf::JointConstSharedPtr joint;
+    Eigen::Isometry3d origin;  // joint frame in the body frame
+  };
+  auto absorb = [&](int body, urdf::LinkConstSharedPtr link, const Eigen::Isometry3d& T, std::vector<Exit>& exits, auto& self) -> void {
+    places[link->name] = {body, T};
+    GenBody& b = robot.bodies[static_cast<std::size_t>(body)];
+    if (link->inertial && link->inertial->mass > 0) {
+      const auto& in = *link->inertial;
+      const Eigen::Isometry3d Ti = T * toIsometry(in.origin);
+      Eigen::Matrix3d I;
+      I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      const Eigen::Matrix3d Ib = Ti.linear() * I * Ti.linear().transpose();
+      const double m = in.mass, M = b.mass + m;
+      const Eigen::Vector3d c = (b.mass * b.com + m * Ti.translation()) / M;
+      auto shift = [](double mass, const Eigen::Vector3d& d) {
+        return (mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose())).eval();
+      };
+      b.inertia = b.inertia + shift(b.mass, b.com - c) + Ib + shift(m, Ti.translation() - c);
+      b.com = c;
+      b.mass = M;
+    }
+    std::vector<urdf::JointConstSharedPtr> kids(link->child_joints.begin(), link->child_joints.end());
+    std::sort(kids.begin(), kids.end(), [](const auto& a, const auto& c) { return a->name < c->name; });
+    for (const auto& j : kids) {
+      const Eigen::Isometry3d Tj = T * toIsometry(j->parent_to_joint_origin_transform);
+      const auto child = model->getLink(j->child_link_name);
+      if (j->type == urdf::Joint::FIXED) {
+        self(body, child, Tj, exits, self);
+      } else {
+        auto it = joint_index.find(j->name);
+        if (it == joint_index.end())
+          throw CodegenError(file + ": <joint name=\"" + j->name + "\">: not listed in the joint table " + o.joint_table);
+        exits.push_back({it->second, j, Tj});
+      }
+    }
+  };
+  auto visitBody = [&](int body, urdf::LinkConstSharedPtr link, auto& self) -> void {
+    std::vector<Exit> exits;
+    absorb(body, link, Eigen::Isometry3d::Identity(), exits, absorb);
+    std::sort(exits.begin(), exits.end(), [](const Exit& a, const Exit& b) { return a.table_index < b.table_index; });
+    for (const Exit& e : exits) {
+      const urdf::Joint& j = *e.joint;
+      GenBody nb;
+      nb.name = j.child_link_name;
+      nb.parent = body;
+      nb.dof = e.table_index;
+      nb.origin = e.origin;
+      Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+      if (!(axis.norm() > 1e-9)) throw CodegenError(file + ": <joint name=\"" + j.name + "\">: <axis> is zero");
+      nb.axis = axis.normalized();
+      const int id = static_cast<int>(robot.bodies.size());
+      robot.bodies.push_back(nb);
+      const JointSpec& s = specs[static_cast<std::size_t>(e.table_index)];
+      GenJoint& gj = robot.joints[static_cast<std::size_t>(e.table_index)];
+      gj.name = j.name;
+      gj.body = id;
+      if (!j.limits || !(j.limits->lower <= j.limits->upper))
+        throw CodegenError(file + ": <joint name=\"" + j.name + "\">: <limit> missing or lower > upper");
+      gj.lower = j.limits->lower;
+      gj.upper = j.limits->upper;
+      gj.max_effort = j.limits->effort;
+      gj.max_velocity = s.max_velocity;
+      gj.home = std::clamp(s.home, gj.lower, gj.upper);
+      self(id, model->getLink(j.child_link_name), self);
+    }
+  };
+  GenBody root;
+  root.name = base->name;
+  robot.bodies.push_back(root);
+  visitBody(0, base, visitBody);
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    if (robot.joints[i].body < 0)
+      throw CodegenError(o.joint_table + ": joint '" + specs[i].name + "' is not an actuated joint below '" + o.floating_base + "' in " + file);
+  if (robot.bodies.size() > static_cast<std::size_t>(model::kMaxBodies))
+    throw CodegenError(file + ": too many bodies for the runtime's capacity");
+
+  // Frames.
+  for (const FrameSpec& f : frame_specs) {
+    auto it = places.find(f.link);
+    if (it == places.end())
+      throw CodegenError(file + ": <link name=\"" + f.link + "\">: frame '" + f.role + "' required by " + o.frame_table + " not found");
+    robot.frames.push_back({f.role, f.link, it->second.body, it->second.in_body});
+  }
+
+  // Inputs named portably for the banner.
+  robot.inputs.push_back({relativeName(file, o.package_root), sha256File(file)});
+  robot.inputs.push_back({"codegen/robot/" + fs::path(o.joint_table).filename().string(), sha256File(o.joint_table)});
+  robot.inputs.push_back({"codegen/robot/" + fs::path(o.frame_table).filename().string(), sha256File(o.frame_table)});
+
+  // Capsules: one per link with a collision mesh, in link-name order.
+  std::vector<std::string> link_names;
+  for (const auto& [name, place] : places) link_names.push_back(name);  // std::map: sorted
+  for (const std::string& name : link_names) {
+    const auto link = model->getLink(name);
+    if (link->collision_array.empty()) continue;
+    std::vector<Eigen::Vector3d> pts;
+    std::string mesh_names;
+    for (const auto& col : link->collision_array) {
+      if (!col->geometry || col->geometry->type != urdf::Geometry::MESH)
+        throw CodegenError(file + ": <link name=\"" + name + "\"><collision>: only mesh geometry is supported");
+      const auto& mesh = static_cast<const urdf::Mesh&>(*col->geometry);
+      std::string path = mesh.filename;
+      const std::string pkg = "package://";
+      if (path.rfind(pkg, 0) == 0) {
+        path = (fs::path(o.package_root) / path.substr(pkg.size())).string();
+      } else if (path.rfind("file://", 0) == 0) {
+        path = path.substr(7);
+      } else if (fs::path(path).is_relative()) {
+        path = (fs::path(file).parent_path() / path).string();
+      }
+      if (!fs::exists(path))
+        throw CodegenError(file + ": <link name=\"" + name + "\"><collision><mesh filename=\"" + mesh.filename + "\">: mesh file not found at " + path);
+      std::vector<Eigen::Vector3d> v = readColladaVertices(path);
+      const Eigen::Isometry3d T = places[name].in_body * toIsometry(col->origin);
+      const Eigen::Vector3d scale(mesh.scale.x, mesh.scale.y, mesh.scale.z);
+      for (const auto& p : v) pts.push_back(T * p.cwiseProduct(scale));
+      const std::string rel = relativeName(path, o.package_root);
+      robot.inputs.push_back({rel, sha256File(path)});
+      mesh_names += (mesh_names.empty() ? "" : ",") + rel;
+    }
+    GenCapsule c = fitCapsule(pts);
+    c.link = name;
+    c.mesh = mesh_names;
+    c.body = places[name].body;
+    robot.capsules.push_back(c);
+  }
+
+  // Self-collision pairs: all capsule pairs minus same-body, adjacent (one is the
+  // nearest capsule-carrying ancestor of the other), in contact at home, and
+  // never within pair_distance over seeded random configurations (refined by a
+  // local search from the closest sample, so near misses are not dropped).
+  const int nc = static_cast<int>(robot.capsules.size());
+  std::vector<int> capsule_of_body(robot.bodies.size(), -1);
+  for (int i = 0; i < nc; ++i) capsule_of_body[static_cast<std::size_t>(robot.capsules[static_cast<std::size_t>(i)].body)] = i;
+  auto nearestCapsuleAncestor = [&](int body) {
+    for (int b = robot.bodies[static_cast<std::size_t>(body)].parent; b >= 0; b = robot.bodies[static_cast<std::size_t>(b)].parent)
+      if (capsule_of_body[static_cast<std::size_t>(b)] >= 0) return b;
+    return -1;
+  };
+  const int nq = static_cast<int>(robot.joints.size());
+  auto pairDistance = [&](const std::vector<Eigen::Isometry3d>& X, int a, int b) {
+    const GenCapsule& A = robot.capsules[static_cast<std::size_t>(a)];
+    const GenCapsule& B = robot.capsules[static_cast<std::size_t>(b)];
+    const auto& XA = X[static_cast<std::size_t>(A.body)];
+    const auto& XB = X[static_cast<std::size_t>(B.body)];
+    return segmentDistance(XA * A.p0, XA * A.p1, XB * B.p0, XB * B.p1) - A.radius - B.radius;
+  };
+  Eigen::VectorXd home(nq);
+  for (int i = 0; i < nq; ++i) home[i] = robot.joints[static_cast<std::size_t>(i)].home;
+  std::vector<Eigen::Isometry3d> X;
+  forwardKinematics(robot, home, X);
+
+  PairReport& rep = robot.pair_report;
+  rep.samples = o.pair_samples;
+  std::vector<std::pair<int, int>> candidates;
+  for (int a = 0; a < nc; ++a) {
+    for (int b = a + 1; b < nc; ++b) {
+      ++rep.candidates;
+      const int ba = robot.capsules[static_cast<std::size_t>(a)].body, bb = robot.capsules[static_cast<std::size_t>(b)].body;
+      if (ba == bb) { ++rep.same_body; continue; }
+      if (nearestCapsuleAncestor(ba) == bb || nearestCapsuleAncestor(bb) == ba) { ++rep.adjacent; continue; }
+      if (pairDistance(X, a, b) <= 0) { ++rep.home_contact; continue; }
+      candidates.push_back({a, b});
+    }
+  }
+  Rng rng{o.seed};
+  std::vector<double> best(candidates.size(), 1e300);
+  std::vector<Eigen::VectorXd> best_q(candidates.size(), home);
+  Eigen::VectorXd q(nq);
+  for (int s = 0; s < o.pair_samples; ++s) {
+    for (int i = 0; i < nq; ++i) {
+      const GenJoint& j = robot.joints[static_cast<std::size_t>(i)];
+      q[i] = j.lower + (j.upper - j.lower) * rng.uniform();
+    }
+    forwardKinematics(robot, q, X);
+    for (std::size_t k = 0; k < candidates.size(); ++k) {
+      const double d = pairDistance(X, candidates[k].first, candidates[k].second);
+      if (d < best[k]) { best[k] = d; best_q[k] = q; }
+    }
+  }
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
+    if (best[k] < o.pair_distance) {
+      robot.pairs.push_back(candidates[k]);
+      continue;
+    }
+    // Local search (seeded random descent) from the closest sample.
+    Eigen::VectorXd x = best_q[k];
+    double d = best[k], step = 0.3;
+    for (int it = 0; it < 400 && d >= o.pair_distance; ++it) {
+      Eigen::VectorXd y = x;
+      for (int i = 0; i < nq; ++i) {
+        const GenJoint& j = robot.joints[static_cast<std::size_t>(i)];
+        y[i] = std::clamp(y[i] + step * (j.upper - j.lower) * (rng.uniform() - 0.5), j.lower, j.upper);
+      }
+      forwardKinematics(robot, y, X);
+      const double dy = pairDistance(X, candidates[k].first, candidates[k].second);
+      if (dy < d) { d = dy; x = y; } else if (it % 50 == 49) { step *= 0.5; }
+    }
+    if (d < o.pair_distance) robot.pairs.push_back(candidates[k]);
+    else ++rep.never_close;
+  }
+  std::sort(robot.pairs.begin(), robot.pairs.end());
+  rep.kept = static_cast<int>(robot.pairs.size());
+  return robot;
+}
+
+}  // namespace prescient::codegen

@@ -1,0 +1,110 @@
+#pragma once
+// In-memory robot built by the generator from a URDF (host side, dynamic sizes).
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace prescient::codegen {
+
+struct JointSpec {           // one row of the joint table
+  std::string name;
+  double max_velocity;       // rad/s
+  double home;               // rad
+};
+
+struct FrameSpec {           // one row of the frame table
+  std::string role;
+  std::string link;
+};
+
+struct GenBody {
+  std::string name;          // link defining the body frame
+  int parent = -1;
+  int dof = -1;
+  Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+  double mass = 0.0;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
+};
+
+struct GenJoint {
+  std::string name;
+  int body = -1;
+  double lower = 0, upper = 0, max_velocity = 0, max_effort = 0, home = 0;
+};
+
+struct GenFrame {
+  std::string role;
+  std::string link;
+  int body = -1;
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+};
+
+struct GenCapsule {
+  std::string link;
+  std::string mesh;          // mesh name relative to the package root
+  int body = -1;
+  Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
+  double radius = 0;
+  int vertices = 0;          // how many vertices it encloses (all of the mesh's)
+  double max_vertex_excess = 0;  // max(dist(v, segment) - radius) over vertices, <= 0
+};
+
+struct PairReport {
+  int candidates = 0;        // all capsule pairs
+  int same_body = 0;
+  int adjacent = 0;
+  int home_contact = 0;
+  int never_close = 0;
+  int kept = 0;
+  int samples = 0;
+};
+
+struct GenRobot {
+  std::string name;          // URDF robot name
+  std::vector<GenBody> bodies;   // topological order, body 0 = floating base
+  std::vector<GenJoint> joints;  // in the joint table's order
+  std::vector<GenFrame> frames;
+  std::vector<GenCapsule> capsules;
+  std::vector<std::pair<int, int>> pairs;
+  PairReport pair_report;
+  std::vector<std::pair<std::string, std::string>> inputs;  // portable name, sha256
+};
+
+struct RobotGenOptions {
+  std::string urdf;
+  std::string package_root;
+  std::string joint_table;
+  std::string frame_table;
+  std::string floating_base = "root_link";
+  double pair_distance = 0.05;   // pairs never closer than this are dropped [m]
+  int pair_samples = 50000;      // random configurations for pair pruning
+  unsigned long long seed = 20240613ull;
+};
+
+/// Parses, merges fixed joints, fits capsules and prunes pairs. Throws CodegenError.
+GenRobot buildRobot(const RobotGenOptions& options);
+
+/// The generated header's text (deterministic).
+std::string emitRobotHeader(const GenRobot& robot, const std::string& ns, const std::string& banner);
+
+/// A human-readable report (deterministic) of the generated robot.
+std::string emitRobotReport(const GenRobot& robot);
+
+// --- geometry shared with tests -------------------------------------------------
+/// Vertices of a COLLADA mesh in the file's root coordinates (node transforms
+/// and <unit> applied). Throws CodegenError naming the file and element.
+std::vector<Eigen::Vector3d> readColladaVertices(const std::string& path);
+
+/// Smallest capsule found (over PCA axes) that encloses every point.
+GenCapsule fitCapsule(const std::vector<Eigen::Vector3d>& points);
+
+/// Closed-form distance between segments [p0,p1] and [q0,q1]; closest points out.
+double segmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                       const Eigen::Vector3d& q1, Eigen::Vector3d* cp = nullptr, Eigen::Vector3d* cq = nullptr);
+
+/// Poses of all bodies (world) for a base pose and joint positions.
+void forwardKinematics(const GenRobot& robot, const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& poses);
+
+}  // namespace prescient::codegen
