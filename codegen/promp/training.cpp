@@ -1,0 +1,454 @@
+#include "promp/training.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "common/output.hpp"
+#include "common/sha256.hpp"
+#include "prescient/promp/basis.hpp"
+
+namespace prescient::promp::training {
+namespace {
+
+using codegen::CodegenError;
+
+[[noreturn]] void fail(const std::string& file, int line, const std::string& what) {
+  throw CodegenError(file + ":" + std::to_string(line) + ": " + what);
+}
+
+std::vector<std::string> splitWords(const std::string& s) {
+  std::vector<std::string> out;
+  std::istringstream in(s);
+  std::string w;
+  while (in >> w) out.push_back(w);
+  return out;
+}
+
+double parseNumber(const std::string& tok, const std::string& file, int line, const std::string& what) {
+  const char* b = tok.c_str();
+  char* e = nullptr;
+  const double v = std::strtod(b, &e);
+  if (e == b || *e != '\0' || !std::isfinite(v)) fail(file, line, what + ": not a finite number: '" + tok + "'");
+  return v;
+}
+
+int parseInt(const std::string& tok, const std::string& file, int line, const std::string& what) {
+  const double v = parseNumber(tok, file, line, what);
+  if (v != std::floor(v) || v < 0 || v > 1e7) fail(file, line, what + ": not a count: '" + tok + "'");
+  return int(v);
+}
+
+bool isIdentifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
+}  // namespace
+
+Spec parseSpec(const std::string& path) { return parseSpecText(codegen::readFile(path), path); }
+
+Spec parseSpecText(const std::string& text, const std::string& path) {
+  Spec spec;
+  spec.path = path;
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  std::vector<std::pair<std::vector<std::string>, int>> hands;
+  while (std::getline(in, raw)) {
+    ++line;
+    const auto hash = raw.find('#');
+    if (hash != std::string::npos) raw.erase(hash);
+    const auto w = splitWords(raw);
+    if (w.empty()) continue;
+    const std::string& key = w[0];
+    auto need = [&](std::size_t n) {
+      if (w.size() != n + 1) fail(path, line, "'" + key + "' takes " + std::to_string(n) + " value(s)");
+    };
+    if (key == "set") {
+      need(1);
+      if (!isIdentifier(w[1])) fail(path, line, "set name must be a C++ identifier: '" + w[1] + "'");
+      spec.name = w[1];
+    } else if (key == "sample_rate_hz") {
+      need(1);
+      spec.sampleRateHz = parseNumber(w[1], path, line, key);
+      if (spec.sampleRateHz <= 0) fail(path, line, "sample_rate_hz must be positive");
+    } else if (key == "basis") {
+      need(1);
+      spec.basis = parseInt(w[1], path, line, key);
+      if (spec.basis < 2) fail(path, line, "basis must be at least 2");
+    } else if (key == "basis_width") {
+      need(1);
+      if (w[1] == "default") {
+        spec.basisWidth = 0.0;
+      } else {
+        spec.basisWidth = parseNumber(w[1], path, line, key);
+        if (spec.basisWidth <= 0) fail(path, line, "basis_width must be positive");
+      }
+    } else if (key == "ridge") {
+      need(1);
+      spec.ridge = parseNumber(w[1], path, line, key);
+      if (spec.ridge < 0) fail(path, line, "ridge must be >= 0");
+    } else if (key == "cov_floor") {
+      need(1);
+      spec.covFloor = parseNumber(w[1], path, line, key);
+      if (spec.covFloor <= 0) fail(path, line, "cov_floor must be positive");
+    } else if (key == "std_samples") {
+      need(1);
+      spec.stdSamples = parseInt(w[1], path, line, key);
+      if (spec.stdSamples < 2) fail(path, line, "std_samples must be at least 2");
+    } else if (key == "max_observations") {
+      need(1);
+      spec.maxObservations = parseInt(w[1], path, line, key);
+      if (spec.maxObservations < 2) fail(path, line, "max_observations must be at least 2");
+    } else if (key == "horizon") {
+      need(1);
+      spec.horizon = parseInt(w[1], path, line, key);
+      if (spec.horizon < 1) fail(path, line, "horizon must be at least 1");
+    } else if (key == "onset_speed") {
+      need(1);
+      spec.onsetSpeed = parseNumber(w[1], path, line, key);
+      if (spec.onsetSpeed <= 0) fail(path, line, "onset_speed must be positive");
+    } else if (key == "trajectory") {
+      need(3);
+      if (!isIdentifier(w[1])) fail(path, line, "trajectory name must be an identifier: '" + w[1] + "'");
+      for (const auto& t : spec.trajectories)
+        if (t.name == w[1]) fail(path, line, "duplicate trajectory '" + w[1] + "'");
+      spec.trajectories.push_back({w[1], parseInt(w[2], path, line, "column"), w[3]});
+    } else if (key == "hand") {
+      need(3);
+      hands.push_back({{w[1], w[2], w[3]}, line});
+    } else if (key == "task") {
+      if (w.size() < 2) fail(path, line, "'task' takes a name and its demonstration files");
+      if (!isIdentifier(w[1])) fail(path, line, "task name must be an identifier: '" + w[1] + "'");
+      if (w.size() < 4) fail(path, line, "task '" + w[1] + "' needs at least 2 demonstrations");
+      for (const auto& t : spec.tasks)
+        if (t.name == w[1]) fail(path, line, "duplicate task '" + w[1] + "'");
+      spec.tasks.push_back({w[1], std::vector<std::string>(w.begin() + 2, w.end()), line});
+    } else {
+      fail(path, line, "unknown directive '" + key + "'");
+    }
+  }
+  if (spec.name.empty()) fail(path, line, "missing 'set'");
+  if (spec.sampleRateHz <= 0) fail(path, line, "missing 'sample_rate_hz'");
+  if (spec.basis == 0) fail(path, line, "missing 'basis'");
+  if (spec.trajectories.empty()) fail(path, line, "no 'trajectory'");
+  if (spec.tasks.empty()) fail(path, line, "no 'task'");
+  if (hands.size() > 2) fail(path, hands[2].second, "at most 2 hands");
+  for (const auto& [names, hl] : hands) {
+    for (const auto& n : names) {
+      int idx = -1;
+      for (std::size_t i = 0; i < spec.trajectories.size(); ++i)
+        if (spec.trajectories[i].name == n) idx = int(i);
+      if (idx < 0) fail(path, hl, "hand coordinate '" + n + "' is not a trajectory");
+      spec.handDims.push_back(idx);
+    }
+  }
+  if (spec.basisWidth == 0.0) spec.basisWidth = defaultBasisWidth(spec.basis);
+  if (spec.maxObservations == 0) spec.maxObservations = int(std::ceil(2.0 * spec.sampleRateHz));
+  return spec;
+}
+
+Demo readDemo(const std::string& path, const std::string& name) {
+  const std::string text = codegen::readFile(path);
+  Demo d;
+  d.name = name;
+  d.sha256 = codegen::sha256Hex(text);
+  std::vector<std::vector<double>> rows;
+  std::istringstream in(text);
+  std::string raw;
+  int line = 0;
+  std::size_t width = 0;
+  while (std::getline(in, raw)) {
+    ++line;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    if (raw.find_first_not_of(" \t") == std::string::npos) fail(path, line, "empty row");
+    std::vector<double> r;
+    std::size_t pos = 0;
+    int col = 0;
+    while (true) {
+      const std::size_t comma = raw.find(',', pos);
+      std::string tok = raw.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+      const auto a = tok.find_first_not_of(" \t");
+      const auto b = tok.find_last_not_of(" \t");
+      tok = a == std::string::npos ? std::string() : tok.substr(a, b - a + 1);
+      const char* s = tok.c_str();
+      char* e = nullptr;
+      const double v = std::strtod(s, &e);
+      if (tok.empty() || e == s || *e != '\0')
+        fail(path, line, "column " + std::to_string(col) + ": not a number: '" + tok + "'");
+      if (!std::isfinite(v)) fail(path, line, "column " + std::to_string(col) + ": non-finite value '" + tok + "'");
+      r.push_back(v);
+      ++col;
+      if (comma == std::string::npos) break;
+      pos = comma + 1;
+    }
+    if (rows.empty()) width = r.size();
+    if (r.size() != width)
+      fail(path, line, "ragged row: " + std::to_string(r.size()) + " columns, row 1 has " + std::to_string(width));
+    rows.push_back(std::move(r));
+  }
+  if (rows.size() < 2) fail(path, line, "fewer than 2 rows");
+  d.rows.resize(Eigen::Index(rows.size()), Eigen::Index(width));
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t j = 0; j < width; ++j) d.rows(Eigen::Index(i), Eigen::Index(j)) = rows[i][j];
+  return d;
+}
+
+Eigen::MatrixXd selectTrajectories(const Demo& d, const Spec& spec) {
+  Eigen::MatrixXd y(d.rows.rows(), Eigen::Index(spec.trajectories.size()));
+  for (std::size_t n = 0; n < spec.trajectories.size(); ++n) {
+    const int c = spec.trajectories[n].column;
+    if (c >= d.rows.cols())
+      throw CodegenError(d.name + ":1: column " + std::to_string(c) + " of trajectory '" + spec.trajectories[n].name +
+                         "' is out of range (rows have " + std::to_string(d.rows.cols()) + " columns)");
+    y.col(Eigen::Index(n)) = d.rows.col(c);
+  }
+  return y;
+}
+
+MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& handDims, double rate,
+                        double onsetSpeed, const std::string& what) {
+  const Eigen::Index r = y.rows();
+  auto speed = [&](Eigen::Index i) {  // between rows i and i + 1
+    double best = 0.0;
+    if (handDims.empty()) return (y.row(i + 1) - y.row(i)).norm() * rate;
+    for (std::size_t h = 0; h + 2 < handDims.size(); h += 3) {
+      double s2 = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        const double dd = y(i + 1, handDims[h + c]) - y(i, handDims[h + c]);
+        s2 += dd * dd;
+      }
+      best = std::max(best, s2);
+    }
+    return std::sqrt(best) * rate;
+  };
+  MotionRange m{-1, -1};
+  for (Eigen::Index i = 0; i + 1 < r; ++i) {
+    if (speed(i) > onsetSpeed) {
+      if (m.first < 0) m.first = int(i);
+      m.last = int(i + 1);
+    }
+  }
+  if (m.first < 0 || m.last - m.first < 2)
+    throw CodegenError(what + ":1: the hand never moves faster than onset_speed: no motion to learn");
+  return m;
+}
+
+Eigen::MatrixXd basisMatrix(int rows, int m, double width) {
+  Eigen::MatrixXd phi(rows, m);
+  Eigen::VectorXd b(m);
+  for (int r = 0; r < rows; ++r) {
+    evaluateBasis(rows > 1 ? double(r) / double(rows - 1) : 0.0, width, b);  // (S13)
+    phi.row(r) = b.transpose();
+  }
+  return phi;
+}
+
+Eigen::VectorXd ridgeWeights(const Eigen::MatrixXd& phi, const Eigen::VectorXd& xi, double lambda) {
+  // (S15) w = (Phi'Phi + lambda I)^-1 Phi' xi, as the least-squares solution of
+  // [Phi; sqrt(lambda) I] w = [xi; 0] by column-pivoting Householder QR.
+  const Eigen::Index r = phi.rows(), m = phi.cols();
+  Eigen::MatrixXd a(r + m, m);
+  a.topRows(r) = phi;
+  a.bottomRows(m) = std::sqrt(lambda) * Eigen::MatrixXd::Identity(m, m);
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(r + m);
+  b.head(r) = xi;
+  return a.colPivHouseholderQr().solve(b);
+}
+
+TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd>& demos, const Spec& spec,
+                      const std::vector<std::string>& demoNames) {
+  TrainedTask t;
+  t.name = name;
+  const int n = int(spec.trajectories.size());
+  const int m = spec.basis;
+  const int d = int(demos.size());
+  if (d < 2) throw CodegenError(spec.path + ": task '" + name + "' needs at least 2 demonstrations");
+  std::vector<double> durations;
+  std::vector<std::vector<Eigen::VectorXd>> w(static_cast<std::size_t>(n));  // [traj][demo]
+  for (int i = 0; i < d; ++i) {
+    const MotionRange mr = motionRange(demos[std::size_t(i)], spec.handDims, spec.sampleRateHz, spec.onsetSpeed,
+                                       demoNames[std::size_t(i)]);
+    const int rows = mr.last - mr.first + 1;
+    durations.push_back(double(rows - 1) / spec.sampleRateHz);
+    const Eigen::MatrixXd phi = basisMatrix(rows, m, spec.basisWidth);  // phase v in [0, 1] per demo
+    for (int k = 0; k < n; ++k) {
+      const Eigen::VectorXd xi = demos[std::size_t(i)].col(k).segment(mr.first, rows);
+      w[std::size_t(k)].push_back(ridgeWeights(phi, xi, spec.ridge));  // (S15)
+    }
+  }
+  double sum = 0.0;
+  for (double x : durations) sum += x;
+  t.meanDuration = sum / d;
+  for (double x : durations) t.alphas.push_back(x / t.meanDuration);  // S_alpha_k (S18)
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd mu = Eigen::VectorXd::Zero(m);
+    for (const auto& wi : w[std::size_t(k)]) mu += wi;
+    mu /= d;  // (S16)
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(m, m);
+    for (const auto& wi : w[std::size_t(k)]) cov += (wi - mu) * (wi - mu).transpose();
+    cov /= d;                                              // (S16) 1/D
+    cov = 0.5 * (cov + cov.transpose()).eval();            // symmetrise
+    cov.diagonal().array() += spec.covFloor;               // keep it PD when D <= m
+    Eigen::VectorXd sd(spec.stdSamples);
+    Eigen::VectorXd b(m);
+    for (int j = 0; j < spec.stdSamples; ++j) {
+      evaluateBasis(double(j) / double(spec.stdSamples - 1), spec.basisWidth, b);
+      sd(j) = std::sqrt(std::max(0.0, b.dot(cov * b)));
+    }
+    t.mean.push_back(mu);
+    t.cov.push_back(cov);
+    t.phaseStd.push_back(sd);
+  }
+  return t;
+}
+
+std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot) {
+  namespace fs = std::filesystem;
+  const fs::path base = dataRoot.empty() ? fs::path(spec.path).parent_path() : fs::path(dataRoot);
+  std::vector<LoadedTask> out;
+  for (const TaskSpec& t : spec.tasks) {
+    LoadedTask lt{t.name, {}};
+    for (const std::string& f : t.demos) {
+      const fs::path p = base / f;
+      if (!fs::exists(p)) fail(spec.path, t.line, "demonstration '" + f + "' not found (looked at " + p.string() + ")");
+      lt.demos.push_back(readDemo(p.string(), f));
+    }
+    out.push_back(std::move(lt));
+  }
+  return out;
+}
+
+TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded) {
+  TrainedSet s;
+  s.name = spec.name;
+  s.basis = spec.basis;
+  s.basisWidth = spec.basisWidth;
+  s.sampleRateHz = spec.sampleRateHz;
+  s.stdSamples = spec.stdSamples;
+  s.maxObservations = spec.maxObservations;
+  s.horizon = spec.horizon;
+  s.trajectories = spec.trajectories;
+  s.handDims = spec.handDims;
+  for (const LoadedTask& lt : loaded) {
+    std::vector<Eigen::MatrixXd> ys;
+    std::vector<std::string> names;
+    for (const Demo& d : lt.demos) {
+      ys.push_back(selectTrajectories(d, spec));
+      names.push_back(d.name);
+    }
+    s.tasks.push_back(trainTask(lt.name, ys, spec, names));
+    s.maxAlphas = std::max(s.maxAlphas, int(lt.demos.size()));
+  }
+  return s;
+}
+
+namespace {
+std::string quoted(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+void emitList(std::ostringstream& o, const Eigen::VectorXd& v, const std::string& indent) {
+  o << indent << "{";
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (i % 4 == 0) o << "\n" << indent << "  ";
+    o << codegen::formatDouble(v(i)) << (i + 1 < v.size() ? ", " : "");
+  }
+  o << "}";
+}
+}  // namespace
+
+std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
+  const int k = int(s.tasks.size()), n = int(s.trajectories.size()), m = s.basis;
+  std::ostringstream o;
+  o << bannerText;
+  o << "// ProMP primitive set '" << s.name << "': " << k << " task(s) x " << n << " trajectories x " << m
+    << " basis functions.\n#pragma once\n\n#include \"prescient/promp/primitive_set.hpp\"\n\n";
+  o << "namespace prescient::generated::" << s.name << " {\n\n";
+  o << "inline constexpr int kTasks = " << k << ";\n";
+  o << "inline constexpr int kTrajectories = " << n << ";\n";
+  o << "inline constexpr int kBasis = " << m << ";\n";
+  o << "inline constexpr int kMaxAlphas = " << s.maxAlphas << ";\n";
+  o << "inline constexpr int kStdSamples = " << s.stdSamples << ";\n";
+  o << "inline constexpr int kMaxObservations = " << s.maxObservations << ";\n";
+  o << "inline constexpr int kHorizon = " << s.horizon << ";\n";
+  o << "inline constexpr double kSampleRateHz = " << codegen::formatDouble(s.sampleRateHz) << ";\n";
+  o << "inline constexpr double kBasisWidth = " << codegen::formatDouble(s.basisWidth) << ";\n\n";
+  o << "using Sizes = ::prescient::promp::PrimitiveSizes<kTasks, kTrajectories, kBasis, kMaxAlphas, kStdSamples,\n"
+       "                                                 kMaxObservations, kHorizon>;\n\n";
+  o << "inline constexpr const char* kTaskNames[kTasks] = {";
+  for (int i = 0; i < k; ++i) o << (i ? ", " : "") << quoted(s.tasks[std::size_t(i)].name);
+  o << "};\ninline constexpr const char* kTrajectoryNames[kTrajectories] = {";
+  for (int i = 0; i < n; ++i) o << (i ? ", " : "") << quoted(s.trajectories[std::size_t(i)].name);
+  o << "};\ninline constexpr const char* kTrajectoryUnits[kTrajectories] = {";
+  for (int i = 0; i < n; ++i) o << (i ? ", " : "") << quoted(s.trajectories[std::size_t(i)].unit);
+  o << "};\n\n";
+  o << "inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {\n";
+  o << "  /* basisWidth */ " << codegen::formatDouble(s.basisWidth) << ",\n";
+  o << "  /* handCount */ " << s.handDims.size() / 3 << ",\n  /* handDims */ {";
+  for (std::size_t i = 0; i < s.handDims.size(); ++i) o << (i ? ", " : "") << s.handDims[i];
+  o << "},\n  /* meanDuration (s) */ {";
+  for (int i = 0; i < k; ++i) o << (i ? ", " : "") << codegen::formatDouble(s.tasks[std::size_t(i)].meanDuration);
+  o << "},\n  /* alphaCount */ {";
+  for (int i = 0; i < k; ++i) o << (i ? ", " : "") << s.tasks[std::size_t(i)].alphas.size();
+  o << "},\n  /* alphas (S18) */ {";
+  for (int i = 0; i < k; ++i) {
+    const auto& a = s.tasks[std::size_t(i)].alphas;
+    o << (i ? ",\n    " : "\n    ") << "{";
+    for (std::size_t j = 0; j < a.size(); ++j) o << (j ? ", " : "") << codegen::formatDouble(a[j]);
+    o << "}";
+  }
+  o << "},\n  /* meanWeights (S16) */ {";
+  for (int i = 0; i < k; ++i) {
+    o << (i ? "," : "") << "\n   {";
+    for (int j = 0; j < n; ++j) {
+      o << (j ? "," : "") << "\n    // " << s.tasks[std::size_t(i)].name << " / " << s.trajectories[std::size_t(j)].name
+        << "\n";
+      emitList(o, s.tasks[std::size_t(i)].mean[std::size_t(j)], "    ");
+    }
+    o << "}";
+  }
+  o << "},\n  /* covWeights (S16), row-major */ {";
+  for (int i = 0; i < k; ++i) {
+    o << (i ? "," : "") << "\n   {";
+    for (int j = 0; j < n; ++j) {
+      const Eigen::MatrixXd& c = s.tasks[std::size_t(i)].cov[std::size_t(j)];
+      Eigen::VectorXd flat(m * m);
+      for (int r = 0; r < m; ++r)
+        for (int q = 0; q < m; ++q) flat(r * m + q) = c(r, q);
+      o << (j ? "," : "") << "\n    // " << s.tasks[std::size_t(i)].name << " / " << s.trajectories[std::size_t(j)].name
+        << "\n";
+      emitList(o, flat, "    ");
+    }
+    o << "}";
+  }
+  o << "},\n  /* phaseStd */ {";
+  for (int i = 0; i < k; ++i) {
+    o << (i ? "," : "") << "\n   {";
+    for (int j = 0; j < n; ++j) {
+      o << (j ? "," : "") << "\n";
+      emitList(o, s.tasks[std::size_t(i)].phaseStd[std::size_t(j)], "    ");
+    }
+    o << "}";
+  }
+  o << "}};\n\n";
+  o << "/// Traits of this set: the runtime engine is promp::Engine<Traits::Sizes>, init(Traits::set, ...).\n";
+  o << "struct Traits {\n  using Sizes = " << s.name << "::Sizes;\n";
+  o << "  static constexpr const ::prescient::promp::PrimitiveSet<Sizes>& set = kSet;\n";
+  o << "  static constexpr const char* const* taskNames = kTaskNames;\n";
+  o << "  static constexpr const char* const* trajectoryNames = kTrajectoryNames;\n";
+  o << "  static constexpr const char* const* trajectoryUnits = kTrajectoryUnits;\n";
+  o << "  static constexpr double sampleRateHz = kSampleRateHz;\n};\n\n";
+  o << "}  // namespace prescient::generated::" << s.name << "\n";
+  return o.str();
+}
+
+}  // namespace prescient::promp::training

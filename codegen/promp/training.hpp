@@ -1,0 +1,127 @@
+#pragma once
+// Host-side ProMP training (S13-S16): spec parsing, demonstration CSVs,
+// ridge regression of the weights, weight statistics, and the emitter of
+// generated/<set>/promp_tables.hpp. Throws codegen::CodegenError with one line
+// naming the file and line on bad input.
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace prescient::promp::training {
+
+struct TrajectorySpec {
+  std::string name;
+  int column = 0;    // 0-based column in the demonstration CSV
+  std::string unit;  // "m", "deg", ...
+};
+
+struct TaskSpec {
+  std::string name;
+  std::vector<std::string> demos;  // as written in the spec (relative)
+  int line = 0;                    // spec line, for messages
+};
+
+/// The training spec. Line-based text format, one directive per line, '#'
+/// starts a comment (see codegen/promp/README.md):
+///   set <identifier>               output namespace / folder name
+///   sample_rate_hz <hz>            demonstration sample rate
+///   basis <m>                      number of RBFs (S13)
+///   basis_width <w>|default        RBF std in phase units (default 1/(m-1))
+///   ridge <lambda>                 S15 regulariser (default 1e-12)
+///   cov_floor <eps>                added to Sigma_w's diagonal (default 1e-6, units^2)
+///   std_samples <S>                phases at which the learned std is tabulated (default 101)
+///   max_observations <O>           engine capacity for the S17/S18 window (default 2 x rate)
+///   horizon <H>                    engine horizon (default 100)
+///   onset_speed <v>                hand speed (units/s) that starts/ends a demo's motion (default 0.1)
+///   trajectory <name> <column> <unit>   one per trajectory, in order (N of them)
+///   hand <x-name> <y-name> <z-name>     a hand's coordinates (at most 2 hands)
+///   task <name> <demo.csv> <demo.csv> ...   at least 2 demos; paths relative to the
+///                                           spec's folder or to --data-root
+struct Spec {
+  std::string path;  // the spec file as opened
+  std::string name;
+  double sampleRateHz = 0.0;
+  int basis = 0;
+  double basisWidth = 0.0;  // 0: default
+  double ridge = 1e-12;
+  double covFloor = 1e-6;
+  int stdSamples = 101;
+  int maxObservations = 0;  // 0: default
+  int horizon = 100;
+  double onsetSpeed = 0.1;
+  std::vector<TrajectorySpec> trajectories;
+  std::vector<int> handDims;  // groups of 3 trajectory indices
+  std::vector<TaskSpec> tasks;
+};
+
+Spec parseSpec(const std::string& path);
+Spec parseSpecText(const std::string& text, const std::string& path);
+
+/// A demonstration CSV (no header, comma-separated, all rows the same width,
+/// every field a finite number).
+struct Demo {
+  std::string name;  // portable name (as in the spec)
+  std::string sha256;
+  Eigen::MatrixXd rows;  // rows x columns
+};
+Demo readDemo(const std::string& path, const std::string& name);
+
+/// First and last row of the motion: the hand speed (max over hands of
+/// |p(r+1) - p(r)| x rate) first / last exceeds onsetSpeed. Throws when never.
+struct MotionRange {
+  int first = 0;
+  int last = 0;
+};
+MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& handDims, double rate,
+                        double onsetSpeed, const std::string& what);
+
+/// The trajectories (columns) of a demo, rows x N. Throws naming the demo when a column is out of range.
+Eigen::MatrixXd selectTrajectories(const Demo& d, const Spec& spec);
+
+/// Phi (R x m) for phases v_r = r / (R - 1) (S13).
+Eigen::MatrixXd basisMatrix(int rows, int m, double width);
+
+/// (S15) w = argmin |Phi w - xi|^2 + lambda |w|^2, by QR of [Phi; sqrt(lambda) I]
+/// (the normal matrix Phi'Phi + lambda I is never formed nor inverted).
+Eigen::VectorXd ridgeWeights(const Eigen::MatrixXd& phi, const Eigen::VectorXd& xi, double lambda);
+
+struct TrainedTask {
+  std::string name;
+  double meanDuration = 0.0;            // s
+  std::vector<double> alphas;           // per demo: duration / mean duration
+  std::vector<Eigen::VectorXd> mean;    // per trajectory, m
+  std::vector<Eigen::MatrixXd> cov;     // per trajectory, m x m
+  std::vector<Eigen::VectorXd> phaseStd;  // per trajectory, S
+};
+
+struct TrainedSet {
+  std::string name;
+  int basis = 0;
+  double basisWidth = 0.0;
+  double sampleRateHz = 0.0;
+  int stdSamples = 0;
+  int maxObservations = 0;
+  int horizon = 0;
+  int maxAlphas = 0;
+  std::vector<TrajectorySpec> trajectories;
+  std::vector<int> handDims;
+  std::vector<TrainedTask> tasks;
+};
+
+/// Trains one task from its demonstrations (each rows x N, already selected).
+TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd>& demos, const Spec& spec,
+                      const std::vector<std::string>& demoNames);
+
+/// Loads every demo of the spec (relative to dataRoot, or the spec's folder
+/// when empty) and trains all tasks. `inputs` receives the hashed input list.
+struct LoadedTask {
+  std::string name;
+  std::vector<Demo> demos;
+};
+std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot);
+TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded);
+
+/// The header generated/<set>/promp_tables.hpp, deterministic bytes.
+std::string emitHeader(const TrainedSet& set, const std::string& bannerText);
+
+}  // namespace prescient::promp::training

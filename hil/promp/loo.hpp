@@ -1,0 +1,188 @@
+#pragma once
+// Leave-one-out evaluation of a ProMP set on its own demonstrations, through
+// the real runtime engine: for each demonstration, train on the others, replay
+// it observation by observation, and measure Table S1-style RMS errors of the
+// predicted motion and the S30 1 s / 2 s ahead errors against the delayed
+// baseline. Host code (std containers, exceptions).
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/output.hpp"
+#include "prescient/promp/engine.hpp"
+#include "promp/training.hpp"
+
+namespace prescient::hil::promp_eval {
+
+namespace pt = prescient::promp::training;
+
+/// Copies a trained set into the engine's table type; throws when the sizes differ.
+template <class Sizes>
+void fillSet(const pt::TrainedSet& t, promp::PrimitiveSet<Sizes>& s) {
+  using codegen::CodegenError;
+  if (int(t.tasks.size()) != Sizes::kTasks || int(t.trajectories.size()) != Sizes::kTrajectories ||
+      t.basis != Sizes::kBasis || t.stdSamples != Sizes::kStdSamples || t.maxAlphas > Sizes::kMaxAlphas) {
+    throw CodegenError("trained set '" + t.name + "' does not fit the compiled sizes (K " + std::to_string(t.tasks.size()) +
+                       ", N " + std::to_string(t.trajectories.size()) + ", m " + std::to_string(t.basis) + ")");
+  }
+  s = promp::PrimitiveSet<Sizes>{};
+  s.basisWidth = t.basisWidth;
+  s.handCount = int(t.handDims.size() / 3);
+  for (std::size_t i = 0; i < t.handDims.size(); ++i) s.handDims[i] = t.handDims[i];
+  for (int k = 0; k < Sizes::kTasks; ++k) {
+    const pt::TrainedTask& task = t.tasks[std::size_t(k)];
+    s.meanDuration[k] = task.meanDuration;
+    s.alphaCount[k] = int(task.alphas.size());
+    for (std::size_t a = 0; a < task.alphas.size(); ++a) s.alphas[k][a] = task.alphas[a];
+    for (int n = 0; n < Sizes::kTrajectories; ++n) {
+      for (int c = 0; c < Sizes::kBasis; ++c) {
+        s.meanWeights[k][n][c] = task.mean[std::size_t(n)](c);
+        for (int d = 0; d < Sizes::kBasis; ++d) s.covWeights[k][n][c * Sizes::kBasis + d] = task.cov[std::size_t(n)](c, d);
+      }
+      for (int j = 0; j < Sizes::kStdSamples; ++j) s.phaseStd[k][n][j] = task.phaseStd[std::size_t(n)](j);
+    }
+  }
+}
+
+struct FoldResult {
+  std::string task;
+  std::string demo;
+  double rms[4] = {0, 0, 0, 0};  ///< no obs, after recognition, after 1/4, after 1/2 (units of y)
+  double ahead[2] = {0, 0};      ///< S30 mean |pred - truth| at aheadSeconds[i]
+  double delayed[2] = {0, 0};    ///< same for the delayed reference (truth shifted)
+  double alphaHat = 0, alphaTrue = 0;
+  double recognitionTime = 0;    ///< t* at recognition (s)
+  bool recognised = false;
+  int fallbacks = 0;
+};
+
+struct Report {
+  std::string set;
+  double sampleRateHz = 0;
+  double aheadSeconds[2] = {1.0, 2.0};
+  std::vector<FoldResult> folds;
+  FoldResult mean;  ///< fold average
+};
+
+/// Runs all folds (every demo of every task). `settings` are the engine's.
+template <class Sizes>
+Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& loaded,
+                      const typename promp::Engine<Sizes>::Settings& settings) {
+  using Engine = promp::Engine<Sizes>;
+  using Vector = typename Engine::Vector;
+  constexpr int N = Sizes::kTrajectories;
+  Report rep;
+  rep.set = spec.name;
+  rep.sampleRateHz = spec.sampleRateHz;
+  const double rate = spec.sampleRateHz;
+  auto set = std::make_unique<promp::PrimitiveSet<Sizes>>();
+  auto engine = std::make_unique<Engine>();
+  auto pred = std::make_unique<typename Engine::Prediction>();
+  for (std::size_t k = 0; k < loaded.size(); ++k) {
+    for (std::size_t f = 0; f < loaded[k].demos.size(); ++f) {
+      std::vector<pt::LoadedTask> train = loaded;
+      train[k].demos.erase(train[k].demos.begin() + long(f));
+      if (train[k].demos.size() < 2) throw codegen::CodegenError(spec.path + ": leave-one-out needs 3+ demos per task");
+      const pt::TrainedSet trained = pt::trainSet(spec, train);
+      fillSet(trained, *set);
+      const pt::Demo& test = loaded[k].demos[f];
+      const Eigen::MatrixXd y = pt::selectTrajectories(test, spec);
+      const pt::MotionRange mr = pt::motionRange(y, spec.handDims, rate, spec.onsetSpeed, test.name);
+      const double t0 = mr.first / rate;
+      const double duration = (mr.last - mr.first) / rate;
+      FoldResult fr;
+      fr.task = loaded[k].name;
+      fr.demo = test.name;
+      fr.alphaTrue = duration / trained.tasks[k].meanDuration;
+      auto row = [&](int r) { return Vector(y.row(r).transpose()); };
+      auto rmsOver = [&](auto&& predictAt) {
+        double s2 = 0;
+        int cnt = 0;
+        for (int r = mr.first; r <= mr.last; ++r) {
+          const Vector e = predictAt(r / rate) - row(r);
+          s2 += e.squaredNorm();
+          cnt += N;
+        }
+        return std::sqrt(s2 / cnt);
+      };
+      {  // "no obs": the prior mean at the mean duration, from the true start
+        const auto& task = trained.tasks[k];
+        fr.rms[0] = rmsOver([&](double t) {
+          Eigen::VectorXd phi(Sizes::kBasis);
+          promp::evaluateBasis((t - t0) / task.meanDuration, trained.basisWidth, phi);
+          Vector out;
+          for (int n = 0; n < N; ++n) out(n) = task.mean[std::size_t(n)].dot(phi);
+          return out;
+        });
+      }
+      if (engine->init(*set, settings) != promp::Status::kOk) throw codegen::CodegenError("engine init failed");
+      auto engineAt = [&](double t) {
+        if (engine->query(t, 0.0, *pred) != promp::Status::kOk) throw codegen::CodegenError("query failed");
+        return Vector(pred->command);
+      };
+      int stage = 1;
+      const int aheadRows[2] = {int(std::lround(rep.aheadSeconds[0] * rate)), int(std::lround(rep.aheadSeconds[1] * rate))};
+      double aheadSum[2] = {0, 0}, delayedSum[2] = {0, 0};
+      int aheadCount[2] = {0, 0};
+      for (int r = 0; r < int(y.rows()); ++r) {
+        const double t = r / rate;
+        if (engine->observe(t, row(r)) != promp::Status::kOk) throw codegen::CodegenError("observe failed");
+        if (!fr.recognised && engine->mode() == promp::Mode::kPredicting) {
+          fr.recognised = true;
+          fr.alphaHat = engine->alpha();
+          fr.recognitionTime = t - engine->motionStart();
+        }
+        const double tStar = t - t0;
+        if (stage == 1 && engine->mode() != promp::Mode::kRecognising && r > mr.first) {
+          fr.rms[1] = rmsOver(engineAt);
+          stage = 2;
+        }
+        if (stage == 2 && tStar >= 0.25 * duration) {
+          fr.rms[2] = rmsOver(engineAt);
+          stage = 3;
+        }
+        if (stage == 3 && tStar >= 0.5 * duration) {
+          fr.rms[3] = rmsOver(engineAt);
+          stage = 4;
+        }
+        if (r >= mr.first && r <= mr.last) {
+          for (int i = 0; i < 2; ++i) {  // (S30) mean |pred - truth| over the motion
+            if (r + aheadRows[i] > mr.last) continue;
+            const Vector truth = row(r + aheadRows[i]);
+            aheadSum[i] += (engineAt(t + rep.aheadSeconds[i]) - truth).cwiseAbs().sum();
+            delayedSum[i] += (row(r) - truth).cwiseAbs().sum();
+            aheadCount[i] += N;
+          }
+        }
+      }
+      for (int i = 0; i < 2; ++i) {
+        fr.ahead[i] = aheadCount[i] ? aheadSum[i] / aheadCount[i] : 0.0;
+        fr.delayed[i] = aheadCount[i] ? delayedSum[i] / aheadCount[i] : 0.0;
+      }
+      fr.fallbacks = int(engine->counters().fallbacks);
+      rep.folds.push_back(fr);
+    }
+  }
+  FoldResult& m = rep.mean;
+  m.task = "mean";
+  m.demo = "";
+  const double nf = double(rep.folds.size());
+  for (const FoldResult& fr : rep.folds) {
+    for (int i = 0; i < 4; ++i) m.rms[i] += fr.rms[i] / nf;
+    for (int i = 0; i < 2; ++i) {
+      m.ahead[i] += fr.ahead[i] / nf;
+      m.delayed[i] += fr.delayed[i] / nf;
+    }
+    m.alphaHat += fr.alphaHat / nf;
+    m.alphaTrue += fr.alphaTrue / nf;
+    m.recognitionTime += fr.recognitionTime / nf;
+    m.fallbacks += fr.fallbacks;
+  }
+  return rep;
+}
+
+/// The two tables as text (errors in mm when `scale` = 1000 for metres).
+std::string formatReport(const Report& r, double scale, const std::string& unit);
+
+}  // namespace prescient::hil::promp_eval

@@ -1,0 +1,39 @@
+#pragma once
+// Gaussian conditioning of one 1-D ProMP on one observation (S19-S23).
+#include <Eigen/Core>
+
+namespace prescient::promp {
+
+/// Conditions w ~ N(mu, Sigma) on y* = phi' w + e, e ~ N(0, obsVariance):
+///   L = Sigma phi (Sigma*_y + phi' Sigma phi)^-1          (S20)
+///   mu^ = mu + L (y* - phi' mu)                            (S21)
+///   Sigma^ = Sigma - L phi' Sigma                           (S22)
+/// The scalar innovation variance is divided, never a matrix inverted. With
+/// s = Sigma phi and d = Sigma*_y + phi' s, Sigma^ = Sigma - s s'/d: that is
+/// Sigma^(1/2) (I - u u'/(Sigma*_y + u'u)) Sigma^(1/2), u = Sigma^(1/2) phi,
+/// whose middle factor has eigenvalues in (0, 1], so Sigma^ is PSD whenever
+/// Sigma is; it is written as an exactly symmetric rank-1 downdate (lower
+/// triangle, mirrored) with the diagonal clamped at 0 against round-off. O(m^2).
+/// Returns false (and leaves mu, Sigma unchanged) when d is not positive.
+template <int M>
+[[nodiscard]] inline bool conditionScalar(Eigen::Matrix<double, M, 1>& mu, Eigen::Matrix<double, M, M>& sigma,
+                                          const Eigen::Matrix<double, M, 1>& phi, double y, double obsVariance,
+                                          Eigen::Matrix<double, M, 1>& s) noexcept {
+  s.noalias() = sigma * phi;
+  const double d = obsVariance + phi.dot(s);
+  if (!(d > 0.0)) return false;
+  const double innovation = y - phi.dot(mu);        // (S21) y* - Phi' mu
+  mu += s * (innovation / d);                       // (S21) with L = s / d (S20)
+  const double invD = 1.0 / d;
+  for (int j = 0; j < M; ++j) {                     // (S22) lower triangle, then mirror
+    const double sj = s(j) * invD;
+    for (int i = j; i < M; ++i) sigma(i, j) -= s(i) * sj;
+  }
+  for (int j = 0; j < M; ++j) {
+    if (sigma(j, j) < 0.0) sigma(j, j) = 0.0;       // clamp round-off on exhausted directions
+    for (int i = j + 1; i < M; ++i) sigma(j, i) = sigma(i, j);
+  }
+  return true;
+}
+
+}  // namespace prescient::promp
