@@ -2,6 +2,7 @@
 // joints, order the actuated joints by the joint table, fit one capsule per
 // link with a collision mesh, and prune the self-collision pair list.
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -107,6 +108,12 @@ GenRobot buildRobot(const RobotGenOptions& o) {
   namespace fs = std::filesystem;
   const std::string& file = o.urdf;
   if (!fs::exists(file)) throw CodegenError(file + ": URDF file not found");
+  {
+    // Well-formedness first, for an error with a line number (urdfdom's has none).
+    TiXmlDocument doc;
+    if (!doc.LoadFile(file.c_str()))
+      throw CodegenError(file + ": line " + std::to_string(doc.ErrorRow()) + ": malformed XML: " + doc.ErrorDesc());
+  }
   CaptureHandler capture;
   console_bridge::useOutputHandler(&capture);
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file);
