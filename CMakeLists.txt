@@ -69,17 +69,37 @@ endif()
 
 # ---------------------------------------------------------------------------
 # Install + exported CMake package: find_package(prescient) -> prescient::runtime
+#   <prefix>/include/prescient/...              public headers
+#   <prefix>/include/prescient_generated/...    generated tables (<icub_nancy01/robot.hpp>)
+#   <prefix>/<libdir>/libprescient_runtime.a
+#   <prefix>/<libdir>/cmake/prescient/          prescientConfig.cmake + targets
+# tests/package proves a downstream project can use it.
 # ---------------------------------------------------------------------------
 install(TARGETS prescient_runtime EXPORT prescientTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/prescient DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY generated/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated
-  FILES_MATCHING PATTERN "*.hpp")
+# The exported include path must exist even before any generated table has
+# been committed (generated/ may be absent in a fresh clone).
+install(DIRECTORY DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated)
+if(EXISTS ${PROJECT_SOURCE_DIR}/generated)
+  install(DIRECTORY generated/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated
+    FILES_MATCHING PATTERN "*.hpp")
+endif()
 install(EXPORT prescientTargets NAMESPACE prescient::
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prescient)
+
+# A static library's private link dependencies are still the consumer's to
+# link, so the package config must find every package the runtime links.
+set(_prescient_config_deps "find_dependency(Eigen3 3.3 NO_MODULE)\n")
+get_target_property(_prescient_runtime_libs prescient_runtime LINK_LIBRARIES)
+foreach(_pkg_target fcl ccd octomap)
+  if(_pkg_target IN_LIST _prescient_runtime_libs)
+    string(APPEND _prescient_config_deps "find_dependency(${_pkg_target})\n")
+  endif()
+endforeach()
 file(WRITE ${PROJECT_BINARY_DIR}/prescientConfig.cmake.in
-"@PACKAGE_INIT@\ninclude(CMakeFindDependencyMacro)\nfind_dependency(Eigen3 NO_MODULE)\ninclude(\"\${CMAKE_CURRENT_LIST_DIR}/prescientTargets.cmake\")\n")
+"@PACKAGE_INIT@\ninclude(CMakeFindDependencyMacro)\n${_prescient_config_deps}include(\"\${CMAKE_CURRENT_LIST_DIR}/prescientTargets.cmake\")\ncheck_required_components(prescient)\n")
 configure_package_config_file(${PROJECT_BINARY_DIR}/prescientConfig.cmake.in
   ${PROJECT_BINARY_DIR}/prescientConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prescient)

@@ -53,3 +53,9 @@ if(PRESCIENT_QEMU_AARCH64)
     ${PRESCIENT_QEMU_AARCH64} -L ${PRESCIENT_CROSS_ROOT}
     -E LD_LIBRARY_PATH=${PRESCIENT_ARM64_SYSROOT}/usr/lib/${PRESCIENT_TARGET_TRIPLE})
 endif()
+
+# pkg-config (pkg_check_modules) must see the target's .pc files only, with
+# their /usr paths re-rooted into the sysroot.
+set(ENV{PKG_CONFIG_SYSROOT_DIR} "${PRESCIENT_ARM64_SYSROOT}")
+set(ENV{PKG_CONFIG_LIBDIR}
+  "${PRESCIENT_ARM64_SYSROOT}/usr/lib/${PRESCIENT_TARGET_TRIPLE}/pkgconfig:${PRESCIENT_ARM64_SYSROOT}/usr/share/pkgconfig")

@@ -67,7 +67,9 @@ REQUIRED_FILES=(
 mkdir -p "$dir"
 dir="$(cd "$dir" && pwd)"
 stamp="$dir/.prepared"
-wanted="packages: ${PACKAGES[*]}"
+# The format of the stamp: bump the fixup level when the post-processing
+# below changes, so older sysroots are rebuilt.
+wanted="packages: ${PACKAGES[*]}; fixups: 1"
 
 complete() {
   [ -f "$stamp" ] || return 1
@@ -133,6 +135,18 @@ for f in "${REQUIRED_FILES[@]}"; do
     exit 1
   fi
 done
+
+# Fixup: a package's exported CMake targets may name a system library by the
+# absolute path it had on Debian's arm64 build machine (libccd's
+# ccd-targets-none.cmake links "/usr/lib/aarch64-linux-gnu/libm.so"). On this
+# host that path does not exist (the cross libc lives in /usr/aarch64-linux-gnu),
+# and CMake does not re-root imported paths, so the link step fails. Name such
+# libraries by their plain name instead ("m"); the cross linker finds them.
+while IFS= read -r -d '' f; do
+  if grep -q '/usr/lib/aarch64-linux-gnu/lib[A-Za-z0-9_+-]*\.so' "$f"; then
+    sed -i 's#/usr/lib/aarch64-linux-gnu/lib\([A-Za-z0-9_+-]*\)\.so\([";]\)#\1\2#g' "$f"
+  fi
+done < <(find "$work/root" -name '*.cmake' -print0)
 
 # Replace the previous contents (except the apt state) only now that the new
 # tree is complete.

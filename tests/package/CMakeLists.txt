@@ -10,6 +10,20 @@ target_compile_definitions(platform_test PRIVATE
   PRESCIENT_EXPECTED_MACHINE="${CMAKE_SYSTEM_PROCESSOR}")
 set_property(TEST platform_test APPEND PROPERTY ENVIRONMENT "PRESCIENT_PLATFORM_UNDER_CTEST=1")
 
+# stack_usage_check: the runtime's per-function stack use, from this build's
+#   -fstack-usage files (toolchain/stack-usage.sh): fails on any unbounded
+#   ('dynamic') frame or one above 16384 bytes. Runs on the build host for the
+#   host and the aarch64 builds alike.
+# stack_usage_selftest: that script against fabricated .su files, so the check
+#   is known to fail when it should.
+find_program(PRESCIENT_BASH bash)
+add_test(NAME stack_usage_check
+  COMMAND ${PRESCIENT_BASH} ${PROJECT_SOURCE_DIR}/toolchain/stack-usage.sh ${PROJECT_BINARY_DIR})
+add_test(NAME stack_usage_selftest
+  COMMAND ${PRESCIENT_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/stack_usage_selftest.sh
+    ${PROJECT_SOURCE_DIR}/toolchain/stack-usage.sh)
+set_tests_properties(stack_usage_check stack_usage_selftest PROPERTIES TIMEOUT 60 LABELS toolchain)
+
 # package_consumer_test: `cmake --install` this build tree into a prefix inside
 #   the build folder, then configure, build and run a downstream project that
 #   does find_package(prescient) and links prescient::runtime. Host builds only:
