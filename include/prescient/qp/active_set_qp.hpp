@@ -1,0 +1,681 @@
+#pragma once
+// Dense dual active-set QP solver with compile-time sizes and one fixed workspace.
+//
+//   min  1/2 x^T H x + g^T x
+//   s.t. Aeq x = beq,   lb <= x <= ub,   lA <= A x <= uA,        H positive definite.
+//
+// Method (Goldfarb & Idnani 1983; Arnstrom, Bemporad & Axehill 2022, "DAQP"): a primal
+// active-set method applied to the dual problem. With H = L L^T (Cholesky) and, for every row
+// a_i of the working set W, m_i = L^-1 a_i, the dual of the equality-constrained QP on W is
+//
+//   (M_W M_W^T) lambda_W = -(b_W + M_W v),  v = L^-1 g                          (D1)
+//   x(lambda) = -L^-T (v + M_W^T lambda_W)                                      (D2)
+//
+// The Gram matrix G_W = M_W M_W^T = A_W H^-1 A_W^T is kept as a unit-lower LDL^T factor that is
+// updated when a row enters (one forward solve, O(q n + q^2)) or leaves (a rank-one update of
+// the trailing block, O(q^2)). Every iterate is dual feasible (multipliers of the right sign);
+// the iteration either steps towards the solution of (D1) and drops the first multiplier that
+// would change sign, or, once (D1) is dual feasible, adds the most violated constraint. A row
+// that is linearly dependent on W is handled by a step along the dual null direction
+// (lambda_W -= t y, lambda_i += t, with G_W y = M_W m_i) until an active multiplier reaches zero;
+// if none does, the problem is infeasible (the direction is a Farkas ray).
+//
+// Constraints are numbered: [0, neq) equality rows, [neq, neq + n) variable bounds,
+// [neq + n, neq + n + nineq) general rows. Multipliers follow the convention
+//   H x + g + Aeq^T y_eq + z_bound + A^T z_general = 0,
+// with z >= 0 on an active upper side, z <= 0 on an active lower side, z = 0 when inactive.
+//
+// Sizes: all three template arguments are compile-time sizes (the runtime path), or all three
+// are Eigen::Dynamic (host tools only: call init(n, neq, nineq) first, which allocates once).
+// solve() itself never allocates in either case.
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "prescient/qp/status.hpp"
+
+namespace prescient::qp {
+
+namespace detail {
+constexpr int addSizes(int a, int b) noexcept {
+  return (a == Eigen::Dynamic || b == Eigen::Dynamic) ? Eigen::Dynamic : a + b;
+}
+}  // namespace detail
+
+template <int N, int NEq, int NIneq>
+class ActiveSetQp {
+ public:
+  static constexpr bool kDynamic = (N == Eigen::Dynamic);
+  static_assert(kDynamic == (NEq == Eigen::Dynamic) && kDynamic == (NIneq == Eigen::Dynamic),
+                "either all sizes are compile-time or all are Eigen::Dynamic");
+  static_assert(kDynamic || (N > 0 && NEq >= 0 && NIneq >= 0), "sizes must be non-negative, n > 0");
+  /// Number of constraints (equality rows + bounds + general rows).
+  static constexpr int kConstraints = detail::addSizes(NEq, detail::addSizes(N, NIneq));
+
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using EqMatrix = Eigen::Matrix<double, NEq, N>;
+  using EqVector = Eigen::Matrix<double, NEq, 1>;
+  using IneqMatrix = Eigen::Matrix<double, NIneq, N>;
+  using IneqVector = Eigen::Matrix<double, NIneq, 1>;
+  using IndexVector = Eigen::Matrix<int, N, 1>;
+  using ConstraintIntVector = Eigen::Matrix<int, kConstraints, 1>;
+
+  /// The QP data. Only the lower triangle of H is read. Bounds at or beyond
+  /// +-Settings::infinity (including +-inf) are absent.
+  struct Problem {
+    Matrix H;
+    Vector g;
+    EqMatrix Aeq;
+    EqVector beq;
+    Vector lb, ub;
+    IneqMatrix A;
+    IneqVector lA, uA;
+    /// Sizes every member (host path); for fixed sizes the arguments must match.
+    void resize(int n, int neq, int nineq) {
+      H.resize(n, n);
+      g.resize(n);
+      Aeq.resize(neq, n);
+      beq.resize(neq);
+      lb.resize(n);
+      ub.resize(n);
+      A.resize(nineq, n);
+      lA.resize(nineq);
+      uA.resize(nineq);
+    }
+  };
+
+  /// The result of a solve. On kIterationLimit x is the last (dual-feasible) iterate; on
+  /// kInfeasible it is the iterate at which the Farkas ray was found.
+  struct Solution {
+    Vector x;
+    EqVector y_eq;
+    Vector z_bound;
+    IneqVector z_general;
+    double objective = 0.0;
+    /// Largest constraint violation at x.
+    double primal_residual = 0.0;
+    int iterations = 0;
+    /// Active constraints: active_set(0..active_count-1) are constraint numbers (see header).
+    int active_count = 0;
+    IndexVector active_set;
+    /// Side per constraint number, as ActiveSide cast to int.
+    ConstraintIntVector sides;
+    ActiveSide side(int constraint) const noexcept { return static_cast<ActiveSide>(sides(constraint)); }
+    void resize(int n, int neq, int nineq) {
+      x.resize(n);
+      y_eq.resize(neq);
+      z_bound.resize(n);
+      z_general.resize(nineq);
+      active_set.resize(n);
+      sides.resize(neq + n + nineq);
+    }
+  };
+
+  ActiveSetQp() noexcept {
+    if constexpr (!kDynamic) allocate(N, NEq, NIneq);
+  }
+
+  /// Host path only (Eigen::Dynamic sizes): allocates the workspace once.
+  void init(int n, int neq, int nineq) { allocate(n, neq, nineq); }
+
+  Settings& settings() noexcept { return settings_; }
+  const Settings& settings() const noexcept { return settings_; }
+
+  /// Forget the previous active set (the next solve starts cold).
+  void resetWarmStart() noexcept { previous_count_ = 0; }
+
+  int variables() const noexcept { return n_; }
+  int equalities() const noexcept { return neq_; }
+  int generalRows() const noexcept { return nineq_; }
+
+  /// Solves the problem; bounded work (Settings::max_iterations steps), no allocation.
+  [[nodiscard]] Status solve(const Problem& p, Solution& s) noexcept {
+    s.iterations = 0;
+    s.active_count = 0;
+    s.sides.setZero();
+    Status status = validateAndPrepare(p);
+    if (status != Status::kOptimal) {
+      clearSolution(s);
+      previous_count_ = 0;
+      return status;
+    }
+    status = run(p, s);
+    finish(p, s, status);
+    return status;
+  }
+
+ private:
+  static constexpr int kSlots = detail::addSizes(N, 1);
+  using SlotMatrix = Eigen::Matrix<double, N, kSlots>;
+  using SlotIndexVector = Eigen::Matrix<int, kSlots, 1>;
+  using ConstraintVector = Eigen::Matrix<double, kConstraints, 1>;
+
+  enum : int { kSideInactive = 0, kSideLower = 1, kSideUpper = 2, kSideEquality = 3 };
+
+  void allocate(int n, int neq, int nineq) {
+    n_ = n;
+    neq_ = neq;
+    nineq_ = nineq;
+    const int nc = neq + n + nineq;
+    llt_matrix_.resize(n, n);
+    v_.resize(n);
+    x_.resize(n);
+    w_.resize(n);
+    ax_.resize(nineq);
+    row_norm_.resize(nineq);
+    lo_.resize(nc);
+    hi_.resize(nc);
+    equality_type_.resize(nc);
+    side_.resize(nc);
+    m_.resize(n, n + 1);
+    free_slots_.resize(n + 1);
+    ldl_l_.resize(n, n);
+    ldl_d_.resize(n);
+    act_c_.resize(n);
+    act_slot_.resize(n);
+    act_sigma_.resize(n);
+    act_b_.resize(n);
+    act_mv_.resize(n);
+    lam_.resize(n);
+    lam_star_.resize(n);
+    work_.resize(n);
+    y_.resize(n);
+    previous_c_.resize(n);
+    previous_side_.resize(n);
+    previous_count_ = 0;
+  }
+
+  // ---- data access -------------------------------------------------------------------------
+  // (Zero-row fixed-size matrices have no rows to address; these guards keep them compiling.)
+  static constexpr bool kHasEq = NEq != 0;
+  static constexpr bool kHasIneq = NIneq != 0;
+  double eqRowNorm(const Problem& p, int c) const noexcept {
+    if constexpr (kHasEq) return p.Aeq.row(c).norm();
+    return 1.0;
+  }
+  bool isBound(int c) const noexcept { return c >= neq_ && c < neq_ + n_; }
+  bool isGeneral(int c) const noexcept { return c >= neq_ + n_; }
+
+  // a_c^T x, with the general rows read from the cached A x when `use_cache`.
+  double rowValue(const Problem& p, int c, const Vector& x, bool use_cache) const noexcept {
+    if (c < neq_) {
+      if constexpr (kHasEq) return p.Aeq.row(c).dot(x);
+    }
+    if (c < neq_ + n_) return x(c - neq_);
+    const int j = c - neq_ - n_;
+    if constexpr (kHasIneq) return use_cache ? ax_(j) : p.A.row(j).dot(x);
+    return 0.0;
+  }
+
+  Status validateAndPrepare(const Problem& p) noexcept {
+    if (p.H.rows() != n_ || p.H.cols() != n_ || p.g.size() != n_ || p.Aeq.rows() != neq_ ||
+        p.Aeq.cols() != n_ || p.beq.size() != neq_ || p.lb.size() != n_ || p.ub.size() != n_ ||
+        p.A.rows() != nineq_ || p.A.cols() != n_ || p.lA.size() != nineq_ || p.uA.size() != nineq_) {
+      return Status::kInvalidInput;
+    }
+    if (!p.H.allFinite() || !p.g.allFinite() || !p.Aeq.allFinite() || !p.beq.allFinite() ||
+        !p.A.allFinite()) {
+      return Status::kInvalidInput;
+    }
+    const double inf = settings_.infinity;
+    for (int c = 0; c < neq_ + n_ + nineq_; ++c) {
+      double l = 0.0;
+      double u = 0.0;
+      if (c < neq_) {
+        l = u = p.beq(c);
+      } else if (c < neq_ + n_) {
+        l = p.lb(c - neq_);
+        u = p.ub(c - neq_);
+      } else {
+        l = p.lA(c - neq_ - n_);
+        u = p.uA(c - neq_ - n_);
+      }
+      if (std::isnan(l) || std::isnan(u) || l > u || l >= inf || u <= -inf) return Status::kInvalidInput;
+      const bool has_l = l > -inf;
+      const bool has_u = u < inf;
+      // l = u rows (to rounding) are equalities: sign-free multiplier, never dropped.
+      const bool eq = (c < neq_) || (has_l && has_u && (u - l) <= 1e-14 * (1.0 + std::fabs(l)));
+      equality_type_(c) = eq ? 1 : 0;
+      if (eq) {
+        const double b = 0.5 * (l + u);
+        lo_(c) = b;
+        hi_(c) = b;
+      } else {
+        lo_(c) = has_l ? l : -std::numeric_limits<double>::infinity();
+        hi_(c) = has_u ? u : std::numeric_limits<double>::infinity();
+      }
+    }
+    if constexpr (kHasIneq) {
+      for (int j = 0; j < nineq_; ++j) row_norm_(j) = p.A.row(j).norm();
+    }
+    // H = L L^T.
+    llt_matrix_ = p.H;
+    if (!choleskyInPlace()) return Status::kInvalidInput;
+    // v = L^-1 g                                                                          (D1)
+    v_ = p.g;
+    forwardSolve(0, v_);
+    return Status::kOptimal;
+  }
+
+  // In-place lower Cholesky of llt_matrix_ (left-looking, column oriented). False when H is not
+  // (numerically) positive definite.
+  bool choleskyInPlace() noexcept {
+    auto& a = llt_matrix_;
+    double max_diag = 0.0;
+    for (int j = 0; j < n_; ++j) max_diag = std::fmax(max_diag, std::fabs(a(j, j)));
+    const double floor = 1e-14 * (max_diag > 0.0 ? max_diag : 1.0);
+    for (int j = 0; j < n_; ++j) {
+      const int rest = n_ - j;
+      if (j > 0) {
+        // a(j:n, j) -= L(j:n, 0:j) * L(j, 0:j)^T
+        for (int k = 0; k < j; ++k) {
+          const double ljk = a(j, k);
+          if (ljk != 0.0) a.col(j).segment(j, rest) -= ljk * a.col(k).segment(j, rest);
+        }
+      }
+      const double d = a(j, j);
+      if (!(d > floor)) return false;
+      const double r = std::sqrt(d);
+      a(j, j) = r;
+      if (rest > 1) a.col(j).segment(j + 1, rest - 1) /= r;
+    }
+    return true;
+  }
+
+  // Solves L y = rhs in place, rhs(0..start) known to be zero.
+  template <typename Vec>
+  void forwardSolve(int start, Vec& y) const noexcept {
+    const auto& l = llt_matrix_;
+    for (int i = start; i < n_; ++i) {
+      const double yi = y(i) / l(i, i);
+      y(i) = yi;
+      const int rest = n_ - i - 1;
+      if (yi != 0.0 && rest > 0) y.segment(i + 1, rest) -= yi * l.col(i).segment(i + 1, rest);
+    }
+  }
+
+  void computePrimal() noexcept {
+    // w = v + M_W^T lambda_W, x = -L^-T w                                                 (D2)
+    w_ = v_;
+    for (int k = 0; k < q_; ++k) {
+      if (lam_(k) != 0.0) w_.noalias() += lam_(k) * m_.col(act_slot_(k));
+    }
+    // Solve L^T x' = w, then negate.
+    const auto& l = llt_matrix_;
+    for (int i = n_ - 1; i >= 0; --i) {
+      const int rest = n_ - i - 1;
+      double acc = w_(i);
+      if (rest > 0) acc -= l.col(i).segment(i + 1, rest).dot(x_.segment(i + 1, rest));
+      x_(i) = acc / l(i, i);
+    }
+    x_ = -x_;
+  }
+
+  // m = L^-1 a_c into slot `slot`.
+  void computeM(const Problem& p, int c, int slot) noexcept {
+    auto col = m_.col(slot);
+    if (c < neq_) {
+      if constexpr (kHasEq) col = p.Aeq.row(c).transpose();
+      forwardSolve(0, col);
+    } else if (c < neq_ + n_) {
+      const int j = c - neq_;
+      col.setZero();
+      col(j) = 1.0;
+      forwardSolve(j, col);
+    } else {
+      if constexpr (kHasIneq) col = p.A.row(c - neq_ - n_).transpose();
+      forwardSolve(0, col);
+    }
+  }
+
+  // ---- LDL^T of the Gram matrix G_W = M_W M_W^T ------------------------------------------
+  // Tries to append the row in `slot`. On success the factor grows by one. On (numerical)
+  // linear dependence returns false and leaves y_ = G_W^-1 M_W m (the dependence coefficients).
+  bool tryAppend(int slot) noexcept {
+    const auto m = m_.col(slot);
+    const double s = m.squaredNorm();
+    // work = c = M_W m, then L u = c in place.
+    for (int j = 0; j < q_; ++j) work_(j) = m_.col(act_slot_(j)).dot(m);
+    for (int i = 0; i < q_; ++i) {
+      const double ui = work_(i);
+      const int rest = q_ - i - 1;
+      if (ui != 0.0 && rest > 0) work_.segment(i + 1, rest) -= ui * ldl_l_.col(i).segment(i + 1, rest);
+    }
+    double d = s;
+    for (int j = 0; j < q_; ++j) {
+      const double uj = work_(j);
+      const double lj = uj / ldl_d_(j);
+      d -= uj * lj;
+      y_(j) = lj;
+    }
+    if (q_ < n_ && d > settings_.pivot_tolerance * s && s > 0.0) {
+      for (int j = 0; j < q_; ++j) ldl_l_(q_, j) = y_(j);
+      ldl_l_(q_, q_) = 1.0;
+      ldl_d_(q_) = d;
+      return true;
+    }
+    // y = L^-T (D^-1 u): back substitution with the unit upper L^T.
+    for (int i = q_ - 1; i >= 0; --i) {
+      const int rest = q_ - i - 1;
+      if (rest > 0) y_(i) -= ldl_l_.col(i).segment(i + 1, rest).dot(y_.segment(i + 1, rest));
+    }
+    return false;
+  }
+
+  // Solves G_W lambda = rhs (rhs in lam_star_(0..q)) in place.
+  void ldlSolveInPlace(Vector& z) const noexcept {
+    for (int i = 0; i < q_; ++i) {
+      const double zi = z(i);
+      const int rest = q_ - i - 1;
+      if (zi != 0.0 && rest > 0) z.segment(i + 1, rest) -= zi * ldl_l_.col(i).segment(i + 1, rest);
+    }
+    for (int i = 0; i < q_; ++i) z(i) /= ldl_d_(i);
+    for (int i = q_ - 1; i >= 0; --i) {
+      const int rest = q_ - i - 1;
+      if (rest > 0) z(i) -= ldl_l_.col(i).segment(i + 1, rest).dot(z.segment(i + 1, rest));
+    }
+  }
+
+  // Removes position k of W: rows/columns after k shift up, and the trailing block gets the
+  // rank-one update L33 D3 L33^T + d_k l32 l32^T (Gill, Golub, Murray & Saunders 1974, C1).
+  void removeAt(int k) noexcept {
+    const int c = act_c_(k);
+    side_(c) = kSideInactive;
+    free_slots_(free_count_++) = act_slot_(k);
+    const int tail = q_ - k - 1;
+    // z = l32 (column k below the diagonal), alpha = d_k.
+    for (int r = 0; r < tail; ++r) work_(r) = ldl_l_(k + 1 + r, k);
+    double alpha = ldl_d_(k);
+    // Shift rows k+1.. up by one; columns k+1.. left by one.
+    for (int r = k + 1; r < q_; ++r) {
+      for (int j = 0; j < k; ++j) ldl_l_(r - 1, j) = ldl_l_(r, j);
+      for (int j = k + 1; j < r; ++j) ldl_l_(r - 1, j - 1) = ldl_l_(r, j);
+      ldl_l_(r - 1, r - 1) = 1.0;
+      ldl_d_(r - 1) = ldl_d_(r);
+      act_c_(r - 1) = act_c_(r);
+      act_slot_(r - 1) = act_slot_(r);
+      act_sigma_(r - 1) = act_sigma_(r);
+      act_b_(r - 1) = act_b_(r);
+      act_mv_(r - 1) = act_mv_(r);
+      lam_(r - 1) = lam_(r);
+    }
+    --q_;
+    // Rank-one update of the trailing block [k, q) with alpha * z z^T.
+    for (int j = 0; j < tail; ++j) {
+      const int jj = k + j;
+      const double pj = work_(j);
+      const double dj = ldl_d_(jj);
+      const double dbar = dj + alpha * pj * pj;
+      const double beta = pj * alpha / dbar;
+      alpha = dj * alpha / dbar;
+      ldl_d_(jj) = dbar;
+      for (int r = j + 1; r < tail; ++r) {
+        work_(r) -= pj * ldl_l_(k + r, jj);
+        ldl_l_(k + r, jj) += beta * work_(r);
+      }
+    }
+  }
+
+  void commitAppend(int c, int slot, int sigma, double b, double mv, double lam) noexcept {
+    act_c_(q_) = c;
+    act_slot_(q_) = slot;
+    act_sigma_(q_) = sigma;
+    act_b_(q_) = b;
+    act_mv_(q_) = mv;
+    lam_(q_) = lam;
+    side_(c) = sigma > 0 ? kSideUpper : (sigma < 0 ? kSideLower : kSideEquality);
+    ++q_;
+  }
+
+  // Adds constraint c at `side` to W with lambda_c = 0 when it is independent of W (setup).
+  void addInitial(const Problem& p, int c, int side) noexcept {
+    const int slot = free_slots_(--free_count_);
+    computeM(p, c, slot);
+    if (!tryAppend(slot)) {
+      free_slots_(free_count_++) = slot;
+      return;
+    }
+    const int sigma = side == kSideUpper ? 1 : (side == kSideLower ? -1 : 0);
+    const double b = side == kSideLower ? lo_(c) : hi_(c);
+    commitAppend(c, slot, sigma, b, m_.col(slot).dot(v_), 0.0);
+  }
+
+  // ---- the iteration -----------------------------------------------------------------------
+  Status run(const Problem& p, Solution& s) noexcept {
+    const int nc = neq_ + n_ + nineq_;
+    q_ = 0;
+    free_count_ = n_ + 1;
+    for (int i = 0; i <= n_; ++i) free_slots_(i) = n_ - i;
+    side_.setZero();
+    for (int c = 0; c < nc; ++c) {
+      if (equality_type_(c)) addInitial(p, c, kSideEquality);
+    }
+    if (settings_.warm_start) {
+      for (int k = 0; k < previous_count_; ++k) {
+        const int c = previous_c_(k);
+        const int side = previous_side_(k);
+        if (c >= nc || equality_type_(c) || side_(c) != kSideInactive) continue;
+        if ((side == kSideLower && !std::isfinite(lo_(c))) || (side == kSideUpper && !std::isfinite(hi_(c)))) continue;
+        addInitial(p, c, side);
+      }
+    }
+    const double tol_p = settings_.primal_tolerance;
+    const double tol_d = settings_.dual_tolerance;
+    int iter = 0;
+    for (;;) {
+      if (iter >= settings_.max_iterations) {
+        computePrimal();
+        s.iterations = iter;
+        return Status::kIterationLimit;
+      }
+      ++iter;
+      // (D1): G_W lambda* = -(b_W + M_W v)
+      for (int k = 0; k < q_; ++k) lam_star_(k) = -(act_b_(k) + act_mv_(k));
+      ldlSolveInPlace(lam_star_);
+      // Step from lambda towards lambda*; the first multiplier to change sign blocks.
+      double t_min = 1.0;
+      int blocking = -1;
+      for (int k = 0; k < q_; ++k) {
+        const int sg = act_sigma_(k);
+        if (sg == 0) continue;
+        const double ls = lam_star_(k) * sg;
+        if (ls < -tol_d) {
+          const double l0 = std::fmax(lam_(k) * sg, 0.0);
+          const double t = l0 / (l0 - ls);
+          if (t < t_min || blocking < 0) {
+            t_min = t;
+            blocking = k;
+          }
+        }
+      }
+      if (blocking >= 0) {
+        for (int k = 0; k < q_; ++k) lam_(k) += t_min * (lam_star_(k) - lam_(k));
+        lam_(blocking) = 0.0;
+        removeAt(blocking);
+        continue;
+      }
+      for (int k = 0; k < q_; ++k) {
+        const int sg = act_sigma_(k);
+        const double l = lam_star_(k);
+        lam_(k) = (sg != 0 && l * sg < 0.0) ? 0.0 : l;
+      }
+      computePrimal();
+      if (!std::isfinite(x_(0)) || !x_.allFinite()) {
+        s.iterations = iter;
+        return Status::kNumericalFailure;
+      }
+      // Most violated constraint outside W (score normalised by the row norm).
+      if constexpr (kHasIneq) {
+        if (nineq_ > 0) ax_.noalias() = p.A * x_;
+      }
+      int worst = -1;
+      int worst_sigma = 0;
+      double worst_score = 0.0;
+      for (int c = 0; c < nc; ++c) {
+        if (side_(c) != kSideInactive) continue;
+        const bool general = isGeneral(c);
+        const double val = rowValue(p, c, x_, true);
+        double viol = 0.0;
+        int sigma = 0;
+        if (val > hi_(c)) {
+          viol = val - hi_(c);
+          sigma = 1;
+          if (viol <= tol_p * (1.0 + std::fabs(hi_(c)))) continue;
+        } else if (val < lo_(c)) {
+          viol = lo_(c) - val;
+          sigma = -1;
+          if (viol <= tol_p * (1.0 + std::fabs(lo_(c)))) continue;
+        } else {
+          continue;
+        }
+        double norm = 1.0;
+        if (general) norm = row_norm_(c - neq_ - n_);
+        else if (c < neq_) norm = eqRowNorm(p, c);
+        const double score = viol / (norm > 0.0 ? norm : 1.0);
+        if (score > worst_score) {
+          worst_score = score;
+          worst = c;
+          worst_sigma = sigma;
+        }
+      }
+      if (worst < 0) {
+        if (settings_.refine) refine(p);
+        s.iterations = iter;
+        return Status::kOptimal;
+      }
+      const Status add = addViolated(p, worst, worst_sigma, iter);
+      if (add != Status::kOptimal) {
+        computePrimal();
+        s.iterations = iter;
+        return add;
+      }
+    }
+  }
+
+  // Adds violated constraint c (sigma = +1: above its upper side, -1: below its lower side).
+  Status addViolated(const Problem& p, int c, int sigma, int& iter) noexcept {
+    const int slot = free_slots_(--free_count_);
+    computeM(p, c, slot);
+    const double mv = m_.col(slot).dot(v_);
+    const bool eq = equality_type_(c) != 0;
+    const double b = sigma > 0 ? hi_(c) : lo_(c);
+    double lam_c = 0.0;
+    for (;;) {
+      if (tryAppend(slot)) {
+        commitAppend(c, slot, eq ? 0 : sigma, b, mv, lam_c);
+        return Status::kOptimal;
+      }
+      // Linearly dependent: move along lambda_W -= sigma t y, lambda_c += sigma t (x fixed).
+      double t_min = 0.0;
+      int blocking = -1;
+      for (int k = 0; k < q_; ++k) {
+        const int sg = act_sigma_(k);
+        if (sg == 0) continue;
+        const double dl = -sigma * y_(k) * sg;  // rate of change of sg * lambda_k
+        if (dl < -1e-14) {
+          const double t = std::fmax(lam_(k) * sg, 0.0) / (-dl);
+          if (blocking < 0 || t < t_min) {
+            t_min = t;
+            blocking = k;
+          }
+        }
+      }
+      if (blocking < 0) {
+        free_slots_(free_count_++) = slot;
+        return Status::kInfeasible;
+      }
+      for (int k = 0; k < q_; ++k) lam_(k) -= sigma * t_min * y_(k);
+      lam_c += sigma * t_min;
+      lam_(blocking) = 0.0;
+      removeAt(blocking);
+      if (++iter >= settings_.max_iterations) {
+        free_slots_(free_count_++) = slot;
+        return Status::kIterationLimit;
+      }
+    }
+  }
+
+  // One step of iterative refinement of (D1): G_W dlambda = A_W x - b_W.
+  void refine(const Problem& p) noexcept {
+    if (q_ == 0) return;
+    for (int k = 0; k < q_; ++k) lam_star_(k) = rowValue(p, act_c_(k), x_, false) - act_b_(k);
+    ldlSolveInPlace(lam_star_);
+    for (int k = 0; k < q_; ++k) lam_(k) += lam_star_(k);
+    computePrimal();
+  }
+
+  void clearSolution(Solution& s) const noexcept {
+    s.x.setZero();
+    s.y_eq.setZero();
+    s.z_bound.setZero();
+    s.z_general.setZero();
+    s.objective = std::numeric_limits<double>::quiet_NaN();
+    s.primal_residual = std::numeric_limits<double>::quiet_NaN();
+  }
+
+  void finish(const Problem& p, Solution& s, Status status) noexcept {
+    s.x = x_;
+    s.y_eq.setZero();
+    s.z_bound.setZero();
+    s.z_general.setZero();
+    s.active_count = q_;
+    previous_count_ = 0;
+    for (int k = 0; k < q_; ++k) {
+      const int c = act_c_(k);
+      s.active_set(k) = c;
+      s.sides(c) = side_(c);
+      if (c < neq_) {
+        s.y_eq(c) = lam_(k);
+      } else if (c < neq_ + n_) {
+        s.z_bound(c - neq_) = lam_(k);
+      } else {
+        s.z_general(c - neq_ - n_) = lam_(k);
+      }
+      if (status != Status::kInfeasible && !equality_type_(c)) {
+        previous_c_(previous_count_) = c;
+        previous_side_(previous_count_) = side_(c);
+        ++previous_count_;
+      }
+    }
+    // objective = 1/2 |L^T x|^2 + g^T x
+    w_.noalias() = llt_matrix_.template triangularView<Eigen::Lower>().transpose() * x_;
+    s.objective = 0.5 * w_.squaredNorm() + p.g.dot(x_);
+    double worst = 0.0;
+    if constexpr (kHasIneq) {
+      if (nineq_ > 0) ax_.noalias() = p.A * x_;
+    }
+    for (int c = 0; c < neq_ + n_ + nineq_; ++c) {
+      const double val = rowValue(p, c, x_, true);
+      worst = std::fmax(worst, std::fmax(val - hi_(c), lo_(c) - val));
+    }
+    s.primal_residual = worst;
+    if (status == Status::kOptimal && !x_.allFinite()) previous_count_ = 0;
+  }
+
+  Settings settings_{};
+  int n_ = 0;
+  int neq_ = 0;
+  int nineq_ = 0;
+  int q_ = 0;
+  int free_count_ = 0;
+  int previous_count_ = 0;
+
+  Matrix llt_matrix_;  // lower triangle: L with H = L L^T
+  Vector v_, x_, w_;
+  IneqVector ax_, row_norm_;
+  ConstraintVector lo_, hi_;
+  ConstraintIntVector equality_type_, side_;
+  SlotMatrix m_;  // columns m_i = L^-1 a_i, addressed by slot
+  SlotIndexVector free_slots_;
+  Matrix ldl_l_;  // unit lower factor of G_W (q x q used)
+  Vector ldl_d_;
+  IndexVector act_c_, act_slot_, act_sigma_;
+  Vector act_b_, act_mv_, lam_, lam_star_, work_, y_;
+  IndexVector previous_c_, previous_side_;
+};
+
+}  // namespace prescient::qp

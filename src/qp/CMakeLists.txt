@@ -1,0 +1,4 @@
+# qp: dense dual active-set QP solver (header-only template + status names).
+target_sources(prescient_runtime PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/status.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/instantiation_check.cpp)
