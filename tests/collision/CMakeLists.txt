@@ -1,0 +1,1 @@
+prescient_add_test(collision_test SOURCES collision_test.cpp)
