@@ -19,6 +19,20 @@ set(CMAKE_C_COMPILER ${PRESCIENT_TARGET_TRIPLE}-gcc)
 set(CMAKE_CXX_COMPILER ${PRESCIENT_TARGET_TRIPLE}-g++)
 set(CMAKE_LIBRARY_ARCHITECTURE ${PRESCIENT_TARGET_TRIPLE})
 
+# Debian 12's aarch64-linux-gnu-g++ 12.2 crashes (internal compiler error in
+# vect_transform_reduction, tree-vect-loop.cc:7457) at -O3 on the QP's
+# ActiveSetQp<6,2,4>::finish (include/prescient/qp/active_set_qp.hpp) in the
+# loop vectorizer; the x86-64 g++ 12.2 compiles the same code. Turning off only
+# loop vectorization avoids the crashing pass; SLP vectorization and Eigen's
+# explicit NEON kernels stay on. Set PRESCIENT_AARCH64_LOOP_VECTORIZE=ON to
+# re-enable it with a fixed compiler.
+option(PRESCIENT_AARCH64_LOOP_VECTORIZE "Allow GCC loop vectorization on aarch64" OFF)
+list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES PRESCIENT_AARCH64_LOOP_VECTORIZE)
+if(NOT PRESCIENT_AARCH64_LOOP_VECTORIZE)
+  set(CMAKE_C_FLAGS_INIT "-fno-tree-loop-vectorize")
+  set(CMAKE_CXX_FLAGS_INIT "-fno-tree-loop-vectorize")
+endif()
+
 if(NOT PRESCIENT_ARM64_SYSROOT)
   if(DEFINED ENV{PRESCIENT_ARM64_SYSROOT})
     set(PRESCIENT_ARM64_SYSROOT "$ENV{PRESCIENT_ARM64_SYSROOT}")
