@@ -6,7 +6,7 @@
 // skips pairs whose bounding spheres are farther apart than the influence
 // distance d_i, queries FCL for the distance and witness points of the rest,
 // and for every pair closer than d_i writes one velocity-damper row
-//     n^T (J_pB - J_pA) qdot >= -xi (d - d_s) / (d_i - d_s)
+//     n^T (J_pB - J_pA) qdot >= min(0, -xi (d - d_s) / (d_i - d_s))
 // (n: unit vector from A's witness point to B's; witness points fixed on
 // their links for the Jacobians).
 //
@@ -110,6 +110,7 @@ class SelfCollision {
   fcl::Transform3d world_[kCapsules];
   Eigen::Vector3d seg_a_[kCapsules], seg_b_[kCapsules];
   typename Kinematics::PointJacobian Ja_, Jb_;
+  Eigen::Matrix<double, 1, kVelocities> row_;
 };
 
 // ---------------------------------------------------------------------------
@@ -187,6 +188,12 @@ Status SelfCollision<Robot, kMaxRows>::update(const Kinematics& kin, Rows& rows,
     Eigen::Vector3d n = pb - pa;
     if (std::abs(d) > 1e-12) n /= d;
     else n = (world_[p.b].translation() - world_[p.a].translation()).normalized();
+    // The pair's distance rate as a row: nothing the QP can act on when the
+    // row vanishes (the pair moves rigidly to first order), so no row then.
+    (void)kin.pointJacobian(caps[p.a].body, pa, Ja_);
+    (void)kin.pointJacobian(caps[p.b].body, pb, Jb_);
+    row_.noalias() = n.transpose() * (Jb_ - Ja_);
+    if (row_.squaredNorm() < 1e-18) continue;
     int slot = rows.count;
     if (slot == kMaxRows) {
       // Full: replace the farthest row if this pair is closer.
@@ -199,10 +206,12 @@ Status SelfCollision<Robot, kMaxRows>::update(const Kinematics& kin, Rows& rows,
     } else {
       ++rows.count;
     }
-    (void)kin.pointJacobian(caps[p.a].body, pa, Ja_);
-    (void)kin.pointJacobian(caps[p.b].body, pb, Jb_);
-    rows.A.row(slot).noalias() = n.transpose() * (Jb_ - Ja_);
-    rows.lower[slot] = -xi * (d - ds) / (di - ds);
+    rows.A.row(slot) = row_;
+    // Below d_s the damper only forbids approaching (rate >= 0) instead of
+    // demanding separation: pairs that start closer than d_s (e.g. the thighs
+    // of the standing iCub, 6 mm apart, on a closed chain through the fixed
+    // feet) could not separate, and demanding it would make the QP infeasible.
+    rows.lower[slot] = std::min(0.0, -xi * (d - ds) / (di - ds));
     rows.pair[slot] = k;
     rows.distance[slot] = d;
   }
