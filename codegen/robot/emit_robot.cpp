@@ -86,7 +86,9 @@ std::string emitRobotHeader(const GenRobot& r, const std::string& ns, const std:
     << "  static constexpr int kBodies = " << ns << "::kBodies;\n"
     << "  static constexpr int kFrames = " << ns << "::kFrames;\n"
     << "  static constexpr int kCapsules = " << ns << "::kCapsules;\n"
-    << "  static constexpr int kCollisionPairs = " << ns << "::kCollisionPairs;\n"
+    << "  static constexpr int kCollisionPairs = " << ns << "::kCollisionPairs;\n";
+  for (const GenFrame& f : r.frames) o << "  static constexpr int kFrame" << f.role << " = " << ns << "::kFrame" << f.role << ";\n";
+  o
     << "  static constexpr const model::Body* bodies() { return kBodyTable; }\n"
     << "  static constexpr const model::Joint* joints() { return kJointTable; }\n"
     << "  static constexpr const model::Frame* frames() { return kFrameTable; }\n"

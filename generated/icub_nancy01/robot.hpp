@@ -379,6 +379,13 @@ struct Robot {
   static constexpr int kFrames = icub_nancy01::kFrames;
   static constexpr int kCapsules = icub_nancy01::kCapsules;
   static constexpr int kCollisionPairs = icub_nancy01::kCollisionPairs;
+  static constexpr int kFrameLeftHand = icub_nancy01::kFrameLeftHand;
+  static constexpr int kFrameRightHand = icub_nancy01::kFrameRightHand;
+  static constexpr int kFrameLeftSole = icub_nancy01::kFrameLeftSole;
+  static constexpr int kFrameRightSole = icub_nancy01::kFrameRightSole;
+  static constexpr int kFrameHead = icub_nancy01::kFrameHead;
+  static constexpr int kFrameChest = icub_nancy01::kFrameChest;
+  static constexpr int kFrameRoot = icub_nancy01::kFrameRoot;
   static constexpr const model::Body* bodies() { return kBodyTable; }
   static constexpr const model::Joint* joints() { return kJointTable; }
   static constexpr const model::Frame* frames() { return kFrameTable; }
