@@ -66,7 +66,12 @@ done
 
 # .su line: <file>:<line>:<column>:<function>\t<bytes>\t<static|dynamic|dynamic,bounded>
 # -> bytes \t kind \t function \t location, one per function (largest kept).
-table="$(awk -F'\t' -v src="$source_dir" '
+table="$(awk -F'\t' -v src="$source_dir" -v objdir="$objdir/" '
+  FNR == 1 {
+    obj = FILENAME
+    if (index(obj, objdir) == 1) obj = substr(obj, length(objdir) + 1)
+    sub(/\.su$/, "", obj)
+  }
   NF >= 3 {
     if (!match($1, /:[0-9]+:[0-9]+:/)) next
     loc = substr($1, 1, RSTART + RLENGTH - 2)
@@ -75,8 +80,9 @@ table="$(awk -F'\t' -v src="$source_dir" '
     if (src != "" && index(loc, src "/") == 1) loc = substr(loc, length(src) + 2)
     key = fn "\t" loc
     if (!(key in bytes) || $2 + 0 > bytes[key]) { bytes[key] = $2 + 0; kind[key] = $3 }
+    if (index(" " objs[key] " ", " " obj " ") == 0) objs[key] = (objs[key] == "" ? obj : objs[key] " " obj)
   }
-  END { for (k in bytes) printf "%d\t%s\t%s\n", bytes[k], kind[k], k }
+  END { for (k in bytes) printf "%d\t%s\t%s\t%s\n", bytes[k], kind[k], k, objs[k] }
 ' "${su_files[@]}" | LC_ALL=C sort -t"$(printf '\t')" -k1,1nr -k3,3)"
 
 if [ -z "$table" ]; then
@@ -91,13 +97,13 @@ printf '%s\n' "$table" | head -n "$top" | awk -F'\t' '{ printf "  %7d  %-16s %s 
 printf '%s\n' "$table" | head -n 1 | awk -F'\t' '{ printf "largest: %d bytes (%s) in %s (%s)\n", $1, $2, $3, $4 }'
 
 status=0
-while IFS=$'\t' read -r bytes kind fn loc; do
+while IFS=$'\t' read -r bytes kind fn loc objs; do
   if [ "$kind" = "dynamic" ]; then
-    echo "stack-usage: FAIL: $fn ($loc) has unbounded dynamic stack use (alloca or a variable-length array?)" >&2
+    echo "stack-usage: FAIL: $fn ($loc; compiled in $objs) has unbounded dynamic stack use (alloca or a variable-length array?)" >&2
     status=1
   fi
   if [ "$bytes" -gt "$threshold" ]; then
-    echo "stack-usage: FAIL: $fn ($loc) uses $bytes bytes of stack, more than the $threshold allowed" >&2
+    echo "stack-usage: FAIL: $fn ($loc; compiled in $objs) uses $bytes bytes of stack, more than the $threshold allowed" >&2
     status=1
   fi
 done <<< "$table"
