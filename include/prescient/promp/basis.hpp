@@ -69,6 +69,65 @@ inline void evaluateBasis(double phase, double width, Eigen::MatrixBase<Derived>
   out *= 1.0 / sum;
 }
 
+/// phi(v0 + h delta) for h = 0 .. cols-1 into the columns of `out` (m x cols),
+/// the same values as evaluateBasis() (to ~1e-13) at a fraction of the cost:
+/// along evenly spaced phases each Gaussian follows a constant-ratio
+/// recurrence, b_c(v + delta) = b_c(v) rho_c, rho_c <- rho_c exp(-delta^2/w^2),
+/// rho_c = exp(-(2 (v - c_c) delta + delta^2) / (2 w^2)), so a column costs one
+/// vectorised product and a renormalisation, no exp(). The recurrence restarts
+/// from an exact column whenever any factor could have grown by e^40 (so a
+/// Gaussian flushed to zero stays negligible). Phases past 1 are clamped: the
+/// remaining columns repeat phi(1). At most 64 basis functions for the fast path.
+template <class Derived>
+inline void evaluateBasisSeries(double v0, double delta, double width, Eigen::MatrixBase<Derived>& out) noexcept {
+  constexpr int kRows = Derived::RowsAtCompileTime;
+  constexpr int kMaxRows = kRows == Eigen::Dynamic ? 64 : kRows;
+  const int m = int(out.rows());
+  const int cols = int(out.cols());
+  if (cols == 0) return;
+  if (m == 1 || m > kMaxRows || !(delta >= 0.0) || !(v0 >= 0.0)) {  // rare cases: column by column
+    for (int h = 0; h < cols; ++h) {
+      auto col = out.col(h);
+      evaluateBasis(v0 + double(h) * (delta >= 0.0 ? delta : 0.0), width, col);
+    }
+    return;
+  }
+  const double d = 1.0 / double(m - 1);
+  const double inv2w2 = 1.0 / (2.0 * width * width);
+  const double growth = 2.0 * delta * inv2w2;  // log-growth bound of any rho_c per column
+  int block = growth > 0.0 ? int(40.0 / growth) : cols;
+  if (block < 1) block = 1;
+  const double kappa = std::exp(-2.0 * delta * delta * inv2w2);
+  const double sigma = std::exp(2.0 * d * delta * inv2w2);
+  Eigen::Matrix<double, kRows, 1, Eigen::ColMajor, kMaxRows, 1> rho(m);
+  int h = 0;
+  while (h < cols) {
+    const double v = v0 + double(h) * delta;
+    if (v > 1.0) break;
+    auto anchor = out.col(h);
+    evaluateBasis(v, width, anchor);
+    const int end = h + block < cols ? h + block : cols;
+    if (end > h + 1) {
+      double r = std::exp(-(2.0 * v * delta + delta * delta) * inv2w2);
+      for (int c = 0; c < m; ++c, r *= sigma) rho(c) = r;
+    }
+    int k = h + 1;
+    for (; k < end; ++k) {
+      if (v0 + double(k) * delta > 1.0) break;
+      out.col(k) = out.col(k - 1).cwiseProduct(rho);
+      rho *= kappa;
+      out.col(k) *= 1.0 / out.col(k).sum();
+    }
+    h = k;
+    if (k < end) break;  // phase passed 1 inside the block
+  }
+  if (h < cols) {  // past phase 1: phi(1) for the rest
+    auto col = out.col(h);
+    evaluateBasis(1.0, width, col);
+    for (int k = h + 1; k < cols; ++k) out.col(k) = out.col(h);
+  }
+}
+
 /// Direct formula, one exp() per centre: the test oracle and the host trainer's cross-check.
 template <class Derived>
 inline void evaluateBasisDirect(double phase, double width, Eigen::MatrixBase<Derived>& out) noexcept {

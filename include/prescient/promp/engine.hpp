@@ -171,19 +171,25 @@ class Engine {
     out.phase = v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
     evaluateBasis(v, set_->basisWidth, phi_);
     out.command.noalias() = muHat_.transpose() * phi_;  // (S24) y = Phi(t) mu^
-    for (int h = 0; h < H; ++h) {
-      const double vh = (time + double(h + 1) * step - t0_) / duration_;
-      if (vh > 1.0) out.phaseClamped = true;
-      auto col = phiH_.col(h);
-      evaluateBasis(vh, set_->basisWidth, col);
-    }
-    out.horizon.noalias() = muHat_.transpose() * phiH_;
+    const double vEnd = (time + double(H) * step - t0_) / duration_;
+    if (vEnd > 1.0) out.phaseClamped = true;
+    evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basisWidth, phiH_);
+    out.horizon.noalias() = muHat_.transpose().lazyProduct(phiH_);  // coefficient-based: no GEMM blocking on the stack
     return Status::kOk;
   }
 
   /// query() at the last observation's time + `ahead`.
   [[nodiscard]] Status queryAhead(double ahead, double step, Prediction& out) noexcept {
     return query(lastTime_ + ahead, step, out);
+  }
+
+  /// Building blocks of observe(), public for benchmarks and tests only (they
+  /// change the state without the state machine's checks):
+  /// the S17 distance update of all K tasks for one observation at t* ...
+  void stepRecognitionDistance(double tStar, const Vector& y) noexcept { accumulateDistance(tStar, y); }
+  /// ... and the S19-S23 conditioning of all N trajectories (needs a recognised task).
+  void stepCondition(double tStar, const Vector& y) noexcept {
+    if (mode_ == Mode::kPredicting) condition(tStar, y);
   }
 
   Mode mode() const noexcept { return mode_; }

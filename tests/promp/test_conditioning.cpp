@@ -1,0 +1,133 @@
+// S13 basis and S19-S23 conditioning against independent dense computations.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "prescient/promp/basis.hpp"
+#include "prescient/promp/conditioning.hpp"
+
+namespace {
+using prescient::promp::conditionScalar;
+using prescient::promp::evaluateBasis;
+using prescient::promp::evaluateBasisDirect;
+using prescient::promp::evaluateBasisSeries;
+
+TEST(Basis, RecurrenceMatchesDirectFormula) {
+  for (int m : {2, 5, 20, 25, 60}) {
+    for (double widthFactor : {0.1, 0.3, 1.0, 3.0, 10.0}) {
+      const double w = widthFactor / (m - 1);
+      Eigen::VectorXd a(m), b(m);
+      for (int i = 0; i <= 400; ++i) {
+        const double v = -0.1 + 1.2 * i / 400.0;
+        evaluateBasis(v, w, a);
+        evaluateBasisDirect(v, w, b);
+        ASSERT_NEAR(a.sum(), 1.0, 1e-12);
+        ASSERT_LE((a - b).cwiseAbs().maxCoeff(), 1e-12) << "m " << m << " w " << w << " v " << v;
+        ASSERT_GE(a.minCoeff(), 0.0);
+      }
+    }
+  }
+}
+
+TEST(Basis, SeriesMatchesDirectFormulaAlongTheHorizon) {
+  for (int m : {3, 20, 25}) {
+    for (double widthFactor : {0.25, 1.0, 3.0}) {
+      const double w = widthFactor / (m - 1);
+      for (double v0 : {-0.05, 0.0, 0.3, 0.95}) {
+        for (double delta : {0.0, 0.001, 0.0025, 0.05}) {
+          Eigen::MatrixXd series(m, 100);
+          evaluateBasisSeries(v0, delta, w, series);
+          Eigen::VectorXd b(m);
+          for (int h = 0; h < 100; ++h) {
+            evaluateBasisDirect(v0 + h * delta, w, b);
+            ASSERT_LE((series.col(h) - b).cwiseAbs().maxCoeff(), 1e-12)
+                << "m " << m << " w " << w << " v0 " << v0 << " delta " << delta << " h " << h;
+          }
+        }
+      }
+    }
+  }
+}
+
+// Dense batch Gaussian conditioning on all observations at once (the oracle):
+// mu^ = mu + Sigma Phi' (R + Phi Sigma Phi')^-1 (y - Phi mu), Sigma^ = Sigma - Sigma Phi' (.)^-1 Phi Sigma.
+void batchCondition(const Eigen::VectorXd& mu, const Eigen::MatrixXd& sigma, const Eigen::MatrixXd& phi,
+                    const Eigen::VectorXd& y, double var, Eigen::VectorXd& muOut, Eigen::MatrixXd& sigmaOut) {
+  const Eigen::MatrixXd s = phi * sigma * phi.transpose() + var * Eigen::MatrixXd::Identity(phi.rows(), phi.rows());
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(s);
+  const Eigen::MatrixXd sp = sigma * phi.transpose();
+  muOut = mu + sp * ldlt.solve(y - phi * mu);
+  sigmaOut = sigma - sp * ldlt.solve(sp.transpose());
+}
+
+template <int M>
+void randomPrior(std::mt19937& rng, Eigen::Matrix<double, M, 1>& mu, Eigen::Matrix<double, M, M>& sigma) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::Matrix<double, M, M> a;
+  for (int i = 0; i < M; ++i) {
+    mu(i) = g(rng);
+    for (int j = 0; j < M; ++j) a(i, j) = g(rng);
+  }
+  sigma = 0.05 * a * a.transpose() / M + 1e-4 * Eigen::Matrix<double, M, M>::Identity();
+}
+
+TEST(Conditioning, SequentialEqualsBatch) {
+  constexpr int M = 20;
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::Matrix<double, M, 1> mu, s;
+    Eigen::Matrix<double, M, M> sigma;
+    randomPrior<M>(rng, mu, sigma);
+    const Eigen::VectorXd mu0 = mu;
+    const Eigen::MatrixXd sigma0 = sigma;
+    const int t = 5 + trial * 3;
+    const double var = 1e-3 * (1 + trial);
+    Eigen::MatrixXd phi(t, M);
+    Eigen::VectorXd y(t);
+    Eigen::Matrix<double, M, 1> b;
+    for (int i = 0; i < t; ++i) {
+      evaluateBasis(u(rng), 1.0 / (M - 1), b);
+      phi.row(i) = b.transpose();
+      y(i) = u(rng) - 0.5;
+      ASSERT_TRUE(conditionScalar<M>(mu, sigma, b, y(i), var, s));
+    }
+    Eigen::VectorXd muB;
+    Eigen::MatrixXd sigmaB;
+    batchCondition(mu0, sigma0, phi, y, var, muB, sigmaB);
+    EXPECT_LE((Eigen::VectorXd(mu) - muB).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    EXPECT_LE((Eigen::MatrixXd(sigma) - sigmaB).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    EXPECT_EQ(Eigen::MatrixXd(sigma), Eigen::MatrixXd(sigma.transpose()));
+  }
+}
+
+TEST(Conditioning, StaysSymmetricPsdAfterTenThousandObservations) {
+  constexpr int M = 25;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::Matrix<double, M, 1> mu, s, b;
+  Eigen::Matrix<double, M, M> sigma;
+  randomPrior<M>(rng, mu, sigma);
+  for (int i = 0; i < 10000; ++i) {
+    evaluateBasis(u(rng), 0.5 / (M - 1), b);
+    ASSERT_TRUE(conditionScalar<M>(mu, sigma, b, u(rng), 1e-6, s));
+  }
+  ASSERT_EQ(Eigen::MatrixXd(sigma), Eigen::MatrixXd(sigma.transpose()));
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sigma);
+  const double trace = sigma.trace();
+  EXPECT_GT(trace, 0.0);
+  EXPECT_GE(es.eigenvalues().minCoeff(), -1e-12 * trace);
+  EXPECT_TRUE(mu.allFinite());
+}
+
+TEST(Conditioning, RejectsNonPositiveInnovationVariance) {
+  constexpr int M = 4;
+  Eigen::Matrix<double, M, 1> mu = Eigen::Matrix<double, M, 1>::Ones(), s, b;
+  Eigen::Matrix<double, M, M> sigma = Eigen::Matrix<double, M, M>::Zero();
+  b.setConstant(0.25);
+  EXPECT_FALSE(conditionScalar<M>(mu, sigma, b, 3.0, 0.0, s));
+  EXPECT_EQ(mu, (Eigen::Matrix<double, M, 1>::Ones()));
+}
+
+}  // namespace

@@ -1,0 +1,257 @@
+// The run-time engine on synthetic tasks drawn from known weight
+// distributions: recognition (S17), time modulation (S18), conditioning
+// against a dense batch oracle (S19-S23), bad input, fall-back (S29), and
+// zero heap allocations per observation and per query.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+
+#include "prescient/promp/engine.hpp"
+#include "support/alloc_counter.hpp"
+#include "synthetic.hpp"
+
+namespace {
+using namespace prescient::promp;
+using Sizes = PrimitiveSizes</*K*/ 5, /*N*/ 6, /*m*/ 15, /*A*/ 9, /*S*/ 21, /*O*/ 64, /*H*/ 20>;
+using E = Engine<Sizes>;
+using W = Eigen::Matrix<double, Sizes::kBasis, Sizes::kTrajectories>;
+constexpr double kDt = 0.02;  // 50 Hz observations
+constexpr double kStill = 0.5;
+
+E::Settings syntheticSettings() {
+  E::Settings s;
+  s.onsetSpeed = 0.02;
+  s.endSpeed = 0.01;
+  s.catchUpPerObservation = Sizes::kMaxObservations;
+  s.observationStd.setConstant(0.005);
+  return s;
+}
+
+struct Fixture : ::testing::Test {
+  void SetUp() override {
+    set = test::makeSyntheticSet<Sizes>(1234);
+    engine = std::make_unique<E>();
+    pred = std::make_unique<E::Prediction>();
+    ASSERT_EQ(engine->init(*set, syntheticSettings()), Status::kOk);
+  }
+  /// Observation i of a motion of weights w and duration d starting at kStill.
+  E::Vector at(const W& w, int i, double d) const { return test::evaluate<Sizes>(*set, w, i * kDt, kStill, d); }
+  std::unique_ptr<PrimitiveSet<Sizes>> set;
+  std::unique_ptr<E> engine;
+  std::unique_ptr<E::Prediction> pred;
+};
+
+TEST_F(Fixture, RecognisesTaskAndRecoversTimeModulation) {
+  std::mt19937 rng(99);
+  const int trials = 300;
+  int correctTask = 0, alphaWithinStep = 0, alphaExact = 0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int k = trial % Sizes::kTasks;
+    const int a = int(rng() % unsigned(set->alphaCount[k]));
+    const double duration = set->alphas[k][a] * set->meanDuration[k];
+    const W w = test::sampleWeights<Sizes>(*set, k, rng);
+    ASSERT_EQ(engine->init(*set, syntheticSettings()), Status::kOk);
+    for (int i = 0; i * kDt < kStill + 1.5 && engine->mode() != Mode::kPredicting; ++i)
+      ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+    ASSERT_EQ(engine->mode(), Mode::kPredicting) << "trial " << trial;
+    EXPECT_NEAR(engine->motionStart(), kStill, 1e-9);
+    if (engine->task() == k) ++correctTask;
+    if (std::abs(engine->alpha() - set->alphas[k][a]) <= 0.05 + 1e-9) ++alphaWithinStep;
+    if (engine->alphaIndex() == a) ++alphaExact;
+  }
+  RecordProperty("alpha_exact", alphaExact);
+  EXPECT_GE(correctTask, int(0.99 * trials));
+  EXPECT_GE(alphaWithinStep, int(0.99 * trials)) << "exact " << alphaExact;
+}
+
+TEST_F(Fixture, EngineConditioningEqualsBatchOracle) {
+  std::mt19937 rng(5);
+  const int k = 2, a = 6;
+  const double duration = set->alphas[k][a] * set->meanDuration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  int i = 0;
+  for (; i * kDt < kStill + 1.8; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  ASSERT_EQ(engine->mode(), Mode::kPredicting);
+  ASSERT_EQ(engine->task(), k);
+  ASSERT_EQ(engine->backlog(), 0);
+  const double t0 = engine->motionStart(), d = engine->motionDuration();
+  const int first = int(std::lround(t0 / kDt));
+  const int count = i - first;
+  EXPECT_EQ(int(engine->counters().conditioned), count);
+  constexpr int M = Sizes::kBasis;
+  Eigen::MatrixXd phi(count, M);
+  Eigen::Matrix<double, M, 1> b;
+  for (int r = 0; r < count; ++r) {
+    evaluateBasisDirect((first + r) * kDt - t0 < 0 ? 0.0 : ((first + r) * kDt - t0) / d, set->basisWidth, b);
+    phi.row(r) = b.transpose();
+  }
+  const double var = syntheticSettings().observationStd(0) * syntheticSettings().observationStd(0);
+  for (int n = 0; n < Sizes::kTrajectories; ++n) {
+    Eigen::VectorXd mu(M), y(count);
+    Eigen::MatrixXd sigma(M, M);
+    for (int c = 0; c < M; ++c) {
+      mu(c) = set->meanWeights[k][n][c];
+      for (int q = 0; q < M; ++q) sigma(c, q) = set->covWeights[k][n][c * M + q];
+    }
+    for (int r = 0; r < count; ++r) y(r) = at(w, first + r, duration)(n);
+    const Eigen::MatrixXd s = phi * sigma * phi.transpose() + var * Eigen::MatrixXd::Identity(count, count);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(s);
+    const Eigen::MatrixXd sp = sigma * phi.transpose();
+    const Eigen::VectorXd muB = mu + sp * ldlt.solve(y - phi * mu);
+    const Eigen::MatrixXd sigmaB = sigma - sp * ldlt.solve(sp.transpose());
+    EXPECT_LE((Eigen::VectorXd(engine->conditionedMeans().col(n)) - muB).cwiseAbs().maxCoeff(), 1e-9) << n;
+    EXPECT_LE((Eigen::MatrixXd(engine->conditionedCovariance(n)) - sigmaB).cwiseAbs().maxCoeff(), 1e-9) << n;
+  }
+  // The query is Phi(t) mu^ (S24) at the asked time and along the horizon.
+  ASSERT_EQ(engine->query(t0 + 0.3 * d, 0.05, *pred), Status::kOk);
+  ASSERT_TRUE(pred->predicted);
+  evaluateBasisDirect(0.3, set->basisWidth, b);
+  EXPECT_LE((pred->command - engine->conditionedMeans().transpose() * b).cwiseAbs().maxCoeff(), 1e-12);
+  evaluateBasisDirect((0.3 * d + 20 * 0.05) / d, set->basisWidth, b);
+  EXPECT_LE((pred->horizon.col(19) - engine->conditionedMeans().transpose() * b).cwiseAbs().maxCoeff(), 1e-12);
+  // ... and after conditioning on the true motion it predicts the rest well.
+  ASSERT_EQ(engine->query(t0 + 0.8 * d, 0.0, *pred), Status::kOk);
+  EXPECT_LE((pred->command - at(w, int(std::lround((t0 + 0.8 * d) / kDt)), duration)).cwiseAbs().maxCoeff(), 0.03);
+}
+
+TEST_F(Fixture, BadInputIsRejectedCountedAndNeverConditioned) {
+  std::mt19937 rng(8);
+  const int k = 1;
+  const double duration = set->meanDuration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  int i = 0;
+  for (; i * kDt < kStill + 1.2; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  ASSERT_EQ(engine->mode(), Mode::kPredicting);
+  const auto conditioned = engine->counters().conditioned;
+  const E::Means before = engine->conditionedMeans();
+  E::Vector bad = at(w, i, duration);
+  bad(3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(engine->observe(i * kDt, bad), Status::kRejectedNonFinite);
+  bad(3) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(engine->observe(i * kDt, bad), Status::kRejectedNonFinite);
+  EXPECT_EQ(engine->observe(std::numeric_limits<double>::quiet_NaN(), at(w, i, duration)), Status::kRejectedNonFinite);
+  EXPECT_EQ(engine->counters().rejectedNonFinite, 3u);
+  // older than (or as old as) the last accepted observation: ignored and counted
+  EXPECT_EQ(engine->observe((i - 1) * kDt, at(w, i, duration)), Status::kIgnoredStale);
+  EXPECT_EQ(engine->observe((i - 5) * kDt, at(w, i - 5, duration)), Status::kIgnoredStale);
+  EXPECT_EQ(engine->counters().ignoredStale, 2u);
+  EXPECT_EQ(engine->counters().conditioned, conditioned);
+  EXPECT_EQ(engine->conditionedMeans(), before);
+  EXPECT_EQ(engine->mode(), Mode::kPredicting);
+  // the time stamp may also come in nanoseconds
+  EXPECT_EQ(engine->observeNs(std::int64_t(std::llround(i * kDt * 1e9)), at(w, i, duration)), Status::kOk);
+  EXPECT_EQ(engine->counters().conditioned, conditioned + 1);
+  // queries past the motion's end are clamped to phase 1 and flagged
+  ASSERT_EQ(engine->query(kStill + 2.0 * duration, 0.01, *pred), Status::kOk);
+  EXPECT_TRUE(pred->phaseClamped);
+  EXPECT_DOUBLE_EQ(pred->phase, 1.0);
+  ASSERT_EQ(engine->query(kStill + 0.5 * duration, 0.001, *pred), Status::kOk);
+  EXPECT_FALSE(pred->phaseClamped);
+  EXPECT_EQ(engine->query(1.0, -0.1, *pred), Status::kInvalidArgument);
+  // observations past phase 1 are flagged and not conditioned
+  const double d = engine->motionDuration();
+  const auto clampedBefore = engine->counters().phaseClamped;
+  for (++i; i * kDt < kStill + d + 0.3; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  EXPECT_GT(engine->counters().phaseClamped, clampedBefore);
+}
+
+TEST_F(Fixture, NoTaskCloseEnoughStaysDelayed) {
+  std::mt19937 rng(3);
+  W w = test::sampleWeights<Sizes>(*set, 0, rng);
+  w.array() += 0.4;  // 40 cm away from every task's mean
+  int i = 0;
+  for (; i * kDt < kStill + 1.5; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, 2.0)), Status::kOk);
+  EXPECT_EQ(engine->mode(), Mode::kDelayed);
+  EXPECT_EQ(engine->counters().unrecognised, 1u);
+  EXPECT_EQ(engine->task(), -1);
+  ASSERT_EQ(engine->queryAhead(0.5, 0.01, *pred), Status::kOk);
+  EXPECT_FALSE(pred->predicted);
+  const E::Vector last = at(w, i - 1, 2.0);
+  EXPECT_EQ(pred->command, last);  // the delayed reference
+  EXPECT_EQ(E::Vector(pred->horizon.col(Sizes::kHorizon - 1)), last);
+}
+
+TEST_F(Fixture, DivergenceFallsBackAndNextMotionPredictsAgain) {
+  std::mt19937 rng(11);
+  const int k = 3;
+  const double duration = set->meanDuration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  int i = 0;
+  for (; i * kDt < kStill + 1.2; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  ASSERT_EQ(engine->mode(), Mode::kPredicting);
+  // the hand leaves the learned envelope (std + 5 cm) by 6 cm: fall back (S29)
+  E::Vector y = at(w, i, duration);
+  const double phase = (i * kDt - engine->motionStart()) / engine->motionDuration();
+  const double sd = set->phaseStd[k][1][int(phase * (Sizes::kStdSamples - 1))];
+  Eigen::Matrix<double, Sizes::kBasis, 1> b;
+  evaluateBasis(phase, set->basisWidth, b);
+  double mean = 0;
+  for (int c = 0; c < Sizes::kBasis; ++c) mean += set->meanWeights[k][1][c] * b(c);
+  y(1) = mean + sd + 0.08;
+  ASSERT_EQ(engine->observe(i * kDt, y), Status::kOk);
+  EXPECT_EQ(engine->mode(), Mode::kDelayed);
+  EXPECT_EQ(engine->counters().fallbacks, 1u);
+  // stays delayed while moving, then idle once the hand is still
+  ++i;
+  for (int j = 0; j < 10; ++j, ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  EXPECT_EQ(engine->mode(), Mode::kDelayed);
+  const E::Vector rest = at(w, i, duration) + E::Vector::Constant(0.01);
+  for (int j = 0; j < 40; ++j, ++i) ASSERT_EQ(engine->observe(i * kDt, rest), Status::kOk);
+  EXPECT_EQ(engine->mode(), Mode::kIdle);
+  // a second motion (same weights, from a new start) is recognised again
+  const double start2 = i * kDt;
+  for (int j = 0; j * kDt < 1.2; ++j, ++i)
+    ASSERT_EQ(engine->observe(i * kDt, test::evaluate<Sizes>(*set, w, i * kDt, start2, duration)), Status::kOk);
+  EXPECT_EQ(engine->mode(), Mode::kPredicting);
+  EXPECT_EQ(engine->task(), k);
+  EXPECT_EQ(engine->counters().motions, 2u);
+}
+
+TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
+  std::mt19937 rng(21);
+  const int k = 4;
+  const double duration = set->meanDuration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  std::vector<E::Vector> ys;  // prepared before counting
+  for (int i = 0; i * kDt < kStill + duration + 1.5; ++i) ys.push_back(at(w, i, duration));
+  prescient::test::CountingScope scope;
+  Eigen::internal::set_is_malloc_allowed(false);
+  bool sawPredicting = false, sawIdleAfter = false;
+  for (std::size_t i = 0; i < ys.size(); ++i) {
+    ASSERT_EQ(engine->observe(double(i) * kDt, ys[i]), Status::kOk);
+    ASSERT_EQ(engine->queryAhead(0.3, 0.01, *pred), Status::kOk);
+    sawPredicting = sawPredicting || engine->mode() == Mode::kPredicting;
+    sawIdleAfter = sawPredicting && engine->mode() == Mode::kIdle;
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_EQ(scope.allocations(), 0u);
+  EXPECT_TRUE(sawPredicting);
+  EXPECT_TRUE(sawIdleAfter);
+}
+
+TEST(EngineInit, RejectsBadSettingsAndTables) {
+  auto set = test::makeSyntheticSet<Sizes>(1);
+  auto engine = std::make_unique<E>();
+  E::Vector y = E::Vector::Zero();
+  EXPECT_EQ(engine->observe(0.0, y), Status::kNotInitialised);
+  E::Settings s = syntheticSettings();
+  s.observationStd(2) = 0.0;
+  EXPECT_EQ(engine->init(*set, s), Status::kInvalidArgument);
+  s = syntheticSettings();
+  s.recognitionSeconds = -1.0;
+  EXPECT_EQ(engine->init(*set, s), Status::kInvalidArgument);
+  set->alphaCount[2] = 0;
+  EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kInvalidArgument);
+  set->alphaCount[2] = 3;
+  set->handDims[1] = Sizes::kTrajectories;
+  EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kInvalidArgument);
+  set->handDims[1] = 1;
+  EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kOk);
+  EXPECT_EQ(engine->observe(0.0, y), Status::kOk);
+}
+
+}  // namespace

@@ -1,0 +1,50 @@
+// Leave-one-out on the real PutasideBox demonstrations through the runtime
+// engine (train on 9, test on the 10th, all ten folds): the Table S1-style RMS
+// error must fall as observations arrive, and the S30 1 s / 2 s ahead errors
+// must beat the delayed reference (the truth shifted by 1 s / 2 s).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "promp/loo.hpp"
+#include "putaside_box/promp_tables.hpp"
+#include "support/shared_data.hpp"
+
+namespace {
+namespace gen = prescient::generated::putaside_box;
+namespace pe = prescient::hil::promp_eval;
+using Engine = prescient::promp::Engine<gen::Sizes>;
+
+pe::Report runFolds(double fallbackMargin, const std::string& dir) {
+  pe::pt::Spec spec = pe::pt::parseSpec(std::string(PRESCIENT_SOURCE_DIR) + "/codegen/promp/specs/putaside_box.spec");
+  Engine::Settings s;
+  s.onsetSpeed = spec.onsetSpeed;
+  s.catchUpPerObservation = gen::kMaxObservations;
+  s.fallbackMargin = fallbackMargin;
+  return pe::runLeaveOneOut<gen::Sizes>(spec, pe::pt::loadDemos(spec, dir), s);
+}
+
+TEST(LeaveOneOut, PutasideBoxErrorsFallWithObservationsAndBeatTheDelayedReference) {
+  PRESCIENT_REQUIRE_SHARED(p1, "demos/PutasideBox/p1.csv");
+  const pe::Report r = runFolds(1e9, std::filesystem::path(p1).parent_path().string());
+  std::printf("%s", pe::formatReport(r, 1000.0, "mm").c_str());
+  ASSERT_EQ(r.folds.size(), 10u);
+  int recognised = 0;
+  for (const auto& f : r.folds) {
+    recognised += f.recognised ? 1 : 0;
+    EXPECT_NEAR(f.recognitionTime, 1.0, 0.02) << f.demo;  // n_obs: about 1 s
+  }
+  EXPECT_EQ(recognised, 10);
+  const pe::FoldResult& m = r.mean;
+  EXPECT_GT(m.rms[0], m.rms[1]) << "no obs > after recognition";
+  EXPECT_GT(m.rms[1], m.rms[2]) << "after recognition > after 1/4";
+  EXPECT_GT(m.rms[2], m.rms[3]) << "after 1/4 > after 1/2";
+  EXPECT_LT(m.ahead[0], m.delayed[0]) << "1 s ahead";
+  EXPECT_LT(m.ahead[1], m.delayed[1]) << "2 s ahead";
+  // Time modulation: alpha^ within 0.15 of the test demo's own alpha on most folds.
+  int close = 0;
+  for (const auto& f : r.folds) close += std::abs(f.alphaHat - f.alphaTrue) < 0.15 ? 1 : 0;
+  EXPECT_GE(close, 5);
+}
+
+}  // namespace
