@@ -154,7 +154,9 @@ class ActiveSetQp {
   using SlotIndexVector = Eigen::Matrix<int, kSlots, 1>;
   using ConstraintVector = Eigen::Matrix<double, kConstraints, 1>;
 
-  enum : int { kSideInactive = 0, kSideLower = 1, kSideUpper = 2, kSideEquality = 3 };
+  // kSideRedundant: outside W, linearly dependent on W and consistent with it (skipped by the
+  // violation scan until the final check).
+  enum : int { kSideInactive = 0, kSideLower = 1, kSideUpper = 2, kSideEquality = 3, kSideRedundant = 4 };
 
   void allocate(int n, int neq, int nineq) {
     n_ = n;
@@ -166,7 +168,6 @@ class ActiveSetQp {
     x_.resize(n);
     w_.resize(n);
     ax_.resize(nineq);
-    row_norm_.resize(nineq);
     lo_.resize(nc);
     hi_.resize(nc);
     equality_type_.resize(nc);
@@ -174,6 +175,10 @@ class ActiveSetQp {
     m_.resize(n, n + 1);
     free_slots_.resize(n + 1);
     ldl_l_.resize(n, n);
+    gram_.resize(n, n);
+    staged_c_.resize(n);
+    staged_side_.resize(n);
+    staged_mv_.resize(n);
     ldl_d_.resize(n);
     act_c_.resize(n);
     act_slot_.resize(n);
@@ -195,6 +200,10 @@ class ActiveSetQp {
   static constexpr bool kHasIneq = NIneq != 0;
   double eqRowNorm(const Problem& p, int c) const noexcept {
     if constexpr (kHasEq) return p.Aeq.row(c).norm();
+    return 1.0;
+  }
+  double generalRowNorm(const Problem& p, int j) const noexcept {
+    if constexpr (kHasIneq) return p.A.row(j).norm();
     return 1.0;
   }
   bool isBound(int c) const noexcept { return c >= neq_ && c < neq_ + n_; }
@@ -248,9 +257,6 @@ class ActiveSetQp {
         lo_(c) = has_l ? l : -std::numeric_limits<double>::infinity();
         hi_(c) = has_u ? u : std::numeric_limits<double>::infinity();
       }
-    }
-    if constexpr (kHasIneq) {
-      for (int j = 0; j < nineq_; ++j) row_norm_(j) = p.A.row(j).norm();
     }
     // H = L L^T.
     llt_matrix_ = p.H;
@@ -337,9 +343,14 @@ class ActiveSetQp {
   // linear dependence returns false and leaves y_ = G_W^-1 M_W m (the dependence coefficients).
   bool tryAppend(int slot) noexcept {
     const auto m = m_.col(slot);
-    const double s = m.squaredNorm();
-    // work = c = M_W m, then L u = c in place.
+    // work = c = M_W m
     for (int j = 0; j < q_; ++j) work_(j) = m_.col(act_slot_(j)).dot(m);
+    return appendFromGramRow(m.squaredNorm());
+  }
+
+  // As tryAppend, with the new Gram row c = M_W m already in work_(0..q) and s = m^T m.
+  bool appendFromGramRow(double s) noexcept {
+    // L u = c in place.
     for (int i = 0; i < q_; ++i) {
       const double ui = work_(i);
       const int rest = q_ - i - 1;
@@ -431,6 +442,97 @@ class ActiveSetQp {
     ++q_;
   }
 
+  // Fills slot `slot` with a_c (not yet multiplied by L^-1).
+  void loadRow(const Problem& p, int c, int slot) noexcept {
+    auto col = m_.col(slot);
+    if (c < neq_) {
+      if constexpr (kHasEq) col = p.Aeq.row(c).transpose();
+    } else if (c < neq_ + n_) {
+      col.setZero();
+      col(c - neq_) = 1.0;
+    } else {
+      if constexpr (kHasIneq) col = p.A.row(c - neq_ - n_).transpose();
+    }
+  }
+
+  // The initial working set (equality-type rows, then the warm-start set) in one batch: one
+  // triangular solve for all m_i, one Gram product, then the LDL^T built row by row, skipping
+  // rows that are linearly dependent on the rows before them (they stay inactive, lambda = 0).
+  void buildInitial(const Problem& p) noexcept {
+    const int nc = neq_ + n_ + nineq_;
+    int k = 0;
+    bool overflow = false;
+    auto candidate = [&](int c, int side) {
+      if (k >= n_) {
+        overflow = true;
+        return;
+      }
+      act_c_(k) = c;           // staging: candidate constraint
+      act_sigma_(k) = side;    // staging: its side code
+      side_(c) = side;         // marks it taken during staging
+      ++k;
+    };
+    for (int c = 0; c < nc; ++c) {
+      if (equality_type_(c)) candidate(c, kSideEquality);
+    }
+    if (settings_.warm_start) {
+      for (int i = 0; i < previous_count_; ++i) {
+        const int c = previous_c_(i);
+        const int side = previous_side_(i);
+        if (c >= nc || equality_type_(c) || side_(c) != kSideInactive) continue;
+        if ((side == kSideLower && !std::isfinite(lo_(c))) || (side == kSideUpper && !std::isfinite(hi_(c)))) continue;
+        candidate(c, side);
+      }
+    }
+    if (overflow) {
+      // More candidates than variables (degenerate data): one at a time.
+      for (int i = 0; i < nc; ++i) side_(i) = kSideInactive;
+      for (int c = 0; c < nc; ++c) {
+        if (equality_type_(c)) addInitial(p, c, kSideEquality);
+      }
+      if (settings_.warm_start) {
+        for (int i = 0; i < previous_count_; ++i) {
+          const int c = previous_c_(i);
+          const int side = previous_side_(i);
+          if (c >= nc || equality_type_(c) || side_(c) != kSideInactive) continue;
+          if ((side == kSideLower && !std::isfinite(lo_(c))) || (side == kSideUpper && !std::isfinite(hi_(c)))) continue;
+          addInitial(p, c, side);
+        }
+      }
+      return;
+    }
+    if (k == 0) return;
+    for (int j = 0; j < k; ++j) {
+      staged_c_(j) = act_c_(j);
+      staged_side_(j) = act_sigma_(j);
+      side_(act_c_(j)) = kSideInactive;
+      loadRow(p, act_c_(j), j);
+    }
+    // M_k = L^-1 [a_c ...]: one blocked triangular solve.
+    auto mk = m_.leftCols(k);
+    llt_matrix_.template triangularView<Eigen::Lower>().solveInPlace(mk);
+    // Gram G = M_k^T M_k (lower triangle) and M_k^T v.
+    auto gram = gram_.topLeftCorner(k, k);
+    gram.template triangularView<Eigen::Lower>() = mk.transpose() * mk;
+    work_.head(k).noalias() = mk.transpose() * v_;
+    for (int j = 0; j < k; ++j) staged_mv_(j) = work_(j);
+    // Slots 0..k-1 are taken; k..n are free.
+    free_count_ = 0;
+    for (int i = n_; i >= k; --i) free_slots_(free_count_++) = i;
+    for (int j = 0; j < k; ++j) {
+      for (int i = 0; i < q_; ++i) work_(i) = gram_(j, act_slot_(i));
+      if (!appendFromGramRow(gram_(j, j))) {
+        free_slots_(free_count_++) = j;
+        continue;
+      }
+      const int side = staged_side_(j);
+      const int c = staged_c_(j);
+      const int sigma = side == kSideUpper ? 1 : (side == kSideLower ? -1 : 0);
+      const double b = side == kSideLower ? lo_(c) : hi_(c);
+      commitAppend(c, j, sigma, b, staged_mv_(j), 0.0);
+    }
+  }
+
   // Adds constraint c at `side` to W with lambda_c = 0 when it is independent of W (setup).
   void addInitial(const Problem& p, int c, int side) noexcept {
     const int slot = free_slots_(--free_count_);
@@ -448,21 +550,11 @@ class ActiveSetQp {
   Status run(const Problem& p, Solution& s) noexcept {
     const int nc = neq_ + n_ + nineq_;
     q_ = 0;
+    redundant_count_ = 0;
     free_count_ = n_ + 1;
     for (int i = 0; i <= n_; ++i) free_slots_(i) = n_ - i;
     side_.setZero();
-    for (int c = 0; c < nc; ++c) {
-      if (equality_type_(c)) addInitial(p, c, kSideEquality);
-    }
-    if (settings_.warm_start) {
-      for (int k = 0; k < previous_count_; ++k) {
-        const int c = previous_c_(k);
-        const int side = previous_side_(k);
-        if (c >= nc || equality_type_(c) || side_(c) != kSideInactive) continue;
-        if ((side == kSideLower && !std::isfinite(lo_(c))) || (side == kSideUpper && !std::isfinite(hi_(c)))) continue;
-        addInitial(p, c, side);
-      }
-    }
+    buildInitial(p);
     const double tol_p = settings_.primal_tolerance;
     const double tol_d = settings_.dual_tolerance;
     int iter = 0;
@@ -533,7 +625,7 @@ class ActiveSetQp {
           continue;
         }
         double norm = 1.0;
-        if (general) norm = row_norm_(c - neq_ - n_);
+        if (general) norm = generalRowNorm(p, c - neq_ - n_);
         else if (c < neq_) norm = eqRowNorm(p, c);
         const double score = viol / (norm > 0.0 ? norm : 1.0);
         if (score > worst_score) {
@@ -544,6 +636,7 @@ class ActiveSetQp {
       }
       if (worst < 0) {
         if (settings_.refine) refine(p);
+        if (redundant_count_ > 0 && redundantRowsViolated(p)) continue;
         s.iterations = iter;
         return Status::kOptimal;
       }
@@ -586,7 +679,20 @@ class ActiveSetQp {
       }
       if (blocking < 0) {
         free_slots_(free_count_++) = slot;
-        return Status::kInfeasible;
+        // No multiplier blocks: the ray (lambda_W, lambda_c) += t (-sigma y, sigma) keeps
+        // M^T lambda fixed and raises the dual objective at the rate
+        // sigma (y^T b_W - b_c). A positive rate is a Farkas certificate; a rate at rounding
+        // level means row c is a consistent combination of W (redundant), so it is skipped.
+        double combo = 0.0;
+        double scale = 1.0 + std::fabs(b);
+        for (int k = 0; k < q_; ++k) {
+          combo += y_(k) * act_b_(k);
+          scale += std::fabs(y_(k) * act_b_(k));
+        }
+        if (sigma * (combo - b) > settings_.primal_tolerance * scale) return Status::kInfeasible;
+        side_(c) = kSideRedundant;
+        ++redundant_count_;
+        return Status::kOptimal;
       }
       for (int k = 0; k < q_; ++k) lam_(k) -= sigma * t_min * y_(k);
       lam_c += sigma * t_min;
@@ -597,6 +703,26 @@ class ActiveSetQp {
         return Status::kIterationLimit;
       }
     }
+  }
+
+  // Final check of the rows set aside as redundant: when W changed since, one may now be
+  // violated; then all of them go back to the scan.
+  bool redundantRowsViolated(const Problem& p) noexcept {
+    const int nc = neq_ + n_ + nineq_;
+    bool violated = false;
+    for (int c = 0; c < nc && !violated; ++c) {
+      if (side_(c) != kSideRedundant) continue;
+      const double val = rowValue(p, c, x_, false);
+      const double tol = settings_.primal_tolerance;
+      violated = (val - hi_(c) > tol * (1.0 + std::fabs(hi_(c)))) || (lo_(c) - val > tol * (1.0 + std::fabs(lo_(c))));
+    }
+    if (violated) {
+      for (int c = 0; c < nc; ++c) {
+        if (side_(c) == kSideRedundant) side_(c) = kSideInactive;
+      }
+      redundant_count_ = 0;
+    }
+    return violated;
   }
 
   // One step of iterative refinement of (D1): G_W dlambda = A_W x - b_W.
@@ -663,15 +789,19 @@ class ActiveSetQp {
   int q_ = 0;
   int free_count_ = 0;
   int previous_count_ = 0;
+  int redundant_count_ = 0;
 
   Matrix llt_matrix_;  // lower triangle: L with H = L L^T
   Vector v_, x_, w_;
-  IneqVector ax_, row_norm_;
+  IneqVector ax_;
   ConstraintVector lo_, hi_;
   ConstraintIntVector equality_type_, side_;
   SlotMatrix m_;  // columns m_i = L^-1 a_i, addressed by slot
   SlotIndexVector free_slots_;
   Matrix ldl_l_;  // unit lower factor of G_W (q x q used)
+  Matrix gram_;   // Gram matrix of the initial working set (lower triangle)
+  IndexVector staged_c_, staged_side_;
+  Vector staged_mv_;
   Vector ldl_d_;
   IndexVector act_c_, act_slot_, act_sigma_;
   Vector act_b_, act_mv_, lam_, lam_star_, work_, y_;

@@ -1,0 +1,75 @@
+// Benchmark: the IK-shaped QP (n = 32 and n = 38, 13 equalities, n bounds, 40 general rows,
+// H = J^T J + 1e-2 I) whose data drift by ~1 % every tick; the solver is warm-started from the
+// previous tick's active set. Each solve is timed on its own (the drift is not timed); the
+// program prints median, p99 and max over the samples, iterations and allocations per solve.
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "ik_shaped_qp.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace {
+
+template <int N>
+void BM_DriftingIkQp(benchmark::State& state) {
+  using Gen = prescient::qp::test::DriftingIkQp<N>;
+  using Qp = typename Gen::Qp;
+  const bool warm = state.range(0) != 0;
+  Gen gen(42);
+  Qp solver;
+  solver.settings().warm_start = warm;
+  typename Qp::Problem p;
+  typename Qp::Solution s;
+  for (int i = 0; i < 200; ++i) {  // reach the stationary regime, warm the caches
+    gen.tick(p);
+    benchmark::DoNotOptimize(solver.solve(p, s));
+  }
+  std::vector<double> samples_us;
+  samples_us.reserve(static_cast<std::size_t>(state.max_iterations));
+  long iterations = 0, active_ineq = 0, not_optimal = 0, max_iter = 0;
+  std::size_t allocations = 0;
+  for (auto _ : state) {
+    gen.tick(p);
+    prescient::test::CountingScope count;
+    const auto t0 = std::chrono::steady_clock::now();
+    const prescient::qp::Status st = solver.solve(p, s);
+    const auto t1 = std::chrono::steady_clock::now();
+    allocations += count.allocations();
+    benchmark::DoNotOptimize(st);
+    const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    state.SetIterationTime(us * 1e-6);
+    samples_us.push_back(us);
+    iterations += s.iterations;
+    max_iter = std::max<long>(max_iter, s.iterations);
+    active_ineq += s.active_count - Gen::kEq;
+    if (st != prescient::qp::Status::kOptimal) ++not_optimal;
+  }
+  std::sort(samples_us.begin(), samples_us.end());
+  const std::size_t k = samples_us.size();
+  const double median = samples_us[k / 2];
+  const double p99 = samples_us[std::min(k - 1, (k * 99) / 100)];
+  const double worst = samples_us.back();
+  const double solves = static_cast<double>(k);
+  state.counters["median_us"] = median;
+  state.counters["p99_us"] = p99;
+  state.counters["max_us"] = worst;
+  state.counters["iter_per_solve"] = static_cast<double>(iterations) / solves;
+  state.counters["active_ineq"] = static_cast<double>(active_ineq) / solves;
+  state.counters["allocs_per_solve"] = static_cast<double>(allocations) / solves;
+  state.counters["not_optimal"] = static_cast<double>(not_optimal);
+  std::printf("n=%d %s: %zu solves  median %.1f us  p99 %.1f us  max %.1f us  iterations/solve %.2f (max %ld)  "
+              "active inequalities %.1f  allocations/solve %.2f  non-optimal %ld\n",
+              N, warm ? "warm" : "cold", k, median, p99, worst, static_cast<double>(iterations) / solves, max_iter,
+              static_cast<double>(active_ineq) / solves, static_cast<double>(allocations) / solves, not_optimal);
+}
+
+BENCHMARK_TEMPLATE(BM_DriftingIkQp, 32)->Arg(1)->Arg(0)->Iterations(20000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_DriftingIkQp, 38)->Arg(1)->Arg(0)->Iterations(20000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
