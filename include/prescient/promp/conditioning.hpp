@@ -1,6 +1,7 @@
 #pragma once
 // Gaussian conditioning of one 1-D ProMP on one observation (S19-S23).
 #include <Eigen/Core>
+#include <cmath>
 
 namespace prescient::promp {
 
@@ -12,8 +13,8 @@ namespace prescient::promp {
 /// s = Sigma phi and d = Sigma*_y + phi' s, Sigma^ = Sigma - s s'/d: that is
 /// Sigma^(1/2) (I - u u'/(Sigma*_y + u'u)) Sigma^(1/2), u = Sigma^(1/2) phi,
 /// whose middle factor has eigenvalues in (0, 1], so Sigma^ is PSD whenever
-/// Sigma is; it is written as an exactly symmetric rank-1 downdate (lower
-/// triangle, mirrored) with the diagonal clamped at 0 against round-off. O(m^2).
+/// Sigma is; it is written as an exactly symmetric rank-1 downdate (from the
+/// products t_i t_j, t = s / sqrt(d)) with the diagonal clamped at 0 against round-off. O(m^2).
 /// Returns false (and leaves mu, Sigma unchanged) when d is not positive.
 template <int M>
 [[nodiscard]] inline bool conditionScalar(Eigen::Matrix<double, M, 1>& mu, Eigen::Matrix<double, M, M>& sigma,
@@ -24,15 +25,12 @@ template <int M>
   if (!(d > 0.0)) return false;
   const double innovation = y - phi.dot(mu);        // (S21) y* - Phi' mu
   mu += s * (innovation / d);                       // (S21) with L = s / d (S20)
-  const double invD = 1.0 / d;
-  for (int j = 0; j < M; ++j) {                     // (S22) lower triangle, then mirror
-    const double sj = s(j) * invD;
-    for (int i = j; i < M; ++i) sigma(i, j) -= s(i) * sj;
-  }
-  for (int j = 0; j < M; ++j) {
-    if (sigma(j, j) < 0.0) sigma(j, j) = 0.0;       // clamp round-off on exhausted directions
-    for (int i = j + 1; i < M; ++i) sigma(j, i) = sigma(i, j);
-  }
+  // (S22) Sigma -= t t' with t = s / sqrt(d): t_i t_j == t_j t_i in IEEE
+  // arithmetic, so the update is exactly symmetric and fully vectorised.
+  s *= 1.0 / std::sqrt(d);
+  sigma.noalias() -= s * s.transpose();
+  for (int j = 0; j < M; ++j)
+    if (sigma(j, j) < 0.0) sigma(j, j) = 0.0;  // clamp round-off on exhausted directions
   return true;
 }
 

@@ -174,7 +174,8 @@ class Engine {
     const double vEnd = (time + double(H) * step - t0_) / duration_;
     if (vEnd > 1.0) out.phaseClamped = true;
     evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basisWidth, phiH_);
-    out.horizon.noalias() = muHat_.transpose().lazyProduct(phiH_);  // coefficient-based: no GEMM blocking on the stack
+    meansByRow_ = muHat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
+    for (int h = 0; h < H; ++h) out.horizon.col(h).noalias() = meansByRow_ * phiH_.col(h);  // (S24) per sample
     return Status::kOk;
   }
 
@@ -409,6 +410,7 @@ class Engine {
   double alpha_ = 0.0;
   double duration_ = 1.0;
   Means muHat_ = Means::Zero();
+  Eigen::Matrix<double, N, M> meansByRow_ = Eigen::Matrix<double, N, M>::Zero();
   Covariance sigmaHat_[N];
 
   Weights phi_ = Weights::Zero();
