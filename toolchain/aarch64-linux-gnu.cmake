@@ -24,8 +24,9 @@ set(CMAKE_LIBRARY_ARCHITECTURE ${PRESCIENT_TARGET_TRIPLE})
 # ActiveSetQp<6,2,4>::finish (include/prescient/qp/active_set_qp.hpp) in the
 # loop vectorizer; the x86-64 g++ 12.2 compiles the same code. Turning off only
 # loop vectorization avoids the crashing pass; SLP vectorization and Eigen's
-# explicit NEON kernels stay on. Set PRESCIENT_AARCH64_LOOP_VECTORIZE=ON to
-# re-enable it with a fixed compiler.
+# explicit NEON kernels stay on. Configure a fresh build folder with
+# -DPRESCIENT_AARCH64_LOOP_VECTORIZE=ON to re-enable it with a fixed compiler
+# (the flag lands in the cached CMAKE_CXX_FLAGS at the first configure).
 option(PRESCIENT_AARCH64_LOOP_VECTORIZE "Allow GCC loop vectorization on aarch64" OFF)
 list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES PRESCIENT_AARCH64_LOOP_VECTORIZE)
 if(NOT PRESCIENT_AARCH64_LOOP_VECTORIZE)
