@@ -27,6 +27,12 @@ namespace prescient::collision {
 
 struct Settings {
   double influence_distance = 0.05;  // d_i [m]: pairs closer than this get a row
+  // Skip pairs with both capsules on the support chains (root -> each sole)
+  // while both feet are held: the legs then form a closed chain whose capsules
+  // (over-approximations) nearly touch at the hips by construction (the thighs
+  // of the standing iCub are 6 mm apart), and rows for them only lock the legs.
+  bool skip_support_chain_pairs = true;
+  int support_frames[2] = {-1, -1};  // frame indices of the soles (set by the IK)
   double safety_distance = 0.015;    // d_s [m]: the damper keeps d >= d_s
   double approach_gain = 0.5;        // xi [m/s]: max approach speed at d = d_i
 };
@@ -55,6 +61,7 @@ struct Stats {
   int penetrating = 0;        // pairs with d <= 0
   double min_distance = 1e9;  // over the queried pairs [m] (1e9 when none)
   int min_pair = -1;
+  int skipped_support = 0;    // pairs skipped as both-on-support-chain
 };
 
 template <class Robot, int kMaxRows>
@@ -106,6 +113,7 @@ class SelfCollision {
   Eigen::Matrix3d local_R_[kCapsules];
   Eigen::Vector3d local_p_[kCapsules];
   double half_length_[kCapsules];
+  bool skip_pair_[kPairs > 0 ? kPairs : 1] = {};
   // World placement at the last update.
   fcl::Transform3d world_[kCapsules];
   Eigen::Vector3d seg_a_[kCapsules], seg_b_[kCapsules];
@@ -139,6 +147,16 @@ Status SelfCollision<Robot, kMaxRows>::init(const Settings& s) noexcept {
     seg_a_[c] = p0;
     seg_b_[c] = p1;
   }
+  // Support chains: bodies between the root and each sole frame's body.
+  bool support[Robot::kBodies] = {};
+  for (int f : s.support_frames) {
+    if (f < 0 || f >= Robot::kFrames) continue;
+    for (int b = Robot::frames()[f].body; b > 0; b = Robot::bodies()[b].parent) support[b] = true;
+  }
+  for (int k = 0; k < kPairs; ++k) {
+    const model::CollisionPair& p = Robot::collisionPairs()[k];
+    skip_pair_[k] = s.skip_support_chain_pairs && support[caps[p.a].body] && support[caps[p.b].body];
+  }
   initialised_ = true;
   return Status::kOk;
 }
@@ -169,6 +187,10 @@ Status SelfCollision<Robot, kMaxRows>::update(const Kinematics& kin, Rows& rows,
   bool truncated = false;
   for (int k = 0; k < kPairs; ++k) {
     const model::CollisionPair& p = Robot::collisionPairs()[k];
+    if (skip_pair_[k]) {
+      ++stats.skipped_support;
+      continue;
+    }
     // Cheap reject: bounding spheres farther apart than d_i.
     const double ra = half_length_[p.a] + caps[p.a].radius, rb = half_length_[p.b] + caps[p.b].radius;
     const double centres = (world_[p.a].translation() - world_[p.b].translation()).norm();

@@ -1,0 +1,6 @@
+add_library(prescient_hil_datasets STATIC ${CMAKE_CURRENT_SOURCE_DIR}/datasets.cpp)
+target_include_directories(prescient_hil_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(prescient_hil_datasets PUBLIC prescient_hil_common)
+target_compile_options(prescient_hil_datasets PRIVATE ${PRESCIENT_WARN_FLAGS})
+target_sources(prescient-hil PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/datasets_command.cpp)
+target_link_libraries(prescient-hil PRIVATE prescient_hil_datasets)

@@ -1,0 +1,327 @@
+// The simulated operator and the three datasets. Every parameter is named
+// here; README.md ("Datasets") tabulates them.
+#include "datasets/datasets.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "common/output.hpp"
+#include "prescient/ik/icub_nancy01.hpp"
+
+namespace prescient::hil {
+namespace {
+
+namespace gen = generated::icub_nancy01;
+using namespace controller;
+using Vec3 = Eigen::Vector3d;
+
+// ---- parameters of the simulated operator --------------------------------------
+constexpr double kRestBefore = 0.5;        // still before the motion [s]
+constexpr double kRestAfter = 0.5;         // still after it [s]
+constexpr double kSettle = 1.5;            // IK settles on the first reference before recording [s]
+constexpr double kTrialTiming = 0.20;      // trial duration factor uniform in [1 - 0.2, 1 + 0.2] ...
+constexpr double kOperatorTiming[3] = {0.94, 1.0, 1.06};  // ... times the operator's own factor
+constexpr double kViaSigma = 0.012;        // via-point offset std [m], per trial
+constexpr double kOperatorViaSigma = 0.010;  // per-operator offset of all via points [m]
+constexpr double kPostureSigma = 0.03;     // via-point posture offset std [rad]
+constexpr double kNoiseCartesian = 0.0005; // sensor noise std on Cartesian channels [m]
+constexpr double kNoisePosture = 0.003;    // sensor noise std on postural channels [rad]
+constexpr int kOperators = 3;              // demonstrations cycle through 3 simulated operators
+
+// Deterministic PRNG (splitmix64) + Box-Muller: the same bytes with any standard library.
+struct Rng {
+  unsigned long long s;
+  unsigned long long next() {
+    unsigned long long z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+  double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  double normal() {
+    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+};
+
+// A keyframe: channel offsets from the operator's rest references, reached at
+// time t (nominal seconds from the motion start) by a minimum-jerk segment.
+struct Key {
+  double t;
+  ChannelVector delta;
+};
+
+struct Script {
+  std::string task;
+  std::vector<Key> keys;  // first key at t = 0 (the start posture)
+};
+
+ChannelVector zero() { return ChannelVector::Zero(); }
+
+// Offsets of the bodily channels for a pose: right/left hand deltas, waist,
+// CoM, torso pitch, neck pitch, and the arm postures that go with the reach.
+ChannelVector pose(const Vec3& right, const Vec3& left, double waist = 0, double com_x = 0, double torso_pitch = 0,
+                   double neck_pitch = 0, double elbow = 0, double torso_yaw = 0) {
+  ChannelVector d = zero();
+  d.segment<3>(kRHandX) = right;
+  d.segment<3>(kLHandX) = left;
+  d[kWaistZ] = waist;
+  d[kComX] = com_x;
+  d[kTorsoPitch] = torso_pitch;
+  d[kNeckPitch] = neck_pitch;
+  d[kRElbow] = elbow;
+  d[kLElbow] = left.norm() > 0 ? elbow : 0.0;
+  d[kTorsoYaw] = torso_yaw;
+  d[kNeckYaw] = -0.5 * torso_yaw;
+  return d;
+}
+
+// ---- the primitives (iCub root frame: x back, y right, z up) --------------------
+// Bottle reaching, right hand: reach (with an optional via point around an
+// obstacle), grasp, lift and bring back.
+Script bottle(const std::string& task, const Vec3& target, const Vec3* via, double slow = 1.0) {
+  Script s{task, {}};
+  s.keys.push_back({0.0, zero()});
+  const Vec3 lift = target + Vec3(0.03, 0.0, 0.06);
+  if (via) s.keys.push_back({1.3, pose(*via, Vec3::Zero(), -0.005, 0.002, 0.06, 0.15, -0.2, 0.05)});
+  s.keys.push_back({2.8, pose(target, Vec3::Zero(), -0.01, 0.004, 0.12, 0.25, -0.35, 0.1)});
+  s.keys.push_back({3.4, pose(target, Vec3::Zero(), -0.01, 0.004, 0.12, 0.25, -0.35, 0.1)});
+  s.keys.push_back({5.1, pose(lift, Vec3::Zero(), -0.005, 0.002, 0.06, 0.10, -0.15, 0.05)});
+  for (auto& k : s.keys) k.t *= slow;
+  return s;
+}
+
+// Box handling, both hands 20 cm apart (the box between the palms).
+constexpr double kBoxSqueeze = 0.07;  // each hand moves 7 cm inwards (y)
+Script pickUp(const std::string& task, double forward, double down, double waist, double torso) {
+  Script s{task, {}};
+  s.keys.push_back({0.0, zero()});
+  const Vec3 r(-forward, -kBoxSqueeze, -down), l(-forward, kBoxSqueeze, -down);
+  s.keys.push_back({1.2, pose(r + Vec3(0, 0.05, 0.03), l + Vec3(0, -0.05, 0.03), 0.6 * waist, 0.006, 0.7 * torso, 0.3, -0.3)});
+  s.keys.push_back({3.0, pose(r, l, waist, 0.01, torso, 0.4, -0.4)});
+  s.keys.push_back({3.8, pose(r, l, waist, 0.01, torso, 0.4, -0.4)});
+  const Vec3 carry_r(-0.03, -kBoxSqueeze, 0.02), carry_l(-0.03, kBoxSqueeze, 0.02);
+  s.keys.push_back({6.2, pose(carry_r, carry_l, 0.0, 0.004, 0.05, 0.1, 0.1)});
+  return s;
+}
+
+Script place(const std::string& task, const Vec3& where, double waist, double torso, double yaw) {
+  Script s{task, {}};
+  const Vec3 carry_r(-0.03, -kBoxSqueeze, 0.02), carry_l(-0.03, kBoxSqueeze, 0.02);
+  const ChannelVector carry = pose(carry_r, carry_l, 0.0, 0.004, 0.05, 0.1, 0.1);
+  s.keys.push_back({0.0, carry});
+  const Vec3 r = carry_r + where, l = carry_l + where;
+  s.keys.push_back({2.6, pose(r, l, waist, 0.008, torso, 0.3, -0.3, yaw)});
+  s.keys.push_back({3.2, pose(r, l, waist, 0.008, torso, 0.3, -0.3, yaw)});
+  // Let go: the hands open outwards and come back up.
+  s.keys.push_back({4.8, pose(r + Vec3(0.04, 0.04, 0.06), l + Vec3(0.04, -0.04, 0.06), 0.5 * waist, 0.004, 0.5 * torso, 0.15, -0.1,
+                             0.5 * yaw)});
+  return s;
+}
+
+// Minimum-jerk position between two keys.
+double minJerk(double u) { return u * u * u * (10 - 15 * u + 6 * u * u); }
+
+struct Operator {
+  double timing;     // operator's duration factor
+  Vec3 offset;       // operator's habitual via-point offset
+};
+
+// Samples a script for one trial into channel references at `rate`.
+std::vector<ChannelVector> perform(const Script& script, const ChannelVector& rest, const Operator& op, Rng& rng, double rate,
+                                   double* duration) {
+  const double factor = op.timing * rng.uniform(1 - kTrialTiming, 1 + kTrialTiming);
+  std::vector<Key> keys = script.keys;
+  for (std::size_t k = 1; k < keys.size(); ++k) {
+    ChannelVector& d = keys[k].delta;
+    const bool moved_r = d.segment<3>(kRHandX).norm() > 0, moved_l = d.segment<3>(kLHandX).norm() > 0;
+    const Vec3 trial(kViaSigma * rng.normal(), kViaSigma * rng.normal(), kViaSigma * rng.normal());
+    if (moved_r) d.segment<3>(kRHandX) += op.offset + trial;
+    if (moved_l) d.segment<3>(kLHandX) += op.offset + trial;
+    for (int c = kLShoulderYaw; c < kChannels; ++c)
+      if (d[c] != 0) d[c] += kPostureSigma * rng.normal();
+    keys[k].t *= factor;
+  }
+  // A held key (same delta as the previous one) stays held after perturbation.
+  for (std::size_t k = 1; k < script.keys.size(); ++k)
+    if (script.keys[k].delta == script.keys[k - 1].delta) keys[k].delta = keys[k - 1].delta;
+  const double motion = keys.back().t;
+  const double total = kRestBefore + motion + kRestAfter;
+  const int n = static_cast<int>(std::round(total * rate)) + 1;
+  std::vector<ChannelVector> out(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double t = i / rate - kRestBefore;
+    ChannelVector d = keys.front().delta;
+    if (t >= motion) {
+      d = keys.back().delta;
+    } else if (t > 0) {
+      std::size_t k = 1;
+      while (keys[k].t < t) ++k;
+      const double u = (t - keys[k - 1].t) / (keys[k].t - keys[k - 1].t);
+      d = keys[k - 1].delta + minJerk(u) * (keys[k].delta - keys[k - 1].delta);
+    }
+    ChannelVector y = rest + d;
+    for (int c = 0; c < kChannels; ++c)
+      y[c] += (kChannelTable[c].kind == ChannelKind::kCartesian ? kNoiseCartesian : kNoisePosture) * rng.normal();
+    out[static_cast<std::size_t>(i)] = y;
+  }
+  *duration = (n - 1) / rate;
+  return out;
+}
+
+// The operator's rest references: the robot's home posture seen as references.
+ChannelVector restReferences(const kinematics::NancyKinematics& k, const int (&joint_of)[kChannels]) {
+  ChannelVector y = zero();
+  y[kComX] = k.com().x();
+  y[kComY] = k.com().y();
+  y[kWaistZ] = k.framePose(gen::kFrameRoot).p.z();
+  y.segment<3>(kLHandX) = k.framePose(gen::kFrameLeftHand).p;
+  y.segment<3>(kRHandX) = k.framePose(gen::kFrameRightHand).p;
+  for (int c = 0; c < kChannels; ++c)
+    if (joint_of[c] >= 0) y[c] = gen::kJointTable[joint_of[c]].home;
+  return y;
+}
+
+// Runs the IK along the references (no delay) and records them with the joints.
+Demonstration track(const std::string& name, std::vector<ChannelVector> refs, double rate, const int (&joint_of)[kChannels],
+                    DemoInfo& info) {
+  auto ik = std::make_unique<ik::NancyIk>();
+  auto settings = ik::icubSettings();
+  settings.dt = 1.0 / rate;
+  if (ik->init(settings, kinematics::Pose{}, ik::homePosture()) != ik::Status::kOk)
+    throw codegen::CodegenError(name + ": IK init failed");
+  const JointVector rest = ik::homePosture();
+  ik::NancyIk::ReferencesT r;
+  ik::NancyIk::Result res;
+  const ChannelVector still = ChannelVector::Zero();
+  // Clip postural references into the joint limits (a retargeted reference
+  // never asks for more than the robot can do).
+  for (auto& y : refs)
+    for (int c = 0; c < kChannels; ++c)
+      if (joint_of[c] >= 0) y[c] = std::clamp(y[c], gen::kJointTable[joint_of[c]].lower, gen::kJointTable[joint_of[c]].upper);
+  controller::toIkReferences<kinematics::NancyRobot>(refs.front(), still, joint_of, rest, r);
+  for (int i = 0; i < static_cast<int>(kSettle * rate); ++i) (void)ik->step(r, res);
+  Demonstration d;
+  d.name = name;
+  for (std::size_t i = 0; i < refs.size(); ++i) {
+    const ChannelVector ydot = i + 1 < refs.size() ? ChannelVector((refs[i + 1] - refs[i]) * rate) : still;
+    controller::toIkReferences<kinematics::NancyRobot>(refs[i], ydot, joint_of, rest, r);
+    if (ik->step(r, res) != ik::Status::kOk) ++info.held_ticks;
+    const auto& k = ik->kinematics();
+    info.max_hand_error = std::max({info.max_hand_error, (k.framePose(gen::kFrameLeftHand).p - r.hand_position[0]).norm(),
+                                    (k.framePose(gen::kFrameRightHand).p - r.hand_position[1]).norm()});
+    d.time.push_back(static_cast<double>(i) / rate);
+    d.reference.push_back(refs[i]);
+    d.joints.push_back(ik->q());
+  }
+  return d;
+}
+
+std::string twoDigits(int i) { return (i < 10 ? "0" : "") + std::to_string(i); }
+
+}  // namespace
+
+std::vector<std::pair<DemoInfo, Demonstration>> generateDatasets(const DatasetOptions& o) {
+  int joint_of[kChannels];
+  if (!postureJointMap<kinematics::NancyRobot>(joint_of)) throw codegen::CodegenError("a postural channel has no robot joint");
+  kinematics::NancyKinematics home;
+  (void)home.update(kinematics::Pose{}, ik::homePosture());
+  const ChannelVector rest = restReferences(home, joint_of);
+  Rng rng{o.seed};
+  Operator ops[kOperators];
+  for (auto& op : ops)
+    op = {kOperatorTiming[&op - ops],
+          Vec3(kOperatorViaSigma * rng.normal(), kOperatorViaSigma * rng.normal(), kOperatorViaSigma * rng.normal())};
+
+  std::vector<std::pair<DemoInfo, Demonstration>> all;
+  std::map<std::string, int> counter;
+  auto add = [&](const std::string& dataset, const std::string& split, const Script& s, const std::string& scenario) {
+    const int idx = counter[dataset + split + s.task]++;
+    const Operator& op = ops[static_cast<std::size_t>(idx % kOperators)];
+    double duration = 0;
+    auto refs = perform(s, rest, op, rng, o.rate_hz, &duration);
+    DemoInfo info{dataset, split, s.task, scenario, idx, dataset + "/" + split + "/" + s.task + "_" + twoDigits(idx) + ".csv", duration};
+    Demonstration d = track(info.file, std::move(refs), o.rate_hz, joint_of, info);
+    all.push_back({info, std::move(d)});
+  };
+
+  // Bottle positions relative to the right hand's rest position.
+  const Vec3 table(-0.10, -0.06, 0.04), box_top(-0.08, -0.04, 0.15);
+  const Vec3 around_table(-0.03, 0.05, 0.12), around_box(-0.02, 0.05, 0.20);  // via points around the obstacle
+  // ---- Multiple Tasks ----
+  for (const char* split : {"train", "test"}) {
+    const bool train = std::string(split) == "train";
+    const int n = train ? 6 : 10, with_obstacle = train ? 3 : 5;
+    for (int i = 0; i < n; ++i) {
+      const bool obst = i < with_obstacle;
+      add("multiple_tasks", split, bottle("bottle_table", table, obst ? &around_table : nullptr), obst ? "obstacle" : "free");
+      add("multiple_tasks", split, bottle("bottle_box", box_top, obst ? &around_box : nullptr), obst ? "obstacle" : "free");
+    }
+    const int nb = train ? 6 : 3;
+    for (int i = 0; i < nb; ++i) {
+      add("multiple_tasks", split, pickUp("pick_low", 0.06, 0.12, -0.04, 0.40), "box");
+      add("multiple_tasks", split, pickUp("pick_mid", 0.07, 0.05, -0.02, 0.25), "box");
+      add("multiple_tasks", split, pickUp("pick_table", 0.08, 0.00, 0.0, 0.15), "box");
+      add("multiple_tasks", split, place("place_floor", Vec3(-0.03, 0.0, -0.12), -0.04, 0.40, 0.0), "box");
+      add("multiple_tasks", split, place("place_table", Vec3(-0.05, 0.0, -0.03), -0.01, 0.15, 0.0), "box");
+      add("multiple_tasks", split, place("place_container", Vec3(-0.04, 0.03, 0.07), 0.0, 0.10, 0.25), "box");
+      add("multiple_tasks", split, place("place_person", Vec3(-0.07, 0.0, 0.05), 0.0, 0.12, 0.0), "box");
+    }
+  }
+  // ---- Obstacles: bottle reaching; training with no obstacle, obstacle A, obstacle B ----
+  const Vec3 goal(-0.10, -0.05, 0.06);
+  const Vec3 via_a(-0.04, 0.05, 0.12), via_b(-0.05, -0.10, 0.13);
+  // The Obstacles operator moves more carefully (paper: ~6.9 s instead of ~6.1 s).
+  constexpr double kCareful = 1.16;
+  for (int i = 0; i < 2; ++i) add("obstacles", "train", bottle("bottle_reach", goal, nullptr, kCareful), "free");
+  for (int i = 0; i < 2; ++i) add("obstacles", "train", bottle("bottle_reach", goal, &via_a, kCareful), "obstacle_A");
+  for (int i = 0; i < 2; ++i) add("obstacles", "train", bottle("bottle_reach", goal, &via_b, kCareful), "obstacle_B");
+  const Vec3 unseen[3] = {Vec3(-0.05, 0.0, 0.16), Vec3(-0.02, 0.08, 0.09), Vec3(-0.06, -0.09, 0.08)};
+  for (int s = 0; s < 3; ++s)
+    for (int i = 0; i < 3; ++i) add("obstacles", "test", bottle("bottle_reach", goal, &unseen[s], kCareful), "scenario_" + std::to_string(s + 1));
+  // ---- Goals: 7 training goals on a grid, 10 test goals inside its range ----
+  const Vec3 train_goals[7] = {Vec3(-0.12, -0.09, 0.02), Vec3(-0.12, -0.01, 0.02), Vec3(-0.12, -0.09, 0.12), Vec3(-0.12, -0.01, 0.12),
+                               Vec3(-0.07, -0.09, 0.07), Vec3(-0.07, -0.01, 0.07), Vec3(-0.10, -0.05, 0.07)};
+  for (int g = 0; g < 7; ++g) add("goals", "train", bottle("bottle_reach", train_goals[g], nullptr), "goal_" + std::to_string(g + 1));
+  Rng goal_rng{o.seed ^ 0x60a15ull};
+  for (int g = 0; g < 10; ++g) {
+    const Vec3 tg(goal_rng.uniform(-0.115, -0.075), goal_rng.uniform(-0.085, -0.015), goal_rng.uniform(0.03, 0.11));
+    add("goals", "test", bottle("bottle_reach", tg, nullptr), "test_goal_" + std::to_string(g + 1));
+  }
+  return all;
+}
+
+void writeDatasets(const std::string& out, const std::vector<std::pair<DemoInfo, Demonstration>>& demos) {
+  std::vector<std::pair<std::string, std::string>> files;
+  std::string manifest = "dataset,split,task,scenario,index,file,duration_s,ik_held_ticks,ik_max_hand_error_m\n";
+  std::map<std::string, std::map<std::string, std::vector<std::string>>> train;  // dataset -> task -> files
+  for (const auto& [info, demo] : demos) {
+    files.push_back({info.file, formatDemo(demo)});
+    manifest += info.dataset + "," + info.split + "," + info.task + "," + info.scenario + "," + std::to_string(info.index) + "," +
+                info.file + "," + codegen::formatDouble(info.duration) + "," + std::to_string(info.held_ticks) + "," +
+                codegen::formatDouble(info.max_hand_error) + "\n";
+    if (info.split == "train") train[info.dataset][info.task].push_back(info.file);
+  }
+  files.push_back({"manifest.csv", manifest});
+  for (const auto& [dataset, tasks] : train) {
+    std::string spec = "# ProMP training spec of the '" + dataset + "' dataset (written by prescient-hil datasets).\n";
+    spec += "set " + dataset + "\nsample_rate_hz 100\nbasis 25\nbasis_width default\nridge 1e-12\ncov_floor 1e-6\nstd_samples 101\n";
+    spec += "max_observations 200\nhorizon 100\nonset_speed 0.05\nheader 1\n";
+    for (int c = 0; c < kChannels; ++c)
+      spec += std::string("trajectory ") + kChannelTable[c].name + " " + std::to_string(1 + c) + " " + kChannelTable[c].unit + "\n";
+    spec += "hand l_hand_x l_hand_y l_hand_z\nhand r_hand_x r_hand_y r_hand_z\n";
+    for (const auto& [task, list] : tasks) {
+      spec += "task " + task;
+      for (const auto& f : list) spec += " " + f;
+      spec += "\n";
+    }
+    files.push_back({dataset + ".spec", spec});
+  }
+  codegen::writeOutputAtomically(out, files);
+}
+
+}  // namespace prescient::hil

@@ -1,0 +1,50 @@
+// `prescient-hil datasets --out <dir> [--seed S]`: writes the three synthetic
+// datasets (Multiple Tasks, Obstacles, Goals), a manifest and ProMP specs.
+#include <cstdio>
+#include <map>
+
+#include "common/output.hpp"
+#include "common/subcommand.hpp"
+#include "datasets/datasets.hpp"
+
+namespace prescient::hil {
+namespace {
+
+int runDatasets(const std::vector<std::string>& args) {
+  DatasetOptions o;
+  std::string out;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw codegen::CodegenError("option " + args[i] + " needs a value");
+      return args[++i];
+    };
+    if (args[i] == "--out") out = value();
+    else if (args[i] == "--seed") o.seed = std::stoull(value());
+    else throw codegen::CodegenError("unknown option '" + args[i] + "'");
+  }
+  if (out.empty()) throw codegen::CodegenError("usage: prescient-hil datasets --out <dir> [--seed S]");
+  const auto demos = generateDatasets(o);
+  writeDatasets(out, demos);
+  struct Stat {
+    int n = 0, held = 0;
+    double duration = 0, hand = 0;
+  };
+  std::map<std::string, Stat> stats;  // dataset/split/task
+  for (const auto& [info, d] : demos) {
+    auto& s = stats[info.dataset + " " + info.split + " " + info.task];
+    ++s.n;
+    s.duration += info.duration;
+    s.held += info.held_ticks;
+    s.hand = std::max(s.hand, info.max_hand_error);
+  }
+  std::printf("%-40s %5s %9s %10s %14s\n", "dataset split task", "demos", "mean [s]", "IK held", "max hand err");
+  for (const auto& [k, s] : stats)
+    std::printf("%-40s %5d %9.2f %10d %11.1f mm\n", k.c_str(), s.n, s.duration / s.n, s.held, 1000 * s.hand);
+  std::printf("wrote %zu demonstrations to %s\n", demos.size(), out.c_str());
+  return 0;
+}
+
+const tools::Subcommand kDatasets{"datasets", "generate the Multiple Tasks / Obstacles / Goals datasets (seeded)", &runDatasets};
+
+}  // namespace
+}  // namespace prescient::hil

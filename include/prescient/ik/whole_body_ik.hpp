@@ -1,0 +1,399 @@
+#pragma once
+// Whole-body inverse kinematics (S1) as one QP per 10 ms tick.
+//
+//   min_nu  sum_i w_i |J_i nu - xdot_i|^2 + sum_j w_j (qdot_j - qdot_ref_j)^2 + eps |nu|^2
+//   s.t.    J_comx nu = comx_dot            (CoM x, 1 row)
+//           J_lsole nu = -gamma e_lsole / dt, J_rsole nu = -gamma e_rsole / dt   (6 + 6 rows)
+//           max(-vmax, (qmin - q)/dt) <= qdot <= min(vmax, (qmax - q)/dt)
+//           support polygon: n_e^T (c_xy + J_cxy nu dt) <= b_e - margin (one row per edge)
+//           self-collision: n^T (J_pB - J_pA) nu >= -xi (d - d_s)/(d_i - d_s)
+// nu = [v_base; w_base; qdot] (world frame, see model/robot_model.hpp). Tasks:
+// both hand positions (w = 1), waist height (root z, 0.65), and joint
+// postures: head 1, torso 0.72, elbow/wrist 0.11 (per-joint weights). Each
+// reference velocity is xdot = xdot_ref + K (x_ref - x).
+//
+// The paper constrains the ZMP; for slow teleoperation motions a quasi-static
+// constraint on the CoM ground projection is its standard stand-in, used here.
+// If the QP is infeasible or fails, the IK holds the last safe posture
+// (nu = 0, within limits) and reports it.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+
+#include "prescient/collision/self_collision.hpp"
+#include "prescient/kinematics/kinematics.hpp"
+#include "prescient/qp/active_set_qp.hpp"
+
+namespace prescient::ik {
+
+enum class Status {
+  kOk = 0,
+  kHeld,             // QP infeasible or failed: posture held (qdot = 0), see qp_status
+  kNotInitialised,
+  kInvalidReference, // NaN/inf in the references: posture held
+  kBadState,         // initial state not finite or outside the joint limits
+};
+
+template <int kDofs>
+struct Settings {
+  double dt = 0.01;                 // tick [s]
+  double w_hands = 1.0;             // task weights (paper)
+  double w_waist = 0.65;
+  Eigen::Matrix<double, kDofs, 1> w_posture = Eigen::Matrix<double, kDofs, 1>::Zero();  // per joint
+  double regularisation = 1e-3;     // eps on |nu|^2
+  double k_hands = 10.0;            // task gains [1/s]
+  double k_waist = 10.0;
+  double k_posture = 5.0;
+  double k_com = 10.0;
+  double feet_gamma = 1.0;          // fraction of the feet pose error removed per tick
+  double max_hand_speed = 0.5;      // saturation of each hand's reference velocity [m/s]
+  double max_com_speed = 0.05;      // saturation of the CoM x reference velocity [m/s]
+  // Support rectangle of each sole in its sole frame [m] (x forward, y left):
+  // the extent of the iCub foot collision mesh (x -4.3..11.3 cm, y -3..3.1 cm).
+  double sole_x_min = -0.043, sole_x_max = 0.113, sole_y_min = -0.030, sole_y_max = 0.031;
+  double support_margin = 0.01;     // [m]
+  bool self_collision = true;
+  collision::Settings collision{};
+};
+
+template <int kDofs>
+struct References {
+  Eigen::Vector3d hand_position[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // left, right (world)
+  Eigen::Vector3d hand_velocity[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  double com_x = 0, com_x_velocity = 0;
+  double waist_z = 0, waist_z_velocity = 0;
+  Eigen::Matrix<double, kDofs, 1> posture = Eigen::Matrix<double, kDofs, 1>::Zero();
+  Eigen::Matrix<double, kDofs, 1> posture_velocity = Eigen::Matrix<double, kDofs, 1>::Zero();
+};
+
+struct Timing {
+  double tasks_us = 0;      // Jacobians, cost, equalities, bounds, support rows
+  double collision_us = 0;  // FCL distances and damper rows
+  double qp_us = 0;
+  double integrate_us = 0;  // integration, base re-anchoring, feet projection, FK of the new state
+  double total_us = 0;
+};
+
+template <class Robot, int kMaxCollisionRows>
+class WholeBodyIk {
+ public:
+  using Kinematics = kinematics::Kinematics<Robot>;
+  static constexpr int kDofs = Robot::kDofs;
+  static constexpr int kN = Kinematics::kVelocities;
+  static constexpr int kEq = 13;
+  static constexpr int kPolygonRows = 8;  // convex hull of two rectangles: at most 8 edges
+  static constexpr int kIneq = kPolygonRows + kMaxCollisionRows;
+  using Qp = qp::ActiveSetQp<kN, kEq, kIneq>;
+  using JointVector = typename Kinematics::JointVector;
+  using VelocityVector = typename Kinematics::VelocityVector;
+  using Collision = collision::SelfCollision<Robot, kMaxCollisionRows>;
+  using SettingsT = Settings<kDofs>;
+  using ReferencesT = References<kDofs>;
+
+  struct Result {
+    Status status = Status::kNotInitialised;
+    qp::Status qp_status = qp::Status::kOptimal;
+    collision::Status collision_status = collision::Status::kOk;
+    int qp_iterations = 0;
+    int collision_rows = 0;
+    double min_distance = 0;   // closest self-collision pair [m]
+    int min_pair = -1;
+    Timing timing;
+  };
+
+  WholeBodyIk() noexcept = default;
+
+  /// Sets the state, records the feet poses to hold, builds the collision
+  /// capsules. May be called again to restart.
+  [[nodiscard]] Status init(const SettingsT& settings, const kinematics::Pose& base, const JointVector& q) noexcept;
+
+  /// One tick: solves for nu, integrates it over dt into (base, q).
+  [[nodiscard]] Status step(const ReferencesT& refs, Result& result) noexcept;
+
+  const JointVector& q() const noexcept { return q_; }
+  const kinematics::Pose& base() const noexcept { return base_; }
+  const VelocityVector& velocity() const noexcept { return nu_; }
+  /// Kinematics of the current state (after init() and after every step()).
+  const Kinematics& kinematics() const noexcept { return kin_; }
+  const SettingsT& settings() const noexcept { return settings_; }
+  SettingsT& mutableSettings() noexcept { return settings_; }
+  const Collision& collision() const noexcept { return collision_; }
+  /// Support polygon of the feet (world xy), counter-clockwise, and its size.
+  int supportPolygon(Eigen::Vector2d* out, int capacity) const noexcept;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double us(Clock::time_point a, Clock::time_point b) noexcept {
+    return std::chrono::duration<double, std::micro>(b - a).count();
+  }
+  static Eigen::Vector3d rotationError(const Eigen::Matrix3d& R, const Eigen::Matrix3d& Rd) noexcept {
+    // Small-angle world-frame error log(R Rd^T) ~ vee(R Rd^T - Rd R^T) / 2.
+    const Eigen::Matrix3d E = R * Rd.transpose();
+    const Eigen::AngleAxisd aa(E);
+    return aa.angle() * aa.axis();
+  }
+  void buildSupportPolygon() noexcept;
+  void projectFeet() noexcept;
+  // Adds w |J nu - xdot|^2 to the cost. Coefficient-based products only
+  // (lazyProduct): Eigen's blocked GEMM would use alloca (unbounded stack).
+  template <int kRows, class JBlock>
+  void addTask(const JBlock& J, const Eigen::Matrix<double, kRows, 1>& xdot, double w) noexcept {
+    const Eigen::Matrix<double, kRows, kN> Jw = J;
+    problem_.H.noalias() += w * Jw.transpose().lazyProduct(Jw);
+    problem_.g.noalias() -= w * Jw.transpose().lazyProduct(xdot);
+  }
+
+  SettingsT settings_;
+  bool initialised_ = false;
+  kinematics::Pose base_;
+  JointVector q_ = JointVector::Zero();
+  VelocityVector nu_ = VelocityVector::Zero();
+  kinematics::Pose sole_target_[2];
+  Eigen::Vector2d polygon_[kPolygonRows];
+  int polygon_size_ = 0;
+  double polygon_x_min_ = 0, polygon_x_max_ = 0;
+
+  Kinematics kin_;
+  Collision collision_;
+  typename Collision::Rows collision_rows_;
+  Qp qp_;
+  typename Qp::Problem problem_;
+  typename Qp::Solution solution_;
+  typename Kinematics::FrameJacobian J6_;
+  typename Kinematics::PointJacobian J3_;
+};
+
+// ---------------------------------------------------------------------------
+
+template <class Robot, int R>
+void WholeBodyIk<Robot, R>::projectFeet() noexcept {
+  // One Gauss-Newton step back onto the feet constraints: the explicit Euler
+  // step leaves an O(dt^2 |qdot|^2) pose error at the soles; the minimum-norm
+  // displacement d = -J^T (J J^T)^-1 e (J: both soles, 12 x (6 + n)) removes it
+  // to second order. Only leg and base coordinates have non-zero columns.
+  Eigen::Matrix<double, 12, kN> J;
+  Eigen::Matrix<double, 12, 1> e;
+  const int soles[2] = {Robot::kFrameLeftSole, Robot::kFrameRightSole};
+  for (int f = 0; f < 2; ++f) {
+    (void)kin_.frameJacobian(soles[f], J6_);
+    J.template middleRows<6>(6 * f) = J6_;
+    const kinematics::Pose& X = kin_.framePose(soles[f]);
+    e.template segment<3>(6 * f) = X.p - sole_target_[f].p;
+    e.template segment<3>(6 * f + 3) = rotationError(X.R, sole_target_[f].R);
+  }
+  if (e.template lpNorm<Eigen::Infinity>() < 1e-13) return;
+  const Eigen::Matrix<double, 12, 12> JJt = J.lazyProduct(J.transpose()) + 1e-12 * Eigen::Matrix<double, 12, 12>::Identity();
+  const Eigen::Matrix<double, 12, 1> lambda = JJt.ldlt().solve(e);
+  const VelocityVector d = -J.transpose().lazyProduct(lambda);
+  for (int j = 0; j < kDofs; ++j) q_[j] = std::clamp(q_[j] + d[6 + j], Robot::joints()[j].lower, Robot::joints()[j].upper);
+  base_.p += d.template head<3>();
+  const Eigen::Vector3d w = d.template segment<3>(3);
+  const double angle = w.norm();
+  if (angle > 0) base_.R = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix() * base_.R;
+  (void)kin_.update(base_, q_);
+}
+
+template <class Robot, int R>
+int WholeBodyIk<Robot, R>::supportPolygon(Eigen::Vector2d* out, int capacity) const noexcept {
+  int n = 0;
+  for (; n < polygon_size_ && n < capacity; ++n) out[n] = polygon_[n];
+  return n;
+}
+
+template <class Robot, int R>
+void WholeBodyIk<Robot, R>::buildSupportPolygon() noexcept {
+  // Corners of both sole rectangles in the world, then their convex hull
+  // (Andrew's monotone chain on 8 points: bounded, no heap).
+  Eigen::Vector2d pts[8];
+  int k = 0;
+  const SettingsT& s = settings_;
+  for (int f = 0; f < 2; ++f) {
+    const kinematics::Pose& X = sole_target_[f];
+    const double xs[2] = {s.sole_x_min, s.sole_x_max}, ys[2] = {s.sole_y_min, s.sole_y_max};
+    for (double x : xs)
+      for (double y : ys) pts[k++] = (X.p + X.R * Eigen::Vector3d(x, y, 0)).template head<2>();
+  }
+  for (int i = 1; i < 8; ++i)  // insertion sort by (x, y)
+    for (int j = i; j > 0 && (pts[j].x() < pts[j - 1].x() || (pts[j].x() == pts[j - 1].x() && pts[j].y() < pts[j - 1].y())); --j)
+      std::swap(pts[j], pts[j - 1]);
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  Eigen::Vector2d hull[16];
+  int h = 0;
+  for (int i = 0; i < 8; ++i) {
+    while (h >= 2 && cross(hull[h - 2], hull[h - 1], pts[i]) <= 0) --h;
+    hull[h++] = pts[i];
+  }
+  for (int i = 6, t = h + 1; i >= 0; --i) {
+    while (h >= t && cross(hull[h - 2], hull[h - 1], pts[i]) <= 0) --h;
+    hull[h++] = pts[i];
+  }
+  polygon_size_ = std::min(h - 1, kPolygonRows);
+  polygon_x_min_ = 1e300;
+  polygon_x_max_ = -1e300;
+  for (int i = 0; i < polygon_size_; ++i) {
+    polygon_[i] = hull[i];
+    polygon_x_min_ = std::min(polygon_x_min_, hull[i].x());
+    polygon_x_max_ = std::max(polygon_x_max_, hull[i].x());
+  }
+}
+
+template <class Robot, int R>
+Status WholeBodyIk<Robot, R>::init(const SettingsT& settings, const kinematics::Pose& base, const JointVector& q) noexcept {
+  initialised_ = false;
+  if (!q.allFinite() || !base.p.allFinite() || !base.R.allFinite() || !(settings.dt > 0)) return Status::kBadState;
+  for (int j = 0; j < kDofs; ++j)
+    if (q[j] < Robot::joints()[j].lower - 1e-9 || q[j] > Robot::joints()[j].upper + 1e-9) return Status::kBadState;
+  settings_ = settings;
+  base_ = base;
+  q_ = q;
+  nu_.setZero();
+  if (kin_.update(base_, q_) != kinematics::Status::kOk) return Status::kBadState;
+  sole_target_[0] = kin_.framePose(Robot::kFrameLeftSole);
+  sole_target_[1] = kin_.framePose(Robot::kFrameRightSole);
+  buildSupportPolygon();
+  collision::Settings cs = settings.collision;
+  cs.support_frames[0] = Robot::kFrameLeftSole;
+  cs.support_frames[1] = Robot::kFrameRightSole;
+  if (collision_.init(cs) != collision::Status::kOk) return Status::kBadState;
+  qp_.resetWarmStart();
+  initialised_ = true;
+  return Status::kOk;
+}
+
+template <class Robot, int R>
+Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
+  const auto t0 = Clock::now();
+  out = Result{};
+  if (!initialised_) return out.status = Status::kNotInitialised;
+  bool finite = r.posture.allFinite() && r.posture_velocity.allFinite() && std::isfinite(r.com_x) &&
+                std::isfinite(r.com_x_velocity) && std::isfinite(r.waist_z) && std::isfinite(r.waist_z_velocity);
+  for (int h = 0; h < 2; ++h) finite = finite && r.hand_position[h].allFinite() && r.hand_velocity[h].allFinite();
+  if (!finite) {
+    nu_.setZero();
+    return out.status = Status::kInvalidReference;
+  }
+  const SettingsT& s = settings_;
+  const double dt = s.dt;
+  // kin_ always holds the kinematics of the current state (base_, q_).
+
+  // ---- cost (S1) ----
+  problem_.H.setZero();
+  problem_.g.setZero();
+  const int hands[2] = {Robot::kFrameLeftHand, Robot::kFrameRightHand};
+  for (int h = 0; h < 2; ++h) {
+    (void)kin_.frameJacobian(hands[h], J6_);
+    Eigen::Vector3d xdot = r.hand_velocity[h] + s.k_hands * (r.hand_position[h] - kin_.framePose(hands[h]).p);
+    const double speed = xdot.norm();
+    if (speed > s.max_hand_speed) xdot *= s.max_hand_speed / speed;
+    addTask<3>(J6_.template topRows<3>(), xdot, s.w_hands);
+  }
+  {
+    (void)kin_.frameJacobian(Robot::kFrameRoot, J6_);
+    const Eigen::Matrix<double, 1, 1> zdot(r.waist_z_velocity + s.k_waist * (r.waist_z - kin_.framePose(Robot::kFrameRoot).p.z()));
+    addTask<1>(J6_.template middleRows<1>(2), zdot, s.w_waist);
+  }
+  for (int j = 0; j < kDofs; ++j) {
+    const double w = s.w_posture[j];
+    if (w <= 0) continue;
+    const double qdot_ref = r.posture_velocity[j] + s.k_posture * (r.posture[j] - q_[j]);
+    problem_.H(6 + j, 6 + j) += w;
+    problem_.g[6 + j] -= w * qdot_ref;
+  }
+  problem_.H.diagonal().array() += s.regularisation;
+
+  // ---- equalities: CoM x, both soles ----
+  (void)kin_.comJacobian(J3_);
+  problem_.Aeq.row(0) = J3_.row(0);
+  // The CoM x reference is an equality: keep it achievable. Clamp the target
+  // into the support polygon's x range (less the margin) and saturate the rate.
+  const double com_ref = std::clamp(r.com_x, polygon_x_min_ + s.support_margin, polygon_x_max_ - s.support_margin);
+  problem_.beq[0] = std::clamp(r.com_x_velocity + s.k_com * (com_ref - kin_.com().x()), -s.max_com_speed, s.max_com_speed);
+  const int soles[2] = {Robot::kFrameLeftSole, Robot::kFrameRightSole};
+  for (int f = 0; f < 2; ++f) {
+    (void)kin_.frameJacobian(soles[f], J6_);
+    problem_.Aeq.template middleRows<6>(1 + 6 * f) = J6_;
+    const kinematics::Pose& X = kin_.framePose(soles[f]);
+    problem_.beq.template segment<3>(1 + 6 * f) = -(s.feet_gamma / dt) * (X.p - sole_target_[f].p);
+    problem_.beq.template segment<3>(4 + 6 * f) = -(s.feet_gamma / dt) * rotationError(X.R, sole_target_[f].R);
+  }
+
+  // ---- bounds: velocity limits and position limits over the tick ----
+  const double inf = std::numeric_limits<double>::infinity();
+  problem_.lb.template head<6>().setConstant(-inf);
+  problem_.ub.template head<6>().setConstant(inf);
+  for (int j = 0; j < kDofs; ++j) {
+    const model::Joint& J = Robot::joints()[j];
+    double lo = std::max(-J.max_velocity, (J.lower - q_[j]) / dt);
+    double hi = std::min(J.max_velocity, (J.upper - q_[j]) / dt);
+    if (lo > hi) lo = hi = std::clamp(0.0, lo, hi);  // cannot happen inside the limits
+    problem_.lb[6 + j] = lo;
+    problem_.ub[6 + j] = hi;
+  }
+
+  // ---- general rows: support polygon, then self-collision ----
+  problem_.A.setZero();
+  problem_.lA.setConstant(-inf);
+  problem_.uA.setConstant(inf);
+  const Eigen::Vector2d c = kin_.com().template head<2>();
+  for (int e = 0; e < polygon_size_; ++e) {
+    const Eigen::Vector2d a = polygon_[e], b = polygon_[(e + 1) % polygon_size_];
+    const Eigen::Vector2d edge = b - a;
+    const Eigen::Vector2d n = Eigen::Vector2d(edge.y(), -edge.x()).normalized();  // outward (CCW hull)
+    const double offset = n.dot(a) - s.support_margin;
+    problem_.A.row(e) = dt * (n.x() * J3_.row(0) + n.y() * J3_.row(1));
+    problem_.uA[e] = offset - n.dot(c);
+  }
+  const auto t2 = Clock::now();
+  out.min_distance = 1e9;
+  if (s.self_collision) {
+    collision::Stats stats;
+    out.collision_status = collision_.update(kin_, collision_rows_, stats);
+    out.collision_rows = collision_rows_.count;
+    out.min_distance = stats.min_distance;
+    out.min_pair = stats.min_pair;
+    for (int k = 0; k < collision_rows_.count; ++k) {
+      problem_.A.row(kPolygonRows + k) = collision_rows_.A.row(k);
+      problem_.lA[kPolygonRows + k] = collision_rows_.lower[k];
+    }
+  }
+  const auto t3 = Clock::now();
+
+  // ---- solve and integrate ----
+  out.qp_status = qp_.solve(problem_, solution_);
+  out.qp_iterations = solution_.iterations;
+  const auto t4 = Clock::now();
+  if (out.qp_status != qp::Status::kOptimal || !solution_.x.allFinite()) {
+    nu_.setZero();  // hold the last safe posture
+    qp_.resetWarmStart();
+    out.status = Status::kHeld;
+  } else {
+    nu_ = solution_.x;
+    for (int j = 0; j < kDofs; ++j) {
+      const model::Joint& J = Robot::joints()[j];
+      q_[j] = std::clamp(q_[j] + dt * nu_[6 + j], J.lower, J.upper);  // clamp: rounding only
+    }
+    // The floating base is not actuated: it is where the stance foot puts it.
+    // Re-anchor it so the left sole is exactly at its target (this removes the
+    // integration drift of the base; the right sole is held by its equality).
+    kinematics::Pose identity;
+    (void)kin_.update(identity, q_);
+    const kinematics::Pose& sole = kin_.framePose(Robot::kFrameLeftSole);  // in the base frame
+    base_.R.noalias() = sole_target_[0].R * sole.R.transpose();
+    base_.p = sole_target_[0].p - base_.R * sole.p;
+    (void)kin_.update(base_, q_);
+    projectFeet();
+    out.status = Status::kOk;
+  }
+  const auto t5 = Clock::now();
+  out.timing.tasks_us = us(t0, t2);
+  out.timing.collision_us = us(t2, t3);
+  out.timing.qp_us = us(t3, t4);
+  out.timing.integrate_us = us(t4, t5);
+  out.timing.total_us = us(t0, t5);
+  return out.status;
+}
+
+}  // namespace prescient::ik

@@ -1,0 +1,5 @@
+# Host tools of hil/: the demonstration format and the datasets.
+if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
+  prescient_add_test(hil_datasets_test SOURCES datasets_test.cpp LIBS prescient_hil_datasets)
+  target_compile_definitions(hil_datasets_test PRIVATE PRESCIENT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endif()

@@ -1,0 +1,153 @@
+// The generated datasets have the paper's structure (Appendix II): counts per
+// dataset/split/primitive, mean durations, test motions that differ from the
+// training ones, the IK tracked them; the demonstration reader rejects bad
+// files with the file, line and channel named.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "common/output.hpp"
+#include "datasets/datasets.hpp"
+
+namespace {
+
+using namespace prescient::hil;
+namespace fs = std::filesystem;
+
+const std::vector<std::pair<DemoInfo, Demonstration>>& demos() {
+  static const auto all = generateDatasets({});
+  return all;
+}
+
+TEST(Datasets, CountsMatchThePaper) {
+  std::map<std::string, int> n;
+  for (const auto& [i, d] : demos()) ++n[i.dataset + "/" + i.split + "/" + i.task];
+  for (const char* t : {"bottle_table", "bottle_box"}) {
+    EXPECT_EQ(n[std::string("multiple_tasks/train/") + t], 6);
+    EXPECT_EQ(n[std::string("multiple_tasks/test/") + t], 10);
+  }
+  for (const char* t : {"pick_low", "pick_mid", "pick_table", "place_floor", "place_table", "place_container", "place_person"}) {
+    EXPECT_EQ(n[std::string("multiple_tasks/train/") + t], 6) << t;
+    EXPECT_EQ(n[std::string("multiple_tasks/test/") + t], 3) << t;
+  }
+  EXPECT_EQ(n["obstacles/train/bottle_reach"], 6);
+  EXPECT_EQ(n["obstacles/test/bottle_reach"], 9);
+  EXPECT_EQ(n["goals/train/bottle_reach"], 7);
+  EXPECT_EQ(n["goals/test/bottle_reach"], 10);
+  // Obstacle splits: 3 of 6 training and 5 of 10 test bottle demos with the obstacle.
+  int obst_train = 0, obst_test = 0;
+  for (const auto& [i, d] : demos())
+    if (i.dataset == "multiple_tasks" && i.scenario == "obstacle") (i.split == "train" ? obst_train : obst_test)++;
+  EXPECT_EQ(obst_train, 6);   // 3 per bottle primitive
+  EXPECT_EQ(obst_test, 10);   // 5 per bottle primitive
+}
+
+TEST(Datasets, MeanDurationsNearThePaper) {
+  std::map<std::string, std::pair<double, int>> m;
+  for (const auto& [i, d] : demos()) {
+    std::string group = i.dataset;
+    if (i.dataset == "multiple_tasks") group += i.task.rfind("bottle", 0) == 0 ? "/bottle" : (i.task.rfind("pick", 0) == 0 ? "/pick" : "/place");
+    if (i.split == "train") {
+      m[group].first += i.duration;
+      ++m[group].second;
+    }
+    EXPECT_NEAR(i.duration, (d.time.size() - 1) * 0.01, 1e-9);
+  }
+  const std::map<std::string, double> paper = {{"multiple_tasks/bottle", 6.1}, {"multiple_tasks/pick", 7.2},
+                                               {"multiple_tasks/place", 5.8}, {"obstacles", 6.9}, {"goals", 6.1}};
+  for (const auto& [g, want] : paper) {
+    const double mean = m[g].first / m[g].second;
+    std::printf("[datasets] %-22s mean training duration %.2f s (paper %.1f s)\n", g.c_str(), mean, want);
+    EXPECT_NEAR(mean, want, 0.1 * want) << g;
+  }
+}
+
+TEST(Datasets, TestMotionsDifferFromTrainingAndTheIkTrackedThem) {
+  double min_gap = 1e9;
+  for (const auto& [ti, td] : demos()) {
+    if (ti.split != "test") continue;
+    for (const auto& [ri, rd] : demos()) {
+      if (ri.split != "train" || ri.dataset != ti.dataset || ri.task != ti.task) continue;
+      // Largest difference of the right hand over the common length.
+      double gap = 0;
+      const std::size_t n = std::min(td.reference.size(), rd.reference.size());
+      for (std::size_t k = 0; k < n; ++k)
+        gap = std::max(gap, (td.reference[k].segment<3>(6) - rd.reference[k].segment<3>(6)).norm());
+      min_gap = std::min(min_gap, gap);
+    }
+    EXPECT_EQ(ti.held_ticks, 0) << ti.file;
+    EXPECT_LT(ti.max_hand_error, 0.03) << ti.file;
+  }
+  std::printf("[datasets] smallest max-difference between a test motion and a training motion: %.1f mm\n", 1000 * min_gap);
+  EXPECT_GT(min_gap, 0.005);
+}
+
+TEST(Datasets, WrittenFilesReadBackAndSpecsListTrainingOnly) {
+  const fs::path out = fs::path(PRESCIENT_TEST_TMP) / "ds";
+  fs::remove_all(out);
+  std::vector<std::pair<DemoInfo, Demonstration>> some(demos().begin(), demos().begin() + 6);
+  writeDatasets(out.string(), some);
+  const Demonstration back = readDemo((out / some[0].first.file).string());
+  ASSERT_EQ(back.time.size(), some[0].second.time.size());
+  EXPECT_EQ(back.reference.back(), some[0].second.reference.back());  // round-trip exact
+  EXPECT_EQ(back.joints.back(), some[0].second.joints.back());
+  std::ifstream spec(out / "multiple_tasks.spec");
+  std::string text((std::istreambuf_iterator<char>(spec)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("task bottle_table multiple_tasks/train/bottle_table_00.csv"), std::string::npos) << text;
+  EXPECT_EQ(text.find("/test/"), std::string::npos);
+}
+
+void expectBadFile(const std::string& name, const std::string& contents, const std::string& must_contain) {
+  const fs::path d = fs::path(PRESCIENT_TEST_TMP) / "bad";
+  fs::create_directories(d);
+  const fs::path f = d / (name + ".csv");
+  std::ofstream(f) << contents;
+  try {
+    readDemo(f.string());
+    ADD_FAILURE() << name << ": accepted";
+  } catch (const prescient::codegen::CodegenError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(f.string()), std::string::npos) << what;
+    EXPECT_NE(what.find(must_contain), std::string::npos) << name << ": " << what;
+    std::printf("[bad demo] %-12s -> %s\n", name.c_str(), what.c_str());
+  }
+}
+
+TEST(Datasets, ReaderRejectsBadFilesNamingFileLineAndChannel) {
+  const Demonstration& good = demos().front().second;
+  Demonstration two = good;
+  two.time.resize(2);
+  two.reference.resize(2);
+  two.joints.resize(2);
+  const std::string ok = formatDemo(two);
+  const std::string header = ok.substr(0, ok.find('\n') + 1);
+  std::string row = ok.substr(header.size());
+  row = row.substr(0, row.find('\n') + 1);
+  // Missing channel: drop "waist_z[m]," from the header.
+  std::string missing = ok;
+  missing.replace(missing.find("waist_z[m],"), 11, "");
+  expectBadFile("missing", missing, "waist_z");
+  // Ragged: a row with one field fewer.
+  std::string ragged = header + row + row.substr(0, row.rfind(',')) + "\n";
+  expectBadFile("ragged", ragged, ":3: ragged row");
+  // NaN in l_hand_x (column 5).
+  std::string nan_row = row;
+  std::size_t pos = 0;
+  for (int c = 0; c < 4; ++c) pos = nan_row.find(',', pos) + 1;
+  nan_row.replace(pos, nan_row.find(',', pos) - pos, "nan");
+  expectBadFile("nan", header + nan_row, ":2: channel 'l_hand_x[m]'");
+  // Joint outside its limits: r_elbow far past its upper limit.
+  std::string limit_row = row;
+  const std::string col = "q_r_elbow[rad]";
+  int index = 0;
+  for (std::size_t p = 0; p < header.find(col); ++p) index += header[p] == ',';
+  pos = 0;
+  for (int c = 0; c < index; ++c) pos = limit_row.find(',', pos) + 1;
+  limit_row.replace(pos, limit_row.find(',', pos) - pos, "3.0");
+  expectBadFile("limits", header + limit_row, "q_r_elbow");
+  expectBadFile("empty", "", ":1:");
+}
+
+}  // namespace

@@ -1,0 +1,6 @@
+prescient_add_test(ik_test SOURCES ik_test.cpp)
+if(PRESCIENT_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_ik bench_ik.cpp)
+  target_link_libraries(bench_ik PRIVATE prescient::runtime benchmark::benchmark)
+endif()

@@ -1,0 +1,222 @@
+// Whole-body IK on iCubNancy01: tracking, feet and CoM held, limits never
+// violated over 100,000 random ticks, self-collision rows that demonstrably
+// prevent a collision, the hold fall-back on an infeasible QP, zero heap use.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "prescient/ik/icub_nancy01.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace {
+
+using prescient::ik::NancyIk;
+using prescient::kinematics::Pose;
+namespace gen = prescient::generated::icub_nancy01;
+using Refs = NancyIk::ReferencesT;
+
+struct Fixture {
+  std::unique_ptr<NancyIk> ik = std::make_unique<NancyIk>();
+  Refs refs;
+  explicit Fixture(bool collision = true) {
+    auto s = prescient::ik::icubSettings();
+    s.self_collision = collision;
+    EXPECT_EQ(ik->init(s, Pose{}, prescient::ik::homePosture()), prescient::ik::Status::kOk);
+    const auto& k = ik->kinematics();
+    refs.hand_position[0] = k.framePose(gen::kFrameLeftHand).p;
+    refs.hand_position[1] = k.framePose(gen::kFrameRightHand).p;
+    refs.com_x = k.com().x();
+    refs.waist_z = k.framePose(gen::kFrameRoot).p.z();
+    refs.posture = prescient::ik::homePosture();
+  }
+  // Current (post-step) kinematics.
+  prescient::kinematics::NancyKinematics now() const {
+    prescient::kinematics::NancyKinematics k;
+    EXPECT_EQ(k.update(ik->base(), ik->q()), prescient::kinematics::Status::kOk);
+    return k;
+  }
+};
+
+TEST(WholeBodyIk, ReachesReachableHandTargetHoldsFeetAndCom) {
+  Fixture f;
+  const auto k0 = f.now();
+  const Eigen::Vector3d l0 = k0.framePose(gen::kFrameLeftSole).p, r0 = k0.framePose(gen::kFrameRightSole).p;
+  f.refs.hand_position[1] += Eigen::Vector3d(-0.06, -0.04, 0.08);  // forward (x is back), inwards, up
+  NancyIk::Result res;
+  double err_2s = 1e9, feet = 0, com = 0;
+  for (int t = 0; t < 1000; ++t) {
+    ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk) << "tick " << t << " qp " << static_cast<int>(res.qp_status);
+    const auto k = f.now();
+    feet = std::max({feet, (k.framePose(gen::kFrameLeftSole).p - l0).norm(), (k.framePose(gen::kFrameRightSole).p - r0).norm()});
+    com = std::max(com, std::abs(k.com().x() - f.refs.com_x));
+    if (t == 199) err_2s = (k.framePose(gen::kFrameRightHand).p - f.refs.hand_position[1]).norm();
+  }
+  std::printf("[ik] reachable target: hand error after 2 s %.3g m; max feet drift over 10 s %.3g m; max |CoM x - ref| %.3g m\n",
+              err_2s, feet, com);
+  EXPECT_LT(err_2s, 1e-3);
+  EXPECT_LT(feet, 1e-6);
+  EXPECT_LT(com, 1e-4);
+}
+
+TEST(WholeBodyIk, UnreachableTargetGivesCompromiseWithinLimits) {
+  Fixture f;
+  f.refs.hand_position[1] += Eigen::Vector3d(-2.0, 0.5, 1.0);
+  NancyIk::Result res;
+  const double d0 = (f.now().framePose(gen::kFrameRightHand).p - f.refs.hand_position[1]).norm();
+  double last = d0;
+  for (int t = 0; t < 400; ++t) {
+    ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk);
+    for (int j = 0; j < gen::kDofs; ++j) {
+      ASSERT_GE(f.ik->q()[j], gen::kJointTable[j].lower - 1e-9);
+      ASSERT_LE(f.ik->q()[j], gen::kJointTable[j].upper + 1e-9);
+    }
+    last = (f.now().framePose(gen::kFrameRightHand).p - f.refs.hand_position[1]).norm();
+  }
+  std::printf("[ik] unreachable target: distance %.3f m -> %.3f m (arm stretched towards it)\n", d0, last);
+  EXPECT_LT(last, d0 - 0.05);
+}
+
+TEST(WholeBodyIk, HundredThousandRandomTicksNeverViolateLimits) {
+  Fixture f;
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n(0, 1);
+  NancyIk::Result res;
+  double worst_pos = 0, worst_vel = 0;
+  int held = 0, ok = 0;
+  const auto home_refs = f.refs;
+  for (int t = 0; t < 100000; ++t) {
+    if (t % 300 == 0) {
+      f.refs = home_refs;
+      for (int h = 0; h < 2; ++h) f.refs.hand_position[h] += 0.25 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      f.refs.waist_z += 0.05 * n(rng);
+      f.refs.com_x += 0.02 * n(rng);
+      for (int j = 0; j < gen::kDofs; ++j) f.refs.posture[j] += 0.5 * n(rng);
+    }
+    const auto st = f.ik->step(f.refs, res);
+    (st == prescient::ik::Status::kOk ? ok : held)++;
+    const auto& q = f.ik->q();
+    const auto& v = f.ik->velocity();
+    ASSERT_TRUE(q.allFinite() && v.allFinite()) << "tick " << t;
+    for (int j = 0; j < gen::kDofs; ++j) {
+      worst_pos = std::max({worst_pos, gen::kJointTable[j].lower - q[j], q[j] - gen::kJointTable[j].upper});
+      worst_vel = std::max(worst_vel, std::abs(v[6 + j]) - gen::kJointTable[j].max_velocity);
+    }
+  }
+  std::printf("[ik] 100000 random ticks: %d solved, %d held; worst limit excess: position %.3g rad, velocity %.3g rad/s\n", ok,
+              held, worst_pos, worst_vel);
+  EXPECT_LE(worst_pos, 1e-9);
+  EXPECT_LE(worst_vel, 1e-9);
+  EXPECT_GT(ok, 90000);
+}
+
+// Drives the right hand through the torso (to a point behind the chest) and
+// the hands into each other; returns the minimum distance seen over all pairs.
+double adversarialMinDistance(bool collision_rows, int* held_out) {
+  Fixture f(collision_rows);
+  NancyIk::Result res;
+  const auto k0 = f.now();
+  const Eigen::Vector3d chest = k0.framePose(gen::kFrameChest).p;
+  prescient::collision::NancySelfCollision sc;
+  EXPECT_EQ(sc.init(f.ik->settings().collision), prescient::collision::Status::kOk);
+  prescient::collision::NancySelfCollision::Rows rows;
+  prescient::collision::Stats stats;
+  // Pairs closer than d_s at home (the thighs, 6 mm) may not approach further.
+  (void)sc.update(k0, rows, stats);
+  std::vector<double> floor(gen::kCollisionPairs);
+  for (int p = 0; p < gen::kCollisionPairs; ++p) {
+    double d;
+    Eigen::Vector3d a, b;
+    sc.pairDistance(p, d, a, b);
+    floor[p] = std::min(d, f.ik->settings().collision.safety_distance);
+  }
+  // The IK skips pairs with both capsules on the legs' closed chain; check the others.
+  std::vector<bool> checked(gen::kCollisionPairs, true);
+  {
+    bool support[gen::kBodies] = {};
+    for (int fr : {gen::kFrameLeftSole, gen::kFrameRightSole})
+      for (int b = gen::kFrameTable[fr].body; b > 0; b = gen::kBodyTable[b].parent) support[b] = true;
+    for (int p = 0; p < gen::kCollisionPairs; ++p)
+      checked[p] = !(support[gen::kCapsuleTable[gen::kCollisionPairTable[p].a].body] && support[gen::kCapsuleTable[gen::kCollisionPairTable[p].b].body]);
+  }
+  double min_d = 1e9;
+  int worst = -1;
+  int held = 0;
+  auto track = [&](int ticks) {
+    for (int t = 0; t < ticks; ++t) {
+      if (f.ik->step(f.refs, res) != prescient::ik::Status::kOk) ++held;
+      const auto k = f.now();
+      (void)sc.update(k, rows, stats);
+      for (int p = 0; p < gen::kCollisionPairs; ++p) {
+        double d;
+        Eigen::Vector3d a, b;
+        sc.pairDistance(p, d, a, b);
+        if (checked[p] && d - floor[p] < min_d) {  // margin to the pair's own floor
+          min_d = d - floor[p];
+          worst = p;
+        }
+      }
+    }
+  };
+  f.refs.hand_position[1] = chest + Eigen::Vector3d(0.10, -0.05, -0.02);  // behind the chest, towards the left
+  track(300);
+  f.refs.hand_position[0] = chest + Eigen::Vector3d(-0.12, 0.0, 0.0);       // both hands to one point in front
+  f.refs.hand_position[1] = chest + Eigen::Vector3d(-0.12, 0.0, 0.0);
+  track(300);
+  if (held_out) *held_out = held;
+  if (worst >= 0)
+    std::printf("[ik]   closest checked pair (%s) %s - %s\n", collision_rows ? "with rows" : "without rows",
+                gen::kCapsuleTable[gen::kCollisionPairTable[worst].a].link, gen::kCapsuleTable[gen::kCollisionPairTable[worst].b].link);
+  return min_d;
+}
+
+TEST(WholeBodyIk, SelfCollisionRowsKeepPairsApart) {
+  int held_on = 0, held_off = 0;
+  const double ds = prescient::collision::Settings{}.safety_distance;
+  const double with_rows = adversarialMinDistance(true, &held_on);
+  const double without = adversarialMinDistance(false, &held_off);
+  std::printf("[ik] adversarial targets: min over pairs of (d - min(d_s, d_home)) = %.4f m with collision rows (d_s = %.3f m, "
+              "%d held ticks), %.4f m without\n",
+              with_rows, ds, held_on, without);
+  EXPECT_GE(with_rows, -1e-3);
+  EXPECT_LT(without, -ds);  // without the rows the capsules interpenetrate
+}
+
+TEST(WholeBodyIk, InfeasibleQpHoldsPostureAndReportsIt) {
+  Fixture f;
+  NancyIk::Result res;
+  ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk);
+  const auto q_before = f.ik->q();
+  // A support margin of 30 cm: no CoM position can satisfy the polygon rows.
+  f.ik->mutableSettings().support_margin = 0.3;
+  EXPECT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kHeld);
+  EXPECT_NE(res.qp_status, prescient::qp::Status::kOptimal);
+  EXPECT_EQ(f.ik->q(), q_before);
+  EXPECT_TRUE(f.ik->velocity().isZero());
+  // NaN reference: held too, never integrated.
+  f.ik->mutableSettings().support_margin = 0.01;
+  f.refs.hand_position[0].x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kInvalidReference);
+  EXPECT_EQ(f.ik->q(), q_before);
+}
+
+TEST(WholeBodyIk, ZeroAllocationsPerTick) {
+  Fixture f;
+  NancyIk::Result res;
+  std::size_t allocations = 0;
+  int ok = 0;
+  {
+    prescient::test::CountingScope scope;
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int t = 0; t < 500; ++t) {
+      f.refs.hand_position[1].z() += 0.0002;
+      if (f.ik->step(f.refs, res) == prescient::ik::Status::kOk) ++ok;
+    }
+    Eigen::internal::set_is_malloc_allowed(true);
+    allocations = scope.allocations();
+  }
+  std::printf("[ik] 500 ticks: %zu heap allocations\n", allocations);
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(ok, 500);
+}
+
+}  // namespace
