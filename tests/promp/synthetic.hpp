@@ -38,8 +38,9 @@ std::unique_ptr<PrimitiveSet<Sizes>> makeSyntheticSet(unsigned seed, double weig
       Eigen::Matrix<double, M, 3> low;
       for (int c = 0; c < M; ++c)
         for (int j = 0; j < 3; ++j) low(c, j) = g(rng);
-      const Eigen::Matrix<double, M, M> cov =
+      Eigen::Matrix<double, M, M> cov =
           weightStd * weightStd * (0.3 * Eigen::Matrix<double, M, M>::Identity() + 0.7 / 3.0 * low * low.transpose());
+      cov = (0.5 * (cov + cov.transpose())).eval();  // bitwise symmetric, as the trainer writes it
       for (int r = 0; r < M; ++r)
         for (int c = 0; c < M; ++c) set->covWeights[k][n][r * M + c] = cov(r, c);
       Eigen::Matrix<double, M, 1> phi;

@@ -70,6 +70,7 @@ void randomPrior(std::mt19937& rng, Eigen::Matrix<double, M, 1>& mu, Eigen::Matr
     for (int j = 0; j < M; ++j) a(i, j) = g(rng);
   }
   sigma = 0.05 * a * a.transpose() / M + 1e-4 * Eigen::Matrix<double, M, M>::Identity();
+  sigma = (0.5 * (sigma + sigma.transpose())).eval();  // a GEMM with FMA (aarch64) need not be bitwise symmetric
 }
 
 TEST(Conditioning, SequentialEqualsBatch) {
