@@ -6,3 +6,7 @@ if(PRESCIENT_BENCHMARKS)
   add_executable(bench_qp bench_qp.cpp)
   target_link_libraries(bench_qp PRIVATE prescient::runtime prescient_test_support benchmark::benchmark)
 endif()
+# The Maros-Meszaros set needs the host QPS reader (built with the host tools).
+if(TARGET prescient_qp_host)
+  prescient_add_test(qp_maros_meszaros_test SOURCES test_qp_maros_meszaros.cpp LIBS prescient_qp_host LABELS qp TIMEOUT 300)
+endif()

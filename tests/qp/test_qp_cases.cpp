@@ -380,6 +380,37 @@ TEST(QpWarmStart, DriftingIkProblemSameAnswerFewerIterations) {
   EXPECT_EQ(sw.iterations, sc.iterations);
 }
 
+TEST(QpWarmStart, ResolveReusesFactorsForNewGradientAndBounds) {
+  // Same H, Aeq, A; new g, beq and bounds: resolve() must agree with a fresh cold solve.
+  using Qp = ActiveSetQp<38, 13, 40>;
+  std::mt19937_64 rng(77);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  Qp reuse;
+  Qp fresh;
+  fresh.settings().warm_start = false;
+  Qp::Problem p;
+  Qp::Solution sr, sf;
+  long it_reuse = 0, it_fresh = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    randomFeasibleQp<Qp>(rng, p, 0.1, 0.05 + 0.02 * trial);
+    ASSERT_EQ(reuse.solve(p, sr), Status::kOptimal);
+    for (int step = 0; step < 10; ++step) {
+      for (int j = 0; j < 38; ++j) p.g(j) += 0.05 * gauss(rng);
+      for (int j = 0; j < 38; ++j) {  // widen the box a little: the problem stays feasible
+        p.lb(j) -= 0.01 * std::fabs(gauss(rng));
+        p.ub(j) += 0.01 * std::fabs(gauss(rng));
+      }
+      ASSERT_EQ(reuse.resolve(p, sr), Status::kOptimal);
+      ASSERT_EQ(fresh.solve(p, sf), Status::kOptimal);
+      EXPECT_LE((sr.x - sf.x).cwiseAbs().maxCoeff(), 1e-9);
+      expectKkt<Qp>(p, sr);
+      it_reuse += sr.iterations;
+      it_fresh += sf.iterations;
+    }
+  }
+  EXPECT_LT(it_reuse * 3, it_fresh);
+}
+
 // ---- allocations ---------------------------------------------------------------------------
 
 TEST(QpAllocations, SolveNeverAllocates) {
@@ -418,6 +449,10 @@ TEST(QpAllocations, SolveNeverAllocates) {
     for (int tick = 0; tick < 100; ++tick) {
       gen.tick(drifting);
       statuses[static_cast<int>(qp.solve(drifting, s))]++;
+    }
+    for (int k = 0; k < 20; ++k) {
+      drifting.g *= 0.9;
+      statuses[static_cast<int>(qp.resolve(drifting, s))]++;
     }
     qp.settings().max_iterations = 2;
     statuses[static_cast<int>(qp.solve(problems[0], s))]++;

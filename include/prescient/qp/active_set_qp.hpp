@@ -99,6 +99,8 @@ class ActiveSetQp {
     /// Largest constraint violation at x.
     double primal_residual = 0.0;
     int iterations = 0;
+    /// Times the cycling guard relaxed the violation tolerance tenfold (0 normally).
+    int tolerance_relaxations = 0;
     /// Active constraints: active_set(0..active_count-1) are constraint numbers (see header).
     int active_count = 0;
     IndexVector active_set;
@@ -137,13 +139,54 @@ class ActiveSetQp {
     s.iterations = 0;
     s.active_count = 0;
     s.sides.setZero();
+    factor_valid_ = false;
     Status status = validateAndPrepare(p);
     if (status != Status::kOptimal) {
       clearSolution(s);
       previous_count_ = 0;
+      factor_valid_ = false;
       return status;
     }
     status = run(p, s);
+    finish(p, s, status);
+    return status;
+  }
+
+  /// As solve(), for a problem whose H, Aeq and A are those of the previous solve of this
+  /// object (only g, beq and the bounds changed, e.g. proximal-point or MPC-style updates):
+  /// the Cholesky factor, the rows L^-1 a_i and the Gram factor of the working set are reused,
+  /// so a call costs O(n^2) plus the iterations. Falls back to solve() when there is nothing to
+  /// reuse or a working-set row lost its side.
+  [[nodiscard]] Status resolve(const Problem& p, Solution& s) noexcept {
+    if (!factor_valid_ || p.g.size() != n_ || !p.g.allFinite() || !p.beq.allFinite() || p.beq.size() != neq_ ||
+        p.lb.size() != n_ || p.ub.size() != n_ || p.lA.size() != nineq_ || p.uA.size() != nineq_) {
+      return solve(p, s);
+    }
+    if (prepareBounds(p) != Status::kOptimal) return solve(p, s);
+    for (int k = 0; k < q_; ++k) {
+      const int c = act_c_(k);
+      const int sg = act_sigma_(k);
+      if ((equality_type_(c) != 0) != (sg == 0)) return solve(p, s);
+      const double b = sg < 0 ? lo_(c) : hi_(c);
+      if (!std::isfinite(b)) return solve(p, s);
+    }
+    s.iterations = 0;
+    s.active_count = 0;
+    s.sides.setZero();
+    v_ = p.g;
+    forwardSolve(0, v_);
+    redundant_count_ = 0;
+    const int nc = neq_ + n_ + nineq_;
+    for (int c = 0; c < nc; ++c) side_(c) = kSideInactive;
+    for (int k = 0; k < q_; ++k) {
+      const int c = act_c_(k);
+      const int sg = act_sigma_(k);
+      act_b_(k) = sg < 0 ? lo_(c) : hi_(c);
+      act_mv_(k) = m_.col(act_slot_(k)).dot(v_);
+      lam_(k) = 0.0;
+      side_(c) = sg > 0 ? kSideUpper : (sg < 0 ? kSideLower : kSideEquality);
+    }
+    const Status status = iterate(p, s);
     finish(p, s, status);
     return status;
   }
@@ -230,6 +273,20 @@ class ActiveSetQp {
         !p.A.allFinite()) {
       return Status::kInvalidInput;
     }
+    const Status bounds = prepareBounds(p);
+    if (bounds != Status::kOptimal) return bounds;
+    // H = L L^T.
+    llt_matrix_ = p.H;
+    if (!choleskyInPlace()) return Status::kInvalidInput;
+    factor_valid_ = true;
+    // v = L^-1 g                                                                          (D1)
+    v_ = p.g;
+    forwardSolve(0, v_);
+    return Status::kOptimal;
+  }
+
+  // Effective sides of every constraint (absent sides are +-inf; l = u rows are equalities).
+  Status prepareBounds(const Problem& p) noexcept {
     const double inf = settings_.infinity;
     for (int c = 0; c < neq_ + n_ + nineq_; ++c) {
       double l = 0.0;
@@ -258,12 +315,6 @@ class ActiveSetQp {
         hi_(c) = has_u ? u : std::numeric_limits<double>::infinity();
       }
     }
-    // H = L L^T.
-    llt_matrix_ = p.H;
-    if (!choleskyInPlace()) return Status::kInvalidInput;
-    // v = L^-1 g                                                                          (D1)
-    v_ = p.g;
-    forwardSolve(0, v_);
     return Status::kOptimal;
   }
 
@@ -548,14 +599,28 @@ class ActiveSetQp {
 
   // ---- the iteration -----------------------------------------------------------------------
   Status run(const Problem& p, Solution& s) noexcept {
-    const int nc = neq_ + n_ + nineq_;
     q_ = 0;
     redundant_count_ = 0;
     free_count_ = n_ + 1;
     for (int i = 0; i <= n_; ++i) free_slots_(i) = n_ - i;
     side_.setZero();
     buildInitial(p);
-    const double tol_p = settings_.primal_tolerance;
+    return iterate(p, s);
+  }
+
+  // The main loop from the current working set (lambda_W = 0).
+  Status iterate(const Problem& p, Solution& s) noexcept {
+    const int nc = neq_ + n_ + nineq_;
+    // Cycling guard: the dual objective phi(lambda) = -1/2 |v + M_W^T lambda|^2 - b_W^T lambda
+    // never decreases, and rises at every non-degenerate step. When it stalls over
+    // kStallChecks consecutive violation scans (degenerate or rounding-level cycling), the
+    // violation tolerance is relaxed tenfold, at most kMaxRelaxations times.
+    constexpr int kStallChecks = 3;
+    constexpr int kMaxRelaxations = 4;
+    double tol_p = settings_.primal_tolerance;
+    double best_dual = -std::numeric_limits<double>::infinity();
+    int stalls = 0;
+    relaxations_ = 0;
     const double tol_d = settings_.dual_tolerance;
     int iter = 0;
     for (;;) {
@@ -599,6 +664,16 @@ class ActiveSetQp {
       if (!std::isfinite(x_(0)) || !x_.allFinite()) {
         s.iterations = iter;
         return Status::kNumericalFailure;
+      }
+      double dual = -0.5 * w_.squaredNorm();
+      for (int k = 0; k < q_; ++k) dual -= lam_(k) * act_b_(k);
+      if (dual > best_dual + 1e-13 * (1.0 + std::fabs(dual))) {
+        best_dual = dual;
+        stalls = 0;
+      } else if (++stalls >= kStallChecks && relaxations_ < kMaxRelaxations) {
+        tol_p *= 10.0;
+        ++relaxations_;
+        stalls = 0;
       }
       // Most violated constraint outside W (score normalised by the row norm).
       if constexpr (kHasIneq) {
@@ -749,6 +824,7 @@ class ActiveSetQp {
     s.z_bound.setZero();
     s.z_general.setZero();
     s.active_count = q_;
+    s.tolerance_relaxations = relaxations_;
     previous_count_ = 0;
     for (int k = 0; k < q_; ++k) {
       const int c = act_c_(k);
@@ -790,6 +866,8 @@ class ActiveSetQp {
   int free_count_ = 0;
   int previous_count_ = 0;
   int redundant_count_ = 0;
+  int relaxations_ = 0;
+  bool factor_valid_ = false;
 
   Matrix llt_matrix_;  // lower triangle: L with H = L L^T
   Vector v_, x_, w_;

@@ -1,0 +1,133 @@
+// prescient-qp: solves QPS files with the runtime's dense active-set QP solver.
+//   prescient-qp FILE.QPS [--rho R] [--max-outer N] [--max-inner N] [--step-tol T]
+//   prescient-qp --maros-meszaros DIR [--max-n N] [--rel-tol T] [solver options]
+// The second form runs every *.QPS file of DIR with at most N variables (default 250) and
+// compares the objective with the optimum published in DIR/00README.QP.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <dirent.h>
+#include <string>
+#include <vector>
+#include <algorithm>
+
+#include "qp_host.hpp"
+#include "qps_reader.hpp"
+
+namespace {
+
+using prescient::qp::host::HostResult;
+using prescient::qp::host::HostSettings;
+using prescient::qp::host::QpsError;
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: prescient-qp FILE.QPS [--rho R] [--max-outer N] [--max-inner N] [--step-tol T]\n"
+               "       prescient-qp --maros-meszaros DIR [--max-n N] [--rel-tol T] [solver options]\n");
+  return 2;
+}
+
+std::string normalisedName(const std::string& file) {
+  std::string base = file.substr(file.find_last_of('/') + 1);
+  const std::size_t dot = base.find_last_of('.');
+  if (dot != std::string::npos) base = base.substr(0, dot);
+  std::string key;
+  for (char ch : base) {
+    if (ch != '_' && ch != '-') key += static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+  }
+  return key;
+}
+
+int runOne(const std::string& path, const HostSettings& hs) {
+  const prescient::qp::host::QpsProblem q = prescient::qp::host::readQps(path);
+  const auto t0 = std::chrono::steady_clock::now();
+  const HostResult r = prescient::qp::host::solveQps(q, hs);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s: n %d  equalities %ld  rows %ld  status %s  objective %.12e  iterations %ld  outer %d  rho %.3g  "
+              "primal_residual %.2e  stationarity %.2e  time %.1f ms\n",
+              q.name.c_str(), q.n(), static_cast<long>(q.Aeq.rows()), static_cast<long>(q.A.rows()),
+              prescient::qp::toString(r.status), r.objective, r.iterations, r.outer, r.rho, r.primal_residual,
+              r.stationarity, ms);
+  return r.status == prescient::qp::Status::kOptimal ? 0 : 1;
+}
+
+int runSet(const std::string& dir, int max_n, double rel_tol, const HostSettings& hs) {
+  const auto optima = prescient::qp::host::readPublishedOptima(dir + "/00README.QP");
+  std::vector<std::string> files;
+  if (DIR* d = opendir(dir.c_str())) {
+    while (dirent* e = readdir(d)) {
+      const std::string name = e->d_name;
+      if (name.size() > 4 && name.substr(name.size() - 4) == ".QPS") files.push_back(name);
+    }
+    closedir(d);
+  } else {
+    throw QpsError(dir + ": cannot open directory");
+  }
+  std::sort(files.begin(), files.end());
+  int considered = 0, solved = 0;
+  std::printf("%-10s %5s %5s  %-17s %20s %20s %9s %9s %6s %9s\n", "problem", "n", "rows", "status", "objective",
+              "published", "rel.err", "iters", "outer", "ms");
+  for (const std::string& f : files) {
+    const prescient::qp::host::QpsProblem q = prescient::qp::host::readQps(dir + "/" + f);
+    if (q.n() > max_n) continue;
+    ++considered;
+    const auto it = optima.find(normalisedName(f));
+    const auto t0 = std::chrono::steady_clock::now();
+    const HostResult r = prescient::qp::host::solveQps(q, hs);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    double rel = NAN;
+    bool ok = false;
+    if (it != optima.end() && r.status == prescient::qp::Status::kOptimal) {
+      rel = std::fabs(r.objective - it->second) / std::max(1.0, std::fabs(it->second));
+      ok = rel <= rel_tol;
+    }
+    solved += ok ? 1 : 0;
+    std::printf("%-10s %5d %5d  %-17s %20.12e %20.8e %9.2e %9ld %6d %9.1f %s\n", f.substr(0, f.size() - 4).c_str(), q.n(), q.rows(),
+                prescient::qp::toString(r.status), r.objective, it != optima.end() ? it->second : NAN, rel,
+                r.iterations, r.outer, ms, ok ? "ok" : "FAILED");
+  }
+  std::printf("solved %d of %d files with n <= %d to %.0e relative (|f - f*| <= tol max(1, |f*|))\n", solved,
+              considered, max_n, rel_tol);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  HostSettings hs;
+  std::string file, set_dir;
+  int max_n = 250;
+  double rel_tol = 1e-6;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  try {
+    for (std::size_t i = 0; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      auto value = [&]() -> const std::string& {
+        if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
+        return args[++i];
+      };
+      if (a == "--rho") hs.rho = std::stod(value());
+      else if (a == "--max-outer") hs.max_outer = std::stoi(value());
+      else if (a == "--max-inner") hs.max_inner = std::stoi(value());
+      else if (a == "--step-tol") hs.step_tolerance = std::stod(value());
+      else if (a == "--max-n") max_n = std::stoi(value());
+      else if (a == "--rel-tol") rel_tol = std::stod(value());
+      else if (a == "--maros-meszaros") set_dir = value();
+      else if (a == "-h" || a == "--help") return usage();
+      else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
+      else if (file.empty()) file = a;
+      else throw std::invalid_argument("more than one file given");
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "prescient-qp: %s\n", e.what());
+    return usage();
+  }
+  if (file.empty() == set_dir.empty()) return usage();
+  try {
+    return set_dir.empty() ? runOne(file, hs) : runSet(set_dir, max_n, rel_tol, hs);
+  } catch (const QpsError& e) {
+    std::fprintf(stderr, "prescient-qp: %s\n", e.what());
+    return 2;
+  }
+}
