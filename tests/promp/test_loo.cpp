@@ -4,7 +4,9 @@
 // must beat the delayed reference (the truth shifted by 1 s / 2 s).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 
 #include "promp/loo.hpp"
 #include "putaside_box/promp_tables.hpp"
@@ -45,6 +47,38 @@ TEST(LeaveOneOut, PutasideBoxErrorsFallWithObservationsAndBeatTheDelayedReferenc
   int close = 0;
   for (const auto& f : r.folds) close += std::abs(f.alphaHat - f.alphaTrue) < 0.15 ? 1 : 0;
   EXPECT_GE(close, 5);
+}
+
+// The committed constexpr tables drive the engine directly (no training at run
+// time): on a demonstration they were trained on, the prediction after half of
+// the motion follows the rest of it closely, with no allocation.
+TEST(CommittedTables, PredictTheirOwnDemonstration) {
+  PRESCIENT_REQUIRE_SHARED(p7, "demos/PutasideBox/p7.csv");
+  static_assert(gen::kTasks == 1 && gen::kTrajectories == 6 && gen::kBasis == 20, "PutasideBox set sizes");
+  const pe::pt::Demo demo = pe::pt::readDemo(p7, "p7.csv");
+  auto engine = std::make_unique<Engine>();
+  Engine::Settings s;
+  s.catchUpPerObservation = gen::kMaxObservations;
+  ASSERT_EQ(engine->init(gen::Traits::set, s), prescient::promp::Status::kOk);
+  const int cols[6] = {70, 71, 72, 98, 99, 100};
+  auto row = [&](int r) {
+    Engine::Vector y;
+    for (int n = 0; n < 6; ++n) y(n) = demo.rows(r, cols[n]);
+    return y;
+  };
+  const int rows = int(demo.rows.rows());
+  auto pred = std::make_unique<Engine::Prediction>();
+  int r = 0;
+  for (; r < rows / 2; ++r) ASSERT_EQ(engine->observe(r / gen::kSampleRateHz, row(r)), prescient::promp::Status::kOk);
+  ASSERT_EQ(engine->mode(), prescient::promp::Mode::kPredicting);
+  EXPECT_EQ(engine->task(), 0);
+  double worst = 0;
+  for (int q = r; q < rows; q += 10) {
+    ASSERT_EQ(engine->query(q / gen::kSampleRateHz, 1.0 / gen::kSampleRateHz, *pred), prescient::promp::Status::kOk);
+    worst = std::max(worst, (pred->command - row(q)).cwiseAbs().maxCoeff());
+  }
+  std::printf("committed tables on p7.csv: worst coordinate error over the second half %.1f mm\n", worst * 1000);
+  EXPECT_LT(worst, 0.08) << "worst coordinate error (m) over the second half";
 }
 
 }  // namespace
