@@ -1,4 +1,4 @@
-add_library(prescient_hil_datasets STATIC ${CMAKE_CURRENT_SOURCE_DIR}/datasets.cpp)
+add_library(prescient_hil_datasets STATIC ${CMAKE_CURRENT_SOURCE_DIR}/datasets.cpp ${CMAKE_CURRENT_SOURCE_DIR}/retarget.cpp)
 target_include_directories(prescient_hil_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prescient_hil_datasets PUBLIC prescient_hil_common)
 target_compile_options(prescient_hil_datasets PRIVATE ${PRESCIENT_WARN_FLAGS})

@@ -2,6 +2,8 @@
 // here; README.md ("Datasets") tabulates them.
 #include "datasets/datasets.hpp"
 
+#include "datasets/retarget.hpp"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -291,6 +293,20 @@ std::vector<std::pair<DemoInfo, Demonstration>> generateDatasets(const DatasetOp
   for (int g = 0; g < 10; ++g) {
     const Vec3 tg(goal_rng.uniform(-0.115, -0.075), goal_rng.uniform(-0.085, -0.015), goal_rng.uniform(0.03, 0.11));
     add("goals", "test", bottle("bottle_reach", tg, nullptr), "test_goal_" + std::to_string(g + 1));
+  }
+  // ---- PutasideBox: real human motion retargeted (S2) ----
+  if (!o.xsens_dir.empty()) {
+    for (int i = 1; i <= 10; ++i) {
+      const std::string src = o.xsens_dir + "/p" + std::to_string(i) + ".csv";
+      RetargetOptions ro;
+      ro.rate_out_hz = o.rate_hz;
+      auto refs = retarget(readXsensSegments(src), ro);
+      const std::string split = i <= 7 ? "train" : "test";
+      DemoInfo info{"putaside_box", split, "putaside_box", "xsens_p" + std::to_string(i), i,
+                    "putaside_box/" + split + "/putaside_box_" + twoDigits(i) + ".csv", (refs.size() - 1) / o.rate_hz};
+      Demonstration d = track(info.file, std::move(refs), o.rate_hz, joint_of, info);
+      all.push_back({info, std::move(d)});
+    }
   }
   return all;
 }

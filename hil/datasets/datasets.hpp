@@ -28,6 +28,9 @@ struct DemoInfo {
 struct DatasetOptions {
   unsigned long long seed = 5913573ull;
   double rate_hz = 100.0;
+  /// Folder of the real Xsens PutasideBox recordings (pN.csv); empty: no
+  /// fourth dataset. p1-p7 train, p8-p10 test.
+  std::string xsens_dir;
 };
 
 /// Generates every demonstration of the three datasets. Returns them with

@@ -20,9 +20,10 @@ int runDatasets(const std::vector<std::string>& args) {
     };
     if (args[i] == "--out") out = value();
     else if (args[i] == "--seed") o.seed = std::stoull(value());
+    else if (args[i] == "--xsens") o.xsens_dir = value();
     else throw codegen::CodegenError("unknown option '" + args[i] + "'");
   }
-  if (out.empty()) throw codegen::CodegenError("usage: prescient-hil datasets --out <dir> [--seed S]");
+  if (out.empty()) throw codegen::CodegenError("usage: prescient-hil datasets --out <dir> [--seed S] [--xsens <PutasideBox dir>]");
   const auto demos = generateDatasets(o);
   writeDatasets(out, demos);
   struct Stat {

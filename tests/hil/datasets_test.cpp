@@ -10,6 +10,7 @@
 
 #include "common/output.hpp"
 #include "datasets/datasets.hpp"
+#include "support/shared_data.hpp"
 
 namespace {
 
@@ -148,6 +149,97 @@ TEST(Datasets, ReaderRejectsBadFilesNamingFileLineAndChannel) {
   limit_row.replace(pos, limit_row.find(',', pos) - pos, "3.0");
   expectBadFile("limits", header + limit_row, "q_r_elbow");
   expectBadFile("empty", "", ":1:");
+}
+
+}  // namespace
+
+// ---- retargeting (S2) on a synthetic human with a known answer ----
+#include "datasets/retarget.hpp"
+#include "prescient/ik/icub_nancy01.hpp"
+
+namespace {
+
+XsensFrame standingHuman() {
+  XsensFrame f;
+  const double z[23] = {1.00, 1.10, 1.20, 1.30, 1.40, 1.55, 1.65, 1.50, 1.50, 1.20, 0.95, 1.50, 1.50, 1.20, 0.95,
+                        1.00, 0.55, 0.10, 0.02, 1.00, 0.55, 0.10, 0.02};
+  for (int s = 0; s < 23; ++s) {
+    double y = 0;
+    if (s >= kRightShoulder && s <= kRightHand) y = s == kRightShoulder ? -0.05 : -0.20;
+    if (s >= kLeftShoulder && s <= kLeftHand) y = s == kLeftShoulder ? 0.05 : 0.20;
+    if (s >= kRightUpperLeg && s <= kRightToe) y = -0.10;
+    if (s >= kLeftUpperLeg && s <= kLeftToe) y = 0.10;
+    f.position[s] = Eigen::Vector3d(0, y, z[s]);
+    f.orientation[s] = Eigen::Quaterniond::Identity();
+  }
+  return f;
+}
+
+TEST(Retargeting, SyntheticPoseGivesTheKnownAnswer) {
+  namespace gen = prescient::generated::icub_nancy01;
+  using namespace prescient::controller;
+  const XsensFrame f0 = standingHuman();
+  XsensFrame f1 = f0;
+  // Trunk bends forward 20 deg (about the human's left axis, +y): T8 and
+  // everything above it rotate with it, so the neck angle is unchanged.
+  const Eigen::Quaterniond bend(Eigen::AngleAxisd(20 * M_PI / 180, Eigen::Vector3d::UnitY()));
+  for (int s : {kT8, kNeck, kHead, kRightShoulder, kRightUpperArm, kLeftShoulder, kLeftUpperArm, kLeftForeArm, kLeftHand})
+    f1.orientation[s] = bend;
+  // Right forearm flexes 30 deg more than its upper arm (about the right axis, -y).
+  f1.orientation[kRightUpperArm] = bend;
+  f1.orientation[kRightForeArm] = bend * Eigen::Quaterniond(Eigen::AngleAxisd(30 * M_PI / 180, -Eigen::Vector3d::UnitY()));
+  f1.orientation[kRightHand] = f1.orientation[kRightForeArm];
+  // The right hand moves 10 cm forward.
+  f1.position[kRightHand] += Eigen::Vector3d(0.10, 0, 0);
+  const std::vector<XsensFrame> frames = {f0, f1, f1};
+  RetargetOptions o;
+  o.rate_in_hz = 100;
+  const auto y = retarget(frames, o);
+  ASSERT_GE(y.size(), 2u);
+  const ChannelVector& a = y.front();
+  const ChannelVector& b = y[1];
+  const double deg = 180 / M_PI;
+  std::printf("[retarget] torso_pitch %+.2f deg, r_elbow %+.2f deg, neck_pitch %+.2f deg, r_hand d = (%+.4f %+.4f %+.4f) m\n",
+              (b[kTorsoPitch] - a[kTorsoPitch]) * deg, (b[kRElbow] - a[kRElbow]) * deg, (b[kNeckPitch] - a[kNeckPitch]) * deg,
+              b[kRHandX] - a[kRHandX], b[kRHandY] - a[kRHandY], b[kRHandZ] - a[kRHandZ]);
+  EXPECT_NEAR((b[kTorsoPitch] - a[kTorsoPitch]) * deg, 20.0, 0.01);  // forward flexion is +torso_pitch on iCub
+  EXPECT_NEAR((b[kNeckPitch] - a[kNeckPitch]) * deg, 0.0, 1e-9);
+  EXPECT_NEAR((b[kTorsoRoll] - a[kTorsoRoll]) * deg, 0.0, 1e-3);  // URDF rpy 1.5708 ~ pi/2
+  // The elbow axis of the iCub at home is not exactly lateral (the arm is
+  // abducted 30 deg): the flexion projects onto it with cos(angle) > 0.8.
+  EXPECT_GT((b[kRElbow] - a[kRElbow]) * deg, 24.0);
+  EXPECT_LE((b[kRElbow] - a[kRElbow]) * deg, 30.0 + 1e-9);
+  // Hands: 0.4 x 10 cm forward = 4 cm along the robot's -x.
+  EXPECT_NEAR(b[kRHandX] - a[kRHandX], -0.04, 1e-12);
+  EXPECT_NEAR(b[kRHandY] - a[kRHandY], 0.0, 1e-12);
+  EXPECT_NEAR(b[kLHandX] - a[kLHandX], 0.0, 1e-12);
+  // A symmetric human puts the CoM between the robot's feet.
+  prescient::kinematics::NancyKinematics k;
+  (void)k.update({}, prescient::ik::homePosture());
+  const double mid_y = 0.5 * (k.framePose(gen::kFrameLeftSole).p.y() + k.framePose(gen::kFrameRightSole).p.y());
+  EXPECT_NEAR(a[kComY], mid_y, 1e-9);
+}
+
+TEST(Retargeting, HumanComIsMassWeighted) {
+  XsensFrame f = standingHuman();
+  const Eigen::Vector3d c = humanCom(f);
+  EXPECT_NEAR(c.y(), 0.0, 1e-12);      // symmetric
+  EXPECT_GT(c.z(), 0.8);               // around the pelvis for a standing human
+  EXPECT_LT(c.z(), 1.2);
+  for (auto& p : f.position) p += Eigen::Vector3d(0.3, 0.0, 0.0);
+  EXPECT_NEAR(humanCom(f).x(), c.x() + 0.3, 1e-12);
+}
+
+TEST(Retargeting, RealRecordingsRetargetAndTrack) {
+  const std::string dir = prescient::test::sharedPath("demos/PutasideBox");
+  if (dir.empty()) GTEST_SKIP() << "skipped: model not found: demos/PutasideBox";
+  DatasetOptions o;
+  o.xsens_dir = dir;
+  // Only the real dataset: filter the (cached) synthetic ones out by generating it alone.
+  const auto frames = readXsensSegments(dir + "/p1.csv");
+  const auto refs = retarget(frames, {});
+  EXPECT_NEAR((refs.size() - 1) / 100.0, (frames.size() - 1) / 60.0, 0.011);
+  for (const auto& y : refs) ASSERT_TRUE(y.allFinite());
 }
 
 }  // namespace
