@@ -3,8 +3,10 @@
 # output (.su files) of the prescient_runtime objects only (not tests, not host
 # tools).
 #
-#   toolchain/stack-usage.sh [--threshold BYTES] [--top N] <build dir>
+#   toolchain/stack-usage.sh [--threshold BYTES] [--top N] [--brief] <build dir>
 #
+# --brief drops GCC's " [with T = ...]" template-argument lists from the
+# listing (for quoting in the README); failures always name them in full.
 # Prints the top N (default 10) functions by stack bytes and the largest one.
 # Fails (exit 1) when a runtime function has 'dynamic' (unbounded) stack use,
 # or uses more than BYTES (default 16384). 'dynamic,bounded' is allowed (GCC
@@ -15,10 +17,11 @@
 # function from several objects is listed once, at its largest.
 set -euo pipefail
 
-usage() { echo "usage: $0 [--threshold BYTES] [--top N] <build dir>" >&2; exit 2; }
+usage() { echo "usage: $0 [--threshold BYTES] [--top N] [--brief] <build dir>" >&2; exit 2; }
 
 threshold=16384
 top=10
+brief=0
 build=""
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -26,6 +29,7 @@ while [ $# -gt 0 ]; do
     --threshold=*) threshold="${1#*=}" ;;
     --top) [ $# -ge 2 ] || usage; top="$2"; shift ;;
     --top=*) top="${1#*=}" ;;
+    --brief) brief=1 ;;
     -h|--help) usage ;;
     -*) echo "stack-usage: unknown option '$1'" >&2; usage ;;
     *) [ -z "$build" ] || usage; build="$1" ;;
@@ -93,8 +97,10 @@ fi
 nfun="$(printf '%s\n' "$table" | wc -l)"
 echo "Stack usage of prescient_runtime ($build): ${#su_files[@]} objects, $nfun functions, threshold $threshold bytes"
 echo "top $top by stack bytes:"
-printf '%s\n' "$table" | head -n "$top" | awk -F'\t' '{ printf "  %7d  %-16s %s  (%s)\n", $1, $2, $3, $4 }'
-printf '%s\n' "$table" | head -n 1 | awk -F'\t' '{ printf "largest: %d bytes (%s) in %s (%s)\n", $1, $2, $3, $4 }'
+printf '%s\n' "$table" | head -n "$top" | awk -F'\t' -v brief="$brief" '
+  { if (brief) gsub(/ \[with [^]]*\]/, "", $3); printf "  %7d  %-16s %s  (%s)\n", $1, $2, $3, $4 }'
+printf '%s\n' "$table" | head -n 1 | awk -F'\t' -v brief="$brief" '
+  { if (brief) gsub(/ \[with [^]]*\]/, "", $3); printf "largest: %d bytes (%s) in %s (%s)\n", $1, $2, $3, $4 }'
 
 status=0
 while IFS=$'\t' read -r bytes kind fn loc objs; do
