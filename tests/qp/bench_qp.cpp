@@ -1,3 +1,4 @@
+// Run: build-qp/tests/qp/bench_qp   (or --benchmark_filter=38 for one size)
 // Benchmark: the IK-shaped QP (n = 32 and n = 38, 13 equalities, n bounds, 40 general rows,
 // H = J^T J + 1e-2 I) whose data drift by ~1 % every tick; the solver is warm-started from the
 // previous tick's active set. Each solve is timed on its own (the drift is not timed); the
@@ -19,7 +20,8 @@ void BM_DriftingIkQp(benchmark::State& state) {
   using Gen = prescient::qp::test::DriftingIkQp<N>;
   using Qp = typename Gen::Qp;
   const bool warm = state.range(0) != 0;
-  Gen gen(42);
+  const double task_error = static_cast<double>(state.range(1)) / 100.0;
+  Gen gen(42, task_error);
   Qp solver;
   solver.settings().warm_start = warm;
   typename Qp::Problem p;
@@ -61,14 +63,28 @@ void BM_DriftingIkQp(benchmark::State& state) {
   state.counters["active_ineq"] = static_cast<double>(active_ineq) / solves;
   state.counters["allocs_per_solve"] = static_cast<double>(allocations) / solves;
   state.counters["not_optimal"] = static_cast<double>(not_optimal);
-  std::printf("n=%d %s: %zu solves  median %.1f us  p99 %.1f us  max %.1f us  iterations/solve %.2f (max %ld)  "
+  std::printf("n=%d task_error=%.2f %s: %zu solves  median %.1f us  p99 %.1f us  max %.1f us  iterations/solve %.2f (max %ld)  "
               "active inequalities %.1f  allocations/solve %.2f  non-optimal %ld\n",
-              N, warm ? "warm" : "cold", k, median, p99, worst, static_cast<double>(iterations) / solves, max_iter,
+              N, task_error, warm ? "warm" : "cold", k, median, p99, worst, static_cast<double>(iterations) / solves, max_iter,
               static_cast<double>(active_ineq) / solves, static_cast<double>(allocations) / solves, not_optimal);
 }
 
-BENCHMARK_TEMPLATE(BM_DriftingIkQp, 32)->Arg(1)->Arg(0)->Iterations(20000)->UseManualTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK_TEMPLATE(BM_DriftingIkQp, 38)->Arg(1)->Arg(0)->Iterations(20000)->UseManualTime()->Unit(benchmark::kMicrosecond);
+// Args: {warm start, task error x 100}. The task error sets how many inequalities are active:
+// n = 32 with 2.00 and n = 38 with 0.50 give ~18-19 active inequalities (the reference
+// shape); n = 38 with 2.00 is a harder variant with ~24 active.
+BENCHMARK_TEMPLATE(BM_DriftingIkQp, 32)
+    ->Args({1, 200})
+    ->Args({0, 200})
+    ->Iterations(20000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_DriftingIkQp, 38)
+    ->Args({1, 50})
+    ->Args({0, 50})
+    ->Args({1, 200})
+    ->Iterations(20000)
+    ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

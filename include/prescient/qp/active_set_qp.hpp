@@ -559,14 +559,20 @@ class ActiveSetQp {
       side_(act_c_(j)) = kSideInactive;
       loadRow(p, act_c_(j), j);
     }
-    // M_k = L^-1 [a_c ...]: one blocked triangular solve.
+    // M_k = L^-1 [a_c ...]: forward substitution on all k columns at once (rank-one row
+    // updates; hand-written rather than Eigen's blocked solver, whose blocking buffers live
+    // on the stack with a size known only at run time).
     auto mk = m_.leftCols(k);
-    llt_matrix_.template triangularView<Eigen::Lower>().solveInPlace(mk);
+    for (int i = 0; i < n_; ++i) {
+      mk.row(i) /= llt_matrix_(i, i);
+      const int rest = n_ - i - 1;
+      if (rest > 0) mk.bottomRows(rest).noalias() -= llt_matrix_.col(i).tail(rest) * mk.row(i);
+    }
     // Gram G = M_k^T M_k (lower triangle) and M_k^T v.
-    auto gram = gram_.topLeftCorner(k, k);
-    gram.template triangularView<Eigen::Lower>() = mk.transpose() * mk;
-    work_.head(k).noalias() = mk.transpose() * v_;
-    for (int j = 0; j < k; ++j) staged_mv_(j) = work_(j);
+    for (int j = 0; j < k; ++j) {
+      for (int i = j; i < k; ++i) gram_(i, j) = mk.col(i).dot(mk.col(j));
+      staged_mv_(j) = mk.col(j).dot(v_);
+    }
     // Slots 0..k-1 are taken; k..n are free.
     free_count_ = 0;
     for (int i = n_; i >= k; --i) free_slots_(free_count_++) = i;
