@@ -502,6 +502,8 @@ TEST(QpDynamic, DynamicSizesMatchFixedSizes) {
   Dyn::Problem wrong;
   wrong.resize(6, 2, 5);
   EXPECT_EQ(dyn.solve(wrong, sd), Status::kInvalidInput);
+  Dyn::Solution unsized;  // a Solution not resized to the solver is refused, not written past
+  EXPECT_EQ(dyn.solve(pd, unsized), Status::kInvalidInput);
 }
 
 TEST(QpStatus, Names) {

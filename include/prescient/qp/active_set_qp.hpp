@@ -136,6 +136,7 @@ class ActiveSetQp {
 
   /// Solves the problem; bounded work (Settings::max_iterations steps), no allocation.
   [[nodiscard]] Status solve(const Problem& p, Solution& s) noexcept {
+    if (!sized(s)) return Status::kInvalidInput;
     s.iterations = 0;
     s.active_count = 0;
     s.sides.setZero();
@@ -158,6 +159,7 @@ class ActiveSetQp {
   /// so a call costs O(n^2) plus the iterations. Falls back to solve() when there is nothing to
   /// reuse or a working-set row lost its side.
   [[nodiscard]] Status resolve(const Problem& p, Solution& s) noexcept {
+    if (!sized(s)) return Status::kInvalidInput;
     if (!factor_valid_ || p.g.size() != n_ || !p.g.allFinite() || !p.beq.allFinite() || p.beq.size() != neq_ ||
         p.lb.size() != n_ || p.ub.size() != n_ || p.lA.size() != nineq_ || p.uA.size() != nineq_) {
       return solve(p, s);
@@ -200,6 +202,12 @@ class ActiveSetQp {
   // kSideRedundant: outside W, linearly dependent on W and consistent with it (skipped by the
   // violation scan until the final check).
   enum : int { kSideInactive = 0, kSideLower = 1, kSideUpper = 2, kSideEquality = 3, kSideRedundant = 4 };
+
+  // A Dynamic-size Solution must have been resized to this solver's sizes.
+  bool sized(const Solution& s) const noexcept {
+    return s.x.size() == n_ && s.y_eq.size() == neq_ && s.z_bound.size() == n_ && s.z_general.size() == nineq_ &&
+           s.active_set.size() == n_ && s.sides.size() == neq_ + n_ + nineq_;
+  }
 
   void allocate(int n, int neq, int nineq) {
     n_ = n;
