@@ -111,6 +111,10 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       need(1);
       spec.onsetSpeed = parseNumber(w[1], path, line, key);
       if (spec.onsetSpeed <= 0) fail(path, line, "onset_speed must be positive");
+    } else if (key == "header") {
+      need(1);
+      spec.headerRows = parseInt(w[1], path, line, key);
+      if (spec.headerRows < 0) fail(path, line, "header must be >= 0");
     } else if (key == "trajectory") {
       need(3);
       if (!isIdentifier(w[1])) fail(path, line, "trajectory name must be an identifier: '" + w[1] + "'");
@@ -151,7 +155,7 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
   return spec;
 }
 
-Demo readDemo(const std::string& path, const std::string& name) {
+Demo readDemo(const std::string& path, const std::string& name, int headerRows, std::vector<std::string>* header) {
   const std::string text = codegen::readFile(path);
   Demo d;
   d.name = name;
@@ -164,6 +168,15 @@ Demo readDemo(const std::string& path, const std::string& name) {
   while (std::getline(in, raw)) {
     ++line;
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    if (line <= headerRows) {
+      if (header && line == headerRows) {
+        header->clear();
+        std::string cell;
+        std::istringstream hs(raw);
+        while (std::getline(hs, cell, ',')) header->push_back(cell);
+      }
+      continue;
+    }
     if (raw.find_first_not_of(" \t") == std::string::npos) fail(path, line, "empty row");
     std::vector<double> r;
     std::size_t pos = 0;
@@ -315,7 +328,18 @@ std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot)
     for (const std::string& f : t.demos) {
       const fs::path p = base / f;
       if (!fs::exists(p)) fail(spec.path, t.line, "demonstration '" + f + "' not found (looked at " + p.string() + ")");
-      lt.demos.push_back(readDemo(p.string(), f));
+      std::vector<std::string> header;
+      lt.demos.push_back(readDemo(p.string(), f, spec.headerRows, &header));
+      if (spec.headerRows > 0) {
+        // The header names every channel: each trajectory's column must be "<name>[<unit>]".
+        for (const TrajectorySpec& tr : spec.trajectories) {
+          const std::string want = tr.name + "[" + tr.unit + "]";
+          if (tr.column < 0 || std::size_t(tr.column) >= header.size() || header[std::size_t(tr.column)] != want)
+            fail(p.string(), spec.headerRows,
+                 "column " + std::to_string(tr.column) + ": expected channel '" + want + "', found '" +
+                     (tr.column >= 0 && std::size_t(tr.column) < header.size() ? header[std::size_t(tr.column)] : std::string("(none)")) + "'");
+        }
+      }
     }
     out.push_back(std::move(lt));
   }

@@ -33,6 +33,8 @@ struct TaskSpec {
 ///   max_observations <O>           engine capacity for the S17/S18 window (default 2 x rate)
 ///   horizon <H>                    engine horizon (default 100)
 ///   onset_speed <v>                hand speed (units/s) that starts/ends a demo's motion (default 0.1)
+///   header <rows>                  header lines at the top of every demo (default 0); with 1,
+///                                  each trajectory's column header must be <name>[<unit>]
 ///   trajectory <name> <column> <unit>   one per trajectory, in order (N of them)
 ///   hand <x-name> <y-name> <z-name>     a hand's coordinates (at most 2 hands)
 ///   task <name> <demo.csv> <demo.csv> ...   at least 2 demos; paths relative to the
@@ -48,6 +50,7 @@ struct Spec {
   int stdSamples = 101;
   int maxObservations = 0;  // 0: default
   int horizon = 100;
+  int headerRows = 0;  // 'header <rows>': header lines to skip (hil/common/demo_csv.hpp files have 1)
   double onsetSpeed = 0.1;
   std::vector<TrajectorySpec> trajectories;
   std::vector<int> handDims;  // groups of 3 trajectory indices
@@ -64,7 +67,8 @@ struct Demo {
   std::string sha256;
   Eigen::MatrixXd rows;  // rows x columns
 };
-Demo readDemo(const std::string& path, const std::string& name);
+Demo readDemo(const std::string& path, const std::string& name, int headerRows = 0,
+              std::vector<std::string>* header = nullptr);
 
 /// First and last row of the motion: the hand speed (max over hands of
 /// |p(r+1) - p(r)| x rate) first / last exceeds onsetSpeed. Throws when never.
