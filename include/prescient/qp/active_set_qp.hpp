@@ -18,7 +18,21 @@
 // would change sign, or, once (D1) is dual feasible, adds the most violated constraint. A row
 // that is linearly dependent on W is handled by a step along the dual null direction
 // (lambda_W -= t y, lambda_i += t, with G_W y = M_W m_i) until an active multiplier reaches zero;
-// if none does, the problem is infeasible (the direction is a Farkas ray).
+// if none does, the problem is infeasible (the direction is a Farkas ray) unless the row is a
+// consistent combination of W (then it is redundant and set aside).
+//
+// Degeneracy: equality rows and l = u rows are sign-free members of W that are never dropped;
+// duplicate, mirrored and redundant rows enter W only while independent (pivot test); the
+// dual objective
+//   phi(lambda) = -1/2 |v + M_W^T lambda_W|^2 - b_W^T lambda_W                       (D3)
+// never decreases, and when it stalls over three violation scans (degenerate or rounding-level
+// cycling) the violation tolerance is relaxed tenfold (at most four times, reported in
+// Solution::tolerance_relaxations); Settings::max_iterations bounds everything else.
+//
+// Warm start: the inequality part of the final working set is kept and, on the next solve,
+// re-factored in one batch (one multi-column forward solve, one Gram product) before the
+// iteration starts from lambda = 0; a drifting problem typically needs 1-3 steps. resolve()
+// additionally keeps the factors when H and the constraint matrices did not change.
 //
 // Constraints are numbered: [0, neq) equality rows, [neq, neq + n) variable bounds,
 // [neq + n, neq + n + nineq) general rows. Multipliers follow the convention
@@ -679,7 +693,7 @@ class ActiveSetQp {
         s.iterations = iter;
         return Status::kNumericalFailure;
       }
-      double dual = -0.5 * w_.squaredNorm();
+      double dual = -0.5 * w_.squaredNorm();  // (D3)
       for (int k = 0; k < q_; ++k) dual -= lam_(k) * act_b_(k);
       if (dual > best_dual + 1e-13 * (1.0 + std::fabs(dual))) {
         best_dual = dual;
