@@ -45,10 +45,10 @@ int runOne(const std::string& path, const HostSettings& hs) {
   const HostResult r = prescient::qp::host::solveQps(q, hs);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%s: n %d  equalities %ld  rows %ld  status %s  objective %.12e  iterations %ld  outer %d  rho %.3g  "
-              "primal_residual %.2e  stationarity %.2e  time %.1f ms\n",
+              "retries %d  primal_residual %.2e  stationarity %.2e  time %.1f ms\n",
               q.name.c_str(), q.n(), static_cast<long>(q.Aeq.rows()), static_cast<long>(q.A.rows()),
-              prescient::qp::toString(r.status), r.objective, r.iterations, r.outer, r.rho, r.primal_residual,
-              r.stationarity, ms);
+              prescient::qp::toString(r.status), r.objective, r.iterations, r.outer, r.rho, r.retries,
+              r.primal_residual, r.stationarity, ms);
   return r.status == prescient::qp::Status::kOptimal ? 0 : 1;
 }
 

@@ -45,8 +45,20 @@ HostResult solveQps(const QpsProblem& q, const HostSettings& hs) {
     for (int outer = 1; outer <= hs.max_outer; ++outer) {
       p.g = q.c - r.rho * xk;
       st = (outer == 1) ? solver.solve(p, s) : solver.resolve(p, s);
-      r.outer = outer;
       r.iterations += s.iterations;
+      if (outer > 1 && st != Status::kOptimal) {
+        // Only g moved since the last (feasible) subproblem, so a failure here is numerical:
+        // refactor from scratch, then also without the warm-start set.
+        ++r.retries;
+        st = solver.solve(p, s);
+        r.iterations += s.iterations;
+        if (st != Status::kOptimal) {
+          solver.resetWarmStart();
+          st = solver.solve(p, s);
+          r.iterations += s.iterations;
+        }
+      }
+      r.outer = outer;
       if (st != Status::kOptimal) break;
       const double dx = (s.x - xk).lpNorm<Eigen::Infinity>();
       xk = s.x;

@@ -32,6 +32,7 @@ struct HostResult {
   long iterations = 0;         // active-set steps, summed over the outer iterations
   int outer = 0;               // inner solves (1 when Q is positive definite)
   double rho = 0.0;            // the absolute proximal weight used (0: none)
+  int retries = 0;             // outer steps re-solved from scratch after a numerical failure
   double primal_residual = 0.0;
   double stationarity = 0.0;   // |Q x + c + A^T z|_inf for the original problem
   Eigen::VectorXd x;
