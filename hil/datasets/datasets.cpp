@@ -21,16 +21,16 @@ using namespace controller;
 using Vec3 = Eigen::Vector3d;
 
 // ---- parameters of the simulated operator --------------------------------------
-constexpr double kRestBefore = 0.5;        // still before the motion [s]
-constexpr double kRestAfter = 0.5;         // still after it [s]
+constexpr double kRestBefore = 0.3;        // still before the motion [s]
+constexpr double kRestAfter = 0.3;          // still after it [s]
 constexpr double kSettle = 1.5;            // IK settles on the first reference before recording [s]
 constexpr double kTrialTiming = 0.20;      // trial duration factor uniform in [1 - 0.2, 1 + 0.2] ...
 constexpr double kOperatorTiming[3] = {0.94, 1.0, 1.06};  // ... times the operator's own factor
 constexpr double kViaSigma = 0.012;        // via-point offset std [m], per trial
 constexpr double kOperatorViaSigma = 0.010;  // per-operator offset of all via points [m]
 constexpr double kPostureSigma = 0.03;     // via-point posture offset std [rad]
-constexpr double kNoiseCartesian = 0.0005; // sensor noise std on Cartesian channels [m]
-constexpr double kNoisePosture = 0.003;    // sensor noise std on postural channels [rad]
+constexpr double kNoiseCartesian = 0.0001; // sensor noise std on Cartesian channels [m] (retargeted Xsens, x 0.4)
+constexpr double kNoisePosture = 0.001;    // sensor noise std on postural channels [rad]
 constexpr int kOperators = 3;              // demonstrations cycle through 3 simulated operators
 
 // Deterministic PRNG (splitmix64) + Box-Muller: the same bytes with any standard library.
@@ -84,15 +84,18 @@ ChannelVector pose(const Vec3& right, const Vec3& left, double waist = 0, double
 
 // ---- the primitives (iCub root frame: x back, y right, z up) --------------------
 // Bottle reaching, right hand: reach (with an optional via point around an
-// obstacle), grasp, lift and bring back.
-Script bottle(const std::string& task, const Vec3& target, const Vec3* via, double slow = 1.0) {
+// obstacle), grasp, then bring the bottle to a second place (`then`). The
+// motion is continuous over ~5.5 s, as a teleoperated reach is.
+Script bottle(const std::string& task, const Vec3& target, const Vec3* via, double slow = 1.0,
+              const Vec3& then = Vec3(-0.04, -0.08, 0.10)) {
   Script s{task, {}};
   s.keys.push_back({0.0, zero()});
-  const Vec3 lift = target + Vec3(0.03, 0.0, 0.06);
-  if (via) s.keys.push_back({1.3, pose(*via, Vec3::Zero(), -0.005, 0.002, 0.06, 0.15, -0.2, 0.05)});
-  s.keys.push_back({2.8, pose(target, Vec3::Zero(), -0.01, 0.004, 0.12, 0.25, -0.35, 0.1)});
-  s.keys.push_back({3.4, pose(target, Vec3::Zero(), -0.01, 0.004, 0.12, 0.25, -0.35, 0.1)});
-  s.keys.push_back({5.1, pose(lift, Vec3::Zero(), -0.005, 0.002, 0.06, 0.10, -0.15, 0.05)});
+  const double look = target.z() < 0.05 ? 0.3 : -0.1;  // look down at a low bottle, up at a high one
+  const double bend = target.z() < 0.05 ? 0.18 : 0.02;
+  if (via) s.keys.push_back({1.4, pose(*via, Vec3::Zero(), -0.005, 0.002, 0.5 * bend, 0.5 * look, -0.2, 0.05)});
+  s.keys.push_back({3.0, pose(target, Vec3::Zero(), -0.01, 0.004, bend, look, -0.35, 0.1)});
+  s.keys.push_back({3.3, pose(target, Vec3::Zero(), -0.01, 0.004, bend, look, -0.35, 0.1)});
+  s.keys.push_back({5.5, pose(then, Vec3::Zero(), -0.005, 0.002, 0.04, 0.1, -0.1, -0.05)});
   for (auto& k : s.keys) k.t *= slow;
   return s;
 }
@@ -252,8 +255,9 @@ std::vector<std::pair<DemoInfo, Demonstration>> generateDatasets(const DatasetOp
   };
 
   // Bottle positions relative to the right hand's rest position.
-  const Vec3 table(-0.10, -0.06, 0.04), box_top(-0.08, -0.04, 0.15);
-  const Vec3 around_table(-0.03, 0.05, 0.12), around_box(-0.02, 0.05, 0.20);  // via points around the obstacle
+  // The bottle on the table is low and in front; on top of the box it is high and to the side.
+  const Vec3 table(-0.11, -0.03, -0.03), box_top(-0.05, 0.02, 0.17);
+  const Vec3 around_table(-0.05, 0.06, 0.05), around_box(-0.01, 0.08, 0.12);  // via points around the obstacle
   // ---- Multiple Tasks ----
   for (const char* split : {"train", "test"}) {
     const bool train = std::string(split) == "train";
@@ -261,7 +265,8 @@ std::vector<std::pair<DemoInfo, Demonstration>> generateDatasets(const DatasetOp
     for (int i = 0; i < n; ++i) {
       const bool obst = i < with_obstacle;
       add("multiple_tasks", split, bottle("bottle_table", table, obst ? &around_table : nullptr), obst ? "obstacle" : "free");
-      add("multiple_tasks", split, bottle("bottle_box", box_top, obst ? &around_box : nullptr), obst ? "obstacle" : "free");
+      add("multiple_tasks", split, bottle("bottle_box", box_top, obst ? &around_box : nullptr, 1.0, Vec3(-0.09, -0.06, 0.05)),
+          obst ? "obstacle" : "free");
     }
     const int nb = train ? 6 : 3;
     for (int i = 0; i < nb; ++i) {
@@ -326,7 +331,7 @@ void writeDatasets(const std::string& out, const std::vector<std::pair<DemoInfo,
   for (const auto& [dataset, tasks] : train) {
     std::string spec = "# ProMP training spec of the '" + dataset + "' dataset (written by prescient-hil datasets).\n";
     spec += "set " + dataset + "\nsample_rate_hz 100\nbasis 25\nbasis_width default\nridge 1e-12\ncov_floor 1e-6\nstd_samples 101\n";
-    spec += "max_observations 200\nhorizon 100\nonset_speed 0.05\nheader 1\n";
+    spec += "max_observations 200\nhorizon 100\nonset_speed 0.02\nheader 1\n";
     for (int c = 0; c < kChannels; ++c)
       spec += std::string("trajectory ") + kChannelTable[c].name + " " + std::to_string(1 + c) + " " + kChannelTable[c].unit + "\n";
     spec += "hand l_hand_x l_hand_y l_hand_z\nhand r_hand_x r_hand_y r_hand_z\n";

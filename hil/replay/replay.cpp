@@ -1,0 +1,422 @@
+#include "replay/replay.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <sstream>
+
+#include "common/output.hpp"
+#include "multiple_tasks/promp_tables.hpp"
+
+namespace prescient::hil {
+namespace {
+
+namespace gen = generated::icub_nancy01;
+using namespace controller;
+
+struct Rng {  // splitmix64 + Box-Muller: identical streams everywhere
+  unsigned long long s;
+  unsigned long long next() {
+    unsigned long long z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+  double normal() {
+    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+};
+
+constexpr double kTick = 0.01;             // robot loop [s]
+constexpr double kPacketPeriod = 0.02;     // operator sends at 50 Hz (the paper's rate)
+constexpr double kTailStill = 3.0;         // the operator stays still after the recording [s]
+constexpr std::int64_t kNs = 1000000000LL;
+
+ChannelVector executedChannels(const ik::NancyIk& ik, const int (&joint_of)[kChannels]) {
+  const auto& k = ik.kinematics();
+  ChannelVector y;
+  y[kComX] = k.com().x();
+  y[kComY] = k.com().y();
+  y[kWaistZ] = k.framePose(gen::kFrameRoot).p.z();
+  y.segment<3>(kLHandX) = k.framePose(gen::kFrameLeftHand).p;
+  y.segment<3>(kRHandX) = k.framePose(gen::kFrameRightHand).p;
+  for (int c = 0; c < kChannels; ++c)
+    if (joint_of[c] >= 0) y[c] = ik.q()[joint_of[c]];
+  return y;
+}
+
+// The operator's reference at operator time t (demo at 100 Hz, held after its end).
+ChannelVector operatorAt(const Demonstration& d, double t) {
+  const double u = t / kTick;
+  if (u <= 0) return d.reference.front();
+  const std::size_t i = static_cast<std::size_t>(u);
+  if (i + 1 >= d.reference.size()) return d.reference.back();
+  const double f = u - static_cast<double>(i);
+  return (1 - f) * d.reference[i] + f * d.reference[i + 1];
+}
+
+struct Run {
+  std::vector<ChannelVector> reference, executed;  // per robot tick
+  std::string recognised;
+  int fallbacks = 0, held = 0;
+  double min_distance = 1e9;
+  double fallback_time = -1;
+};
+
+template <class Sizes>
+Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, const Demonstration& demo, const DelayModel& dm,
+            bool compensation, ReplayStats* stats) {
+  using C = Controller<Sizes>;
+  auto ctl = std::make_unique<C>();
+  typename C::Settings s;
+  s.compensation = compensation;
+  s.tau_b_s = dm.tau_b;
+  s.estimate_tau_b = dm.estimate_tau_b;
+  // Hold packets up to 2 sigma after arrival to undo the jitter's reordering.
+  s.receiver.hold_ns = static_cast<std::int64_t>(std::min(0.25, 2.0 * dm.sigma()) * 1e9);
+  // The robot starts where the demonstration's IK started (its first posture).
+  if (ctl->init(set, s, kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : ik::homePosture()) != Status::kOk) {
+    throw codegen::CodegenError(demo.name + ": controller init failed");
+  }
+  int joint_of[kChannels];
+  (void)postureJointMap<kinematics::NancyRobot>(joint_of);
+  // Packets of this motion with their arrival times (same seed for both runs:
+  // compensation and none see the same network).
+  Rng rng{dm.seed ^ std::hash<std::string>{}(demo.name)};
+  struct Datagram {
+    double arrival;
+    std::vector<std::uint8_t> bytes;
+  };
+  std::vector<Datagram> net;
+  const double T = demo.time.back();
+  std::uint32_t seq = 0;
+  for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) {
+    link::Packet<kChannels> p;
+    p.sequence = seq++;
+    p.operator_time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+    const ChannelVector y = operatorAt(demo, t);
+    for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
+    std::vector<std::uint8_t> b(link::packetBytes(kChannels));
+    (void)link::encode(p, b.data(), b.size());
+    const double tau = std::max(0.0, dm.tau_f + dm.sigma() * rng.normal());
+    if (rng.uniform() < dm.loss) continue;
+    net.push_back({t + tau, b});
+    if (rng.uniform() < dm.duplicate) net.push_back({t + tau + 0.005 * rng.uniform(), b});
+  }
+  std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival < b.arrival; });
+  Run run;
+  const double end = T + kTailStill + dm.tau_f + dm.tau_b + 0.5;
+  std::size_t next = 0;
+  typename C::Output out;
+  const int ticks = static_cast<int>(std::ceil(end / kTick));
+  std::uint32_t fallbacks_before = 0;
+  for (int j = 0; j <= ticks; ++j) {
+    const double now = j * kTick;
+    const std::int64_t now_ns = static_cast<std::int64_t>(j) * (kNs / 100);
+    while (next < net.size() && net[next].arrival <= now) {
+      (void)ctl->receive(net[next].bytes.data(), net[next].bytes.size(), static_cast<std::int64_t>(std::llround(net[next].arrival * 1e9)));
+      ++next;
+    }
+    (void)ctl->tick(now_ns, out);
+    run.reference.push_back(out.reference);
+    run.executed.push_back(executedChannels(ctl->ik(), joint_of));
+    if (out.ik_status != ik::Status::kOk) ++run.held;
+    run.min_distance = std::min(run.min_distance, out.min_distance);
+    if (out.task >= 0 && run.recognised.empty()) run.recognised = names[out.task];
+    if (ctl->prompCounters().fallbacks > fallbacks_before) {
+      fallbacks_before = ctl->prompCounters().fallbacks;
+      if (run.fallback_time < 0) run.fallback_time = now;
+    }
+    if (stats && compensation) {
+      stats->tick_us.push_back(out.times.total_us);
+      const double st[5] = {out.times.link_us, out.times.promp_us, out.times.blend_us, out.times.ik_us, out.times.total_us};
+      for (int i = 0; i < 5; ++i) stats->stage[i].add(st[i]);
+    }
+  }
+  run.fallbacks = static_cast<int>(ctl->prompCounters().fallbacks);
+  if (stats && compensation) {
+    stats->overruns += ctl->overruns();
+    stats->ticks += ctl->ticks();
+    stats->dropped += ctl->linkCounters().dropped();
+    stats->late += ctl->linkCounters().late;
+    stats->delivered += ctl->linkCounters().delivered;
+  }
+  return run;
+}
+
+// What the operator sees at operator time t: the robot at t - tau_b.
+ChannelVector seen(const std::vector<ChannelVector>& series, double t, double tau_b) {
+  const double u = (t - tau_b) / kTick;
+  if (u <= 0) return series.front();
+  const std::size_t i = static_cast<std::size_t>(u);
+  if (i + 1 >= series.size()) return series.back();
+  const double f = u - static_cast<double>(i);
+  return (1 - f) * series[i] + f * series[i + 1];
+}
+
+ChannelVector rmsOver(const Demonstration& d, const std::vector<ChannelVector>& series, double tau_b, double from = 0) {
+  ChannelVector sum = ChannelVector::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < d.time.size(); ++i) {
+    if (d.time[i] < from) continue;
+    const ChannelVector e = seen(series, d.time[i], tau_b) - d.reference[i];
+    sum += e.cwiseProduct(e);
+    ++n;
+  }
+  return n ? ChannelVector((sum / n).cwiseSqrt()) : sum;
+}
+
+double handRms(const ChannelVector& rms) { return std::sqrt(rms.segment<3>(kRHandX).squaredNorm() / 3.0); }
+
+}  // namespace
+
+const std::vector<ReportChannel>& reportChannels() {
+  static const std::vector<ReportChannel> c = {
+      {kNeckYaw, "head yaw", 1.0, "rad"},          {kTorsoPitch, "torso pitch", 1.0, "rad"},
+      {kTorsoRoll, "torso roll", 1.0, "rad"},      {kTorsoYaw, "torso yaw", 1.0, "rad"},
+      {kRShoulderYaw, "r. shoulder yaw", 1.0, "rad"}, {kRElbow, "r. elbow", 1.0, "rad"},
+      {kRWristProsup, "r. wrist prosup.", 1.0, "rad"}, {kRHandX, "r. hand x", 100.0, "cm"},
+      {kRHandY, "r. hand y", 100.0, "cm"},         {kRHandZ, "r. hand z", 100.0, "cm"},
+      {kComX, "CoM x", 100.0, "cm"},               {kComY, "CoM y", 100.0, "cm"},
+      {kWaistZ, "waist z", 100.0, "cm"}};
+  return c;
+}
+
+template <class Sizes>
+std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const char* const* names,
+                                 const std::vector<std::pair<DemoInfo, Demonstration>>& tests, const ReplayOptions& o,
+                                 ReplayStats& stats, Trace* trace) {
+  std::vector<MotionReport> reports;
+  int k = 0;
+  for (const auto& [info, demo] : tests) {
+    if (o.progress) std::fprintf(stderr, "\r[replay %d/%zu] %-48s", k + 1, tests.size(), info.file.c_str());
+    const Run comp = runOnce(set, names, demo, o.delay, true, &stats);
+    const Run none = runOnce(set, names, demo, o.delay, false, nullptr);
+    MotionReport r;
+    r.info = info;
+    r.rms_comp = rmsOver(demo, comp.reference, o.delay.tau_b);
+    r.rms_nocomp = rmsOver(demo, none.reference, o.delay.tau_b);
+    r.rms_exec_comp = rmsOver(demo, comp.executed, o.delay.tau_b);
+    r.rms_exec_nocomp = rmsOver(demo, none.executed, o.delay.tau_b);
+    r.recognised = comp.recognised;
+    r.fallbacks = comp.fallbacks;
+    r.held_ticks = comp.held;
+    r.min_distance = comp.min_distance;
+    r.fallback_time = comp.fallback_time;
+    if (comp.fallback_time >= 0) {
+      // From when the operator sees the fall-back (robot time f,
+      // seen tau_b later) to the end: blend back and settling included.
+      const double from = comp.fallback_time + o.delay.tau_b;
+      r.tail_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.tau_b, from));
+      r.tail_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.tau_b, from));
+    }
+    if (trace && k == o.trace_index) {
+      for (std::size_t i = 0; i < demo.time.size(); ++i) {
+        const double t = demo.time[i];
+        trace->t.push_back(t);
+        trace->ideal.push_back(demo.reference[i]);
+        trace->delayed.push_back(seen(none.reference, t, o.delay.tau_b));
+        trace->compensated.push_back(seen(comp.reference, t, o.delay.tau_b));
+        trace->executed.push_back(seen(comp.executed, t, o.delay.tau_b));
+      }
+    }
+    reports.push_back(r);
+    ++k;
+  }
+  if (o.progress) std::fprintf(stderr, "\r%-70s\r", "");
+  return reports;
+}
+
+template std::vector<MotionReport> replay<generated::multiple_tasks::Sizes>(
+    const promp::PrimitiveSet<generated::multiple_tasks::Sizes>&, const char* const*,
+    const std::vector<std::pair<DemoInfo, Demonstration>>&, const ReplayOptions&, ReplayStats&, Trace*);
+template std::vector<MotionReport> replay<SmallSizes>(const promp::PrimitiveSet<SmallSizes>&, const char* const*,
+                                                      const std::vector<std::pair<DemoInfo, Demonstration>>&,
+                                                      const ReplayOptions&, ReplayStats&, Trace*);
+
+std::pair<DemoInfo, Demonstration> changeOfMind(const std::pair<DemoInfo, Demonstration>& src, double switch_fraction) {
+  auto [info, d] = src;
+  info.scenario = "change_of_mind";
+  info.file = info.file + " (changes mind at " + std::to_string(static_cast<int>(100 * switch_fraction)) + "%)";
+  const std::size_t n = d.reference.size();
+  const std::size_t s = static_cast<std::size_t>(switch_fraction * static_cast<double>(n));
+  const ChannelVector at = d.reference[s];
+  // From the switch on, the right hand leaves the primitive: 2 s minimum-jerk
+  // move 20 cm up and 15 cm outwards, then stays there.
+  const Eigen::Vector3d away(0.05, 0.15, 0.20);
+  for (std::size_t i = s; i < n; ++i) {
+    const double u = std::min(1.0, static_cast<double>(i - s) * kTick / 2.0);
+    const double m = u * u * u * (10 - 15 * u + 6 * u * u);
+    ChannelVector y = d.reference[i];
+    y.segment<3>(kRHandX) = at.segment<3>(kRHandX) + m * away;
+    d.reference[i] = y;
+  }
+  // The operator then stays there for 4 s (time for the fall-back to settle).
+  for (int k = 0; k < 400; ++k) {
+    d.time.push_back(d.time.back() + kTick);
+    d.reference.push_back(d.reference.back());
+    if (!d.joints.empty()) d.joints.push_back(d.joints.back());
+  }
+  return {info, d};
+}
+
+Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports) {
+  Eigen::Vector3d comp = Eigen::Vector3d::Zero(), none = Eigen::Vector3d::Zero();
+  for (const auto& r : reports) {
+    comp += r.rms_comp.segment<3>(kRHandX);
+    none += r.rms_nocomp.segment<3>(kRHandX);
+  }
+  return comp.cwiseQuotient(none);
+}
+
+namespace {
+struct Agg {
+  double mean = 0, std = 0;
+};
+Agg agg(const std::vector<double>& v) {
+  Agg a;
+  if (v.empty()) return a;
+  for (double x : v) a.mean += x;
+  a.mean /= static_cast<double>(v.size());
+  for (double x : v) a.std += (x - a.mean) * (x - a.mean);
+  a.std = std::sqrt(a.std / static_cast<double>(v.size()));
+  return a;
+}
+std::string groupOf(const MotionReport& r) {
+  if (r.info.dataset == "multiple_tasks") {
+    if (r.info.task.rfind("bottle", 0) == 0) return "bottle (" + r.info.scenario + ")";
+    return "box handling";
+  }
+  return r.info.scenario.rfind("scenario", 0) == 0 ? r.info.scenario : r.info.dataset;
+}
+}  // namespace
+
+std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& dm) {
+  std::ostringstream o;
+  char line[512];
+  std::snprintf(line, sizeof line, "%s: %zu test motions, tau_f,D = %.0f ms, sigma = %.0f ms, tau_b = %.0f ms\n", title.c_str(),
+                reports.size(), dm.tau_f * 1000, dm.sigma() * 1000, dm.tau_b * 1000);
+  o << line;
+  std::map<std::string, std::vector<const MotionReport*>> groups;
+  for (const auto& r : reports) groups[groupOf(r)].push_back(&r);
+  groups["all"] = {};
+  for (const auto& r : reports) groups["all"].push_back(&r);
+  for (const auto& [g, rs] : groups) {
+    std::snprintf(line, sizeof line, "\n== %s (%zu motions) ==  RMS of what the operator sees, mean +- std over motions\n", g.c_str(), rs.size());
+    o << line;
+    std::snprintf(line, sizeof line, "%-17s %-4s %17s %17s %7s | %17s %17s\n", "channel", "unit", "compensation", "no compensation",
+                  "ratio", "executed (comp.)", "executed (none)");
+    o << line;
+    for (const ReportChannel& c : reportChannels()) {
+      std::vector<double> a, b, ea, eb;
+      for (const auto* r : rs) {
+        a.push_back(r->rms_comp[c.channel] * c.scale);
+        b.push_back(r->rms_nocomp[c.channel] * c.scale);
+        ea.push_back(r->rms_exec_comp[c.channel] * c.scale);
+        eb.push_back(r->rms_exec_nocomp[c.channel] * c.scale);
+      }
+      const Agg A = agg(a), B = agg(b), EA = agg(ea), EB = agg(eb);
+      std::snprintf(line, sizeof line, "%-17s %-4s %8.3f +- %6.3f %8.3f +- %6.3f %7.2f | %8.3f +- %6.3f %8.3f +- %6.3f\n", c.label, c.unit,
+                    A.mean, A.std, B.mean, B.std, B.mean > 0 ? A.mean / B.mean : 0.0, EA.mean, EA.std, EB.mean, EB.std);
+      o << line;
+    }
+  }
+  int recognised_ok = 0, fallbacks = 0;
+  for (const auto& r : reports) {
+    if (r.recognised == r.info.task) ++recognised_ok;
+    fallbacks += r.fallbacks > 0;
+  }
+  std::snprintf(line, sizeof line, "\nrecognised as the right primitive: %d of %zu motions; fall-backs in %d motions\n", recognised_ok,
+                reports.size(), fallbacks);
+  o << line;
+  const Eigen::Vector3d ratio = handRatio(reports);
+  std::snprintf(line, sizeof line, "right hand RMS ratio compensated / uncompensated (mean over motions): x %.3f  y %.3f  z %.3f\n",
+                ratio.x(), ratio.y(), ratio.z());
+  o << line;
+  return o.str();
+}
+
+std::string reportCsv(const std::vector<MotionReport>& reports) {
+  std::ostringstream o;
+  o << "dataset,split,task,scenario,file,recognised,fallbacks,held_ticks,min_distance_m";
+  for (const ReportChannel& c : reportChannels()) {
+    const std::string n = std::string(kChannelTable[c.channel].name);
+    o << ",comp_" << n << ",nocomp_" << n << ",exec_comp_" << n << ",exec_nocomp_" << n;
+  }
+  o << "\n";
+  for (const auto& r : reports) {
+    o << r.info.dataset << "," << r.info.split << "," << r.info.task << "," << r.info.scenario << "," << r.info.file << ","
+      << r.recognised << "," << r.fallbacks << "," << r.held_ticks << "," << r.min_distance;
+    for (const ReportChannel& c : reportChannels())
+      o << "," << r.rms_comp[c.channel] << "," << r.rms_nocomp[c.channel] << "," << r.rms_exec_comp[c.channel] << ","
+        << r.rms_exec_nocomp[c.channel];
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string svgPlot(const Trace& tr, const std::string& title, double tau_b) {
+  std::ostringstream o;
+  const int W = 900, Hp = 220, top = 40, left = 60, gap = 30;
+  const int channels[3] = {kRHandX, kRHandY, kRHandZ};
+  const char* labels[3] = {"right hand x [cm]", "right hand y [cm]", "right hand z [cm]"};
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << top + 3 * (Hp + gap) + 20
+    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
+  o << "<text x='" << left << "' y='20' font-size='14'>" << title << " (what the operator sees; tau_b = " << tau_b * 1000 << " ms)</text>\n";
+  if (tr.t.empty()) return o.str() + "</svg>\n";
+  const double t0 = tr.t.front(), t1 = tr.t.back();
+  for (int p = 0; p < 3; ++p) {
+    const int c = channels[p];
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t i = 0; i < tr.t.size(); ++i)
+      for (const auto* s : {&tr.ideal, &tr.delayed, &tr.compensated}) {
+        lo = std::min(lo, (*s)[i][c] * 100);
+        hi = std::max(hi, (*s)[i][c] * 100);
+      }
+    if (hi - lo < 1e-6) hi = lo + 1;
+    const int y0 = top + p * (Hp + gap);
+    auto X = [&](double t) { return left + (W - left - 20) * (t - t0) / (t1 - t0); };
+    auto Y = [&](double v) { return y0 + Hp - Hp * (v - lo) / (hi - lo); };
+    o << "<rect x='" << left << "' y='" << y0 << "' width='" << W - left - 20 << "' height='" << Hp << "' fill='none' stroke='#999'/>\n";
+    o << "<text x='" << left + 5 << "' y='" << y0 + 14 << "'>" << labels[p] << "  [" << lo << ", " << hi << "]</text>\n";
+    const char* colors[3] = {"black", "#d62728", "#1f77b4"};
+    const std::vector<ChannelVector>* series[3] = {&tr.ideal, &tr.delayed, &tr.compensated};
+    for (int s = 0; s < 3; ++s) {
+      o << "<polyline fill='none' stroke='" << colors[s] << "' stroke-width='" << (s == 0 ? 2 : 1.5) << "' points='";
+      for (std::size_t i = 0; i < tr.t.size(); i += 2) o << X(tr.t[i]) << "," << Y((*series[s])[i][c] * 100) << " ";
+      o << "'/>\n";
+    }
+  }
+  const int ly = top + 3 * (Hp + gap) + 5;
+  o << "<text x='" << left << "' y='" << ly << "'><tspan fill='black'>ideal (operator)</tspan>   <tspan fill='#d62728'>delayed (no "
+    << "compensation)</tspan>   <tspan fill='#1f77b4'>compensated (prescient)</tspan>   time axis " << t0 << "-" << t1 << " s</text>\n";
+  return o.str() + "</svg>\n";
+}
+
+std::string svgHistogram(const std::vector<double>& v, const std::string& title) {
+  std::ostringstream o;
+  const int W = 700, H = 300, left = 60, bins = 50;
+  std::vector<double> s = v;
+  std::sort(s.begin(), s.end());
+  const double hi = s.empty() ? 1 : s[std::min(s.size() - 1, static_cast<std::size_t>(0.999 * s.size()))];
+  std::vector<int> h(bins, 0);
+  for (double x : v) h[static_cast<std::size_t>(std::min(bins - 1.0, std::floor(x / hi * bins)))]++;
+  const int mx = *std::max_element(h.begin(), h.end());
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H + 60 << "' font-family='sans-serif' font-size='12'>\n"
+    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << left << "' y='20' font-size='14'>" << title << "</text>\n";
+  for (int b = 0; b < bins; ++b) {
+    const double bh = mx ? static_cast<double>(H - 40) * h[b] / mx : 0;
+    o << "<rect x='" << left + b * (W - left - 20) / bins << "' y='" << 30 + (H - 40) - bh << "' width='" << (W - left - 20) / bins - 1
+      << "' height='" << bh << "' fill='#1f77b4'/>\n";
+  }
+  const double med = s.empty() ? 0 : s[s.size() / 2];
+  o << "<text x='" << left << "' y='" << H + 10 << "'>0 us</text><text x='" << W - 120 << "' y='" << H + 10 << "'>" << hi
+    << " us (p99.9)</text>\n<text x='" << left << "' y='" << H + 35 << "'>" << v.size() << " ticks, median " << med << " us, max "
+    << (s.empty() ? 0 : s.back()) << " us</text>\n</svg>\n";
+  return o.str();
+}
+
+}  // namespace prescient::hil

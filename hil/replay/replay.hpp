@@ -1,0 +1,96 @@
+#pragma once
+// Hardware-in-the-loop replay: recorded test motions go through a simulated
+// network (the paper's delay model, S5-S7) into the real runtime controller,
+// tick by tick, faster than real time.
+//   tau_f(t) = tau_f,D + N(0, sigma^2)  (S5-S6; sigma = 2/15 tau_f,D by default)
+//   tau_b constant                       (S7)
+// plus optional packet loss and duplication. What the operator sees at time t
+// is the robot at t - tau_b; the error is that against the operator's own
+// reference at t, for the robot's reference ("compensation" or plain delayed
+// teleoperation, "no compensation") and for the executed posture (FK of the
+// commanded joints).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "datasets/datasets.hpp"
+#include "prescient/controller/controller.hpp"
+
+namespace prescient::hil {
+
+struct DelayModel {
+  double tau_f = 0.75;      // deterministic forward delay tau_f,D [s]
+  double jitter = -1;       // sigma [s]; < 0: (2/15) tau_f,D
+  double tau_b = 0.75;      // backward delay + video jitter buffer [s]
+  bool estimate_tau_b = false;
+  double loss = 0;          // packet loss probability
+  double duplicate = 0;     // packet duplication probability
+  unsigned long long seed = 1;
+  double sigma() const { return jitter < 0 ? 2.0 / 15.0 * tau_f : jitter; }
+};
+
+/// Channels of the Table S2 report, in order.
+struct ReportChannel {
+  int channel;
+  const char* label;
+  double scale;  // to the report unit (cm for positions)
+  const char* unit;
+};
+const std::vector<ReportChannel>& reportChannels();
+
+/// One motion through the link and the controller, with and without compensation.
+struct MotionReport {
+  DemoInfo info;
+  controller::ChannelVector rms_comp, rms_nocomp, rms_exec_comp, rms_exec_nocomp;  // SI units
+  std::string recognised;  // task name, or "" if none
+  int fallbacks = 0;
+  int held_ticks = 0;      // IK ticks held (QP infeasible)
+  double min_distance = 1e9;
+  // After a fall-back: RMS of the hands from fall-back + settle to the end.
+  double tail_hand_rms_comp = 0, tail_hand_rms_nocomp = 0;
+  double fallback_time = -1;
+};
+
+/// Time series of one motion for the plots (operator time grid).
+struct Trace {
+  std::vector<double> t;
+  std::vector<controller::ChannelVector> ideal, delayed, compensated, executed;
+};
+
+struct ReplayStats {
+  std::vector<double> tick_us;  // every tick of the compensated runs
+  controller::StageTimer stage[5];
+  std::uint64_t overruns = 0, ticks = 0;
+  std::uint64_t dropped = 0, late = 0, delivered = 0;
+};
+
+/// A ProMP set of one task family, filled at run time (datasets other than
+/// Multiple Tasks are trained in memory from their training demos).
+using SmallSizes = promp::PrimitiveSizes<1, controller::kChannels, 25, 10, 101, 200, 100>;
+
+struct ReplayOptions {
+  DelayModel delay;
+  bool progress = true;
+  int trace_index = 0;  // motion whose time series are kept for the plots (-1: none)
+};
+
+/// Replays every demo of `tests` through Controller<Sizes> bound to `set`.
+template <class Sizes>
+std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const char* const* task_names,
+                                 const std::vector<std::pair<DemoInfo, Demonstration>>& tests, const ReplayOptions& options,
+                                 ReplayStats& stats, Trace* trace);
+
+/// "The operator changes their mind": a test motion of `first` that switches
+/// midway to a path no primitive has (the hand turns away and up).
+std::pair<DemoInfo, Demonstration> changeOfMind(const std::pair<DemoInfo, Demonstration>& demo, double switch_fraction);
+
+/// Table S2-style text report and CSV; plots as SVG into `out_dir`.
+std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& delay);
+std::string reportCsv(const std::vector<MotionReport>& reports);
+std::string svgPlot(const Trace& trace, const std::string& title, double tau_b);
+std::string svgHistogram(const std::vector<double>& tick_us, const std::string& title);
+
+/// Hand RMS ratio compensated / uncompensated, averaged over motions, per coordinate (x, y, z of the right hand).
+Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports);
+
+}  // namespace prescient::hil

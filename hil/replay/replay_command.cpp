@@ -1,0 +1,179 @@
+// `prescient-hil replay --dataset multiple_tasks --tau-f 750ms --tau-b 750ms
+//    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b]
+//    [--data <datasets dir>] [--out <report dir>] [--limit N]`
+// Runs every test motion of the dataset through the simulated network into the
+// real runtime controller (compensation and plain delayed teleoperation) and
+// prints the Table S2-style report; writes CSV tables and SVG plots.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "common/output.hpp"
+#include "common/subcommand.hpp"
+#include "multiple_tasks/promp_tables.hpp"
+#include "promp/training.hpp"
+#include "replay/replay.hpp"
+
+namespace prescient::hil {
+namespace {
+
+namespace fs = std::filesystem;
+
+double parseDuration(const std::string& v) {
+  // "750ms", "0.75s", "0.75"
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  const std::string unit(end);
+  if (end == v.c_str() || !(unit.empty() || unit == "s" || unit == "ms") || !std::isfinite(x) || x < 0)
+    throw codegen::CodegenError("bad duration '" + v + "' (e.g. 750ms or 0.75s)");
+  return unit == "ms" ? x / 1000.0 : x;
+}
+
+std::vector<std::pair<DemoInfo, Demonstration>> loadSplit(const std::string& dir, const std::string& dataset, const std::string& split) {
+  const std::string manifest = dir + "/manifest.csv";
+  std::ifstream in(manifest);
+  if (!in) throw codegen::CodegenError(manifest + ": not found (build the 'datasets' target, or pass --data)");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<DemoInfo, Demonstration>> out;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() < 7 || f[0] != dataset || f[1] != split) continue;
+    DemoInfo info{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])};
+    out.push_back({info, readDemo(dir + "/" + info.file)});
+  }
+  if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
+  return out;
+}
+
+// Trains a one-task family in memory and fills the runtime tables.
+std::unique_ptr<promp::PrimitiveSet<SmallSizes>> trainSmall(const std::string& dir, const std::string& dataset,
+                                                            std::vector<std::string>& names) {
+  namespace pt = promp::training;
+  const pt::Spec spec = pt::parseSpec(dir + "/" + dataset + ".spec");
+  const pt::TrainedSet t = pt::trainSet(spec, pt::loadDemos(spec, dir));
+  if (t.tasks.size() != 1 || t.basis != 25 || static_cast<int>(t.trajectories.size()) != controller::kChannels ||
+      t.stdSamples != 101 || t.maxObservations != 200 || t.horizon != 100 || t.maxAlphas > 10)
+    throw codegen::CodegenError(dir + "/" + dataset + ".spec: the replay's in-memory set needs 1 task, m = 25, 20 trajectories");
+  auto set = std::make_unique<promp::PrimitiveSet<SmallSizes>>();
+  set->basisWidth = t.basisWidth;
+  set->handCount = static_cast<int>(t.handDims.size() / 3);
+  for (std::size_t i = 0; i < t.handDims.size(); ++i) set->handDims[i] = t.handDims[i];
+  const pt::TrainedTask& k = t.tasks[0];
+  set->meanDuration[0] = k.meanDuration;
+  set->alphaCount[0] = static_cast<int>(k.alphas.size());
+  for (std::size_t a = 0; a < k.alphas.size(); ++a) set->alphas[0][a] = k.alphas[a];
+  for (int n = 0; n < controller::kChannels; ++n) {
+    for (int m = 0; m < 25; ++m) set->meanWeights[0][n][m] = k.mean[static_cast<std::size_t>(n)][m];
+    for (int i = 0; i < 25; ++i)
+      for (int j = 0; j < 25; ++j) set->covWeights[0][n][i * 25 + j] = k.cov[static_cast<std::size_t>(n)](i, j);
+    for (int s = 0; s < 101; ++s) set->phaseStd[0][n][s] = k.phaseStd[static_cast<std::size_t>(n)][s];
+  }
+  names = {k.name};
+  return set;
+}
+
+void writeFile(const fs::path& p, const std::string& text) {
+  std::ofstream o(p);
+  o << text;
+  if (!o) throw codegen::CodegenError(p.string() + ": cannot write");
+}
+
+int runReplay(const std::vector<std::string>& args) {
+  ReplayOptions o;
+  std::string dataset = "multiple_tasks", dir = PRESCIENT_DATASETS_DIR, out_dir;
+  int limit = 0;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() -> const std::string& {
+      if (i + 1 >= args.size()) throw codegen::CodegenError("option " + args[i] + " needs a value");
+      return args[++i];
+    };
+    const std::string& a = args[i];
+    if (a == "--dataset") dataset = value();
+    else if (a == "--tau-f") o.delay.tau_f = parseDuration(value());
+    else if (a == "--tau-b") o.delay.tau_b = parseDuration(value());
+    else if (a == "--jitter") o.delay.jitter = parseDuration(value());
+    else if (a == "--loss") o.delay.loss = std::stod(value());
+    else if (a == "--duplicate") o.delay.duplicate = std::stod(value());
+    else if (a == "--seed") o.delay.seed = std::stoull(value());
+    else if (a == "--estimate-tau-b") o.delay.estimate_tau_b = true;
+    else if (a == "--data") dir = value();
+    else if (a == "--out") out_dir = value();
+    else if (a == "--limit") limit = std::stoi(value());
+    else if (a == "--quiet") o.progress = false;
+    else throw codegen::CodegenError("unknown option '" + a + "'");
+  }
+  if (!(o.delay.loss >= 0 && o.delay.loss < 1) || !(o.delay.duplicate >= 0 && o.delay.duplicate < 1))
+    throw codegen::CodegenError("--loss and --duplicate are probabilities in [0, 1)");
+  if (out_dir.empty()) out_dir = "replay-" + dataset;
+  auto tests = loadSplit(dir, dataset, "test");
+  if (limit > 0 && static_cast<int>(tests.size()) > limit) tests.resize(static_cast<std::size_t>(limit));
+  ReplayStats stats;
+  Trace trace;
+  std::vector<MotionReport> reports, mind;
+  std::vector<std::string> small_names;
+  std::vector<const char*> small_cnames;
+  std::unique_ptr<promp::PrimitiveSet<SmallSizes>> small;
+  if (dataset == "multiple_tasks") {
+    namespace mt = generated::multiple_tasks;
+    reports = replay(mt::kSet, mt::kTaskNames, tests, o, stats, &trace);
+    // The operator changes their mind halfway through a bottle reach.
+    for (const auto& t : tests)
+      if (t.first.task == "bottle_table" && t.first.scenario == "free") {
+        ReplayOptions q = o;
+        q.trace_index = -1;
+        ReplayStats ignore;
+        mind = replay(mt::kSet, mt::kTaskNames, {changeOfMind(t, 0.45)}, q, ignore, nullptr);
+        break;
+      }
+  } else {
+    small = trainSmall(dir, dataset, small_names);
+    for (const auto& n : small_names) small_cnames.push_back(n.c_str());
+    reports = replay(*small, small_cnames.data(), tests, o, stats, &trace);
+  }
+  const std::string title = "prescient HIL replay, dataset " + dataset;
+  std::string text = formatReport(title, reports, o.delay);
+  char line[512];
+  if (!mind.empty()) {
+    const MotionReport& m = mind.front();
+    std::snprintf(line, sizeof line,
+                  "\noperator changes their mind (%s): fall-backs %d (at robot t = %.2f s); right-hand RMS after it: compensation %.2f cm, "
+                  "no compensation %.2f cm (ratio %.2f)\n",
+                  m.info.file.c_str(), m.fallbacks, m.fallback_time, 100 * m.tail_hand_rms_comp, 100 * m.tail_hand_rms_nocomp,
+                  m.tail_hand_rms_nocomp > 0 ? m.tail_hand_rms_comp / m.tail_hand_rms_nocomp : 0.0);
+    text += line;
+  }
+  std::snprintf(line, sizeof line,
+                "\nlink: %llu packets delivered, %llu dropped (%llu late)\ntick (compensated runs, %llu ticks, this machine): "
+                "median %.1f us, p99 %.1f us, max %.1f us; overruns (> 1 ms): %llu\n",
+                static_cast<unsigned long long>(stats.delivered), static_cast<unsigned long long>(stats.dropped),
+                static_cast<unsigned long long>(stats.late), static_cast<unsigned long long>(stats.ticks), stats.stage[4].quantile(0.5),
+                stats.stage[4].quantile(0.99), stats.stage[4].max(), static_cast<unsigned long long>(stats.overruns));
+  text += line;
+  const char* stage_names[4] = {"link", "promp", "blend", "ik"};
+  for (int i = 0; i < 4; ++i) {
+    std::snprintf(line, sizeof line, "  stage %-6s median %7.2f us  p99 %7.2f us  max %8.1f us\n", stage_names[i], stats.stage[i].quantile(0.5),
+                  stats.stage[i].quantile(0.99), stats.stage[i].max());
+    text += line;
+  }
+  std::printf("%s", text.c_str());
+  fs::create_directories(out_dir);
+  writeFile(fs::path(out_dir) / "report.txt", text);
+  std::vector<MotionReport> all = reports;
+  all.insert(all.end(), mind.begin(), mind.end());
+  writeFile(fs::path(out_dir) / "motions.csv", reportCsv(all));
+  writeFile(fs::path(out_dir) / "hand_xyz.svg", svgPlot(trace, title + ": " + (tests.empty() ? "" : tests.front().first.file), o.delay.tau_b));
+  writeFile(fs::path(out_dir) / "tick_histogram.svg", svgHistogram(stats.tick_us, "per-tick time of the controller [us]"));
+  std::printf("wrote %s/{report.txt, motions.csv, hand_xyz.svg, tick_histogram.svg}\n", out_dir.c_str());
+  return 0;
+}
+
+const tools::Subcommand kReplay{"replay", "replay a dataset's test motions through the delayed link into the runtime (Table S2)", &runReplay};
+
+}  // namespace
+}  // namespace prescient::hil

@@ -1,0 +1,311 @@
+#pragma once
+// The prescient controller: one call per 10 ms tick.
+//
+//   drain packets (link: reorder, tau_f per packet, S8)
+//   -> ProMP engine: onset, recognition (S17), time modulation (S18),
+//      conditioning on every new delayed observation (S19-S23)
+//   -> command = the predicted sample at operator time now + tau_b
+//      (= t* + tau_f + tau_b, S24-S26), read from the horizon of the last
+//      query so the robot keeps going through packet loss and jitter
+//   -> blending delayed -> predicted (S27-S28), and back on a fall-back (S29)
+//   -> whole-body IK with self-collision -> joint position commands.
+//
+// With no packet for longer than the horizon, the command freezes and the
+// IK brings the robot to a hold (velocity feed-forward zero). Bounded work per
+// stage: link O(capacity) per packet and at most kMaxPacketsPerTick packets per
+// tick; ProMP see promp/engine.hpp; blend O(N); IK one QP with an iteration
+// cap. No heap after init(); identical inputs give bit-identical outputs.
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+
+#include "prescient/blend/blend.hpp"
+#include "prescient/controller/reference_channels.hpp"
+#include "prescient/controller/stage_timer.hpp"
+#include "prescient/ik/icub_nancy01.hpp"
+#include "prescient/link/receiver.hpp"
+#include "prescient/promp/engine.hpp"
+
+namespace prescient::controller {
+
+enum class Mode : std::uint8_t {
+  kWaiting = 0,    // no packet yet: holding the initial posture
+  kDelayed,        // plain delayed teleoperation (no motion recognised, or after a fall-back)
+  kBlendingIn,     // delayed -> predicted (S27-S28)
+  kPredicting,     // the ProMP prediction drives the robot
+  kBlendingOut,    // predicted -> delayed (S29 fall-back, or the motion ended)
+  kHolding,        // no packet for longer than the horizon: frozen command
+};
+const char* toString(Mode m) noexcept;
+
+enum class Status : std::uint8_t { kOk = 0, kNotInitialised, kInvalidArgument, kIkInitFailed, kPrompInitFailed };
+
+struct StageTimes {
+  double link_us = 0, promp_us = 0, blend_us = 0, ik_us = 0, total_us = 0;
+};
+
+template <class Sizes>
+class Controller {
+ public:
+  static_assert(Sizes::kTrajectories == kChannels, "the primitive set must cover the reference channels");
+  using Engine = promp::Engine<Sizes>;
+  using Set = typename Engine::Set;
+  using Ik = ik::NancyIk;
+  using JointVector = Ik::JointVector;
+  static constexpr int kHorizon = Sizes::kHorizon;
+  static constexpr int kMaxPacketsPerTick = 32;
+  using PacketT = link::Packet<kChannels>;
+
+  /// Engine settings matching the trainer's spec of the datasets (onset at 2 cm/s).
+  static typename Engine::Settings defaultPrompSettings() noexcept {
+    typename Engine::Settings p;
+    p.onsetSpeed = 0.02;
+    p.endSpeed = 0.01;
+    return p;
+  }
+
+  struct Settings {
+    double tick_s = 0.01;
+    double tau_b_s = 0.75;        // backward delay + video jitter buffer (S7-S10), when configured
+    bool estimate_tau_b = false;  // else tau_b = running median of tau_f (tau_b = tau_f,D)
+    bool compensation = true;     // false: plain delayed teleoperation (the baseline)
+    double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
+    int max_blend_ticks = 300;    // cap of the S28 blend length (3 s)
+    link::ReceiverSettings receiver{};
+    typename Engine::Settings promp = defaultPrompSettings();
+    ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
+  };
+
+  struct Output {
+    JointVector q;                // joint position commands
+    ChannelVector reference;      // the reference the IK tracked this tick
+    ChannelVector delayed;        // the latest delayed observation y(t - tau_f)
+    Mode mode = Mode::kWaiting;
+    int task = -1;                // recognised task, -1 if none
+    double alpha = 0;             // time modulation (S18)
+    double tau_f_s = 0;           // of the newest delivered packet
+    double tau_b_s = 0;           // in use
+    int packets = 0;              // delivered this tick
+    ik::Status ik_status = ik::Status::kOk;
+    double min_distance = 0;      // closest self-collision pair [m]
+    StageTimes times;
+  };
+
+  Controller() noexcept = default;
+
+  [[nodiscard]] Status init(const Set& set, const Settings& s, const kinematics::Pose& base, const JointVector& q) noexcept {
+    initialised_ = false;
+    if (!(s.tick_s > 0) || !(s.tau_b_s >= 0)) return Status::kInvalidArgument;
+    settings_ = s;
+    if (!postureJointMap<kinematics::NancyRobot>(joint_of_)) return Status::kInvalidArgument;
+    if (engine_.init(set, s.promp) != promp::Status::kOk) return Status::kPrompInitFailed;
+    if (ik_.init(s.ik, base, q) != ik::Status::kOk) return Status::kIkInitFailed;
+    receiver_ = link::Receiver<kChannels, 64>(s.receiver);
+    delay_ = link::DelayEstimator<101>{};
+    rest_ = q;
+    // The initial reference: what the robot does now (no jump at the first packet).
+    const auto& k = ik_.kinematics();
+    command_.setZero();
+    command_[kComX] = k.com().x();
+    command_[kComY] = k.com().y();
+    command_[kWaistZ] = k.framePose(kinematics::NancyRobot::kFrameRoot).p.z();
+    command_.template segment<3>(kLHandX) = k.framePose(kinematics::NancyRobot::kFrameLeftHand).p;
+    command_.template segment<3>(kRHandX) = k.framePose(kinematics::NancyRobot::kFrameRightHand).p;
+    for (int c = 0; c < kChannels; ++c)
+      if (joint_of_[c] >= 0) command_[c] = q[joint_of_[c]];
+    delayed_ = command_;
+    predicted_ = command_;
+    for (int c = 0; c < kChannels; ++c)
+      ticks_per_unit_[c] = kChannelTable[c].kind == ChannelKind::kCartesian ? 1000.0 : 1800.0 / M_PI;  // mm; 0.1 deg (S28)
+    mode_ = Mode::kWaiting;
+    has_prediction_ = false;
+    last_arrival_ns_ = 0;
+    tau_f_ns_ = 0;
+    overruns_ = 0;
+    ticks_ = 0;
+    for (auto& t : timers_) t.reset();
+    initialised_ = true;
+    return Status::kOk;
+  }
+
+  /// A datagram arrived (any time between ticks; robot clock).
+  link::ReceiveStatus receive(const std::uint8_t* bytes, std::size_t size, std::int64_t now_ns) noexcept {
+    return receiver_.receive(bytes, size, now_ns);
+  }
+
+  /// The 10 ms tick at robot time `now_ns`.
+  [[nodiscard]] Status tick(std::int64_t now_ns, Output& out) noexcept;
+
+  const link::ReceiverCounters& linkCounters() const noexcept { return receiver_.counters(); }
+  const typename Engine::Counters& prompCounters() const noexcept { return engine_.counters(); }
+  const Engine& engine() const noexcept { return engine_; }
+  const Ik& ik() const noexcept { return ik_; }
+  std::uint64_t overruns() const noexcept { return overruns_; }
+  std::uint64_t ticks() const noexcept { return ticks_; }
+  /// Stage timers: 0 link, 1 promp, 2 blend, 3 ik, 4 total.
+  const StageTimer& timer(int stage) const noexcept { return timers_[stage]; }
+  Mode mode() const noexcept { return mode_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static double us(Clock::time_point a, Clock::time_point b) noexcept {
+    return std::chrono::duration<double, std::micro>(b - a).count();
+  }
+  bool predictedAt(double operator_time, ChannelVector& y) const noexcept {
+    // Sample of the stored horizon at `operator_time` (linear interpolation).
+    if (!has_prediction_) return false;
+    const double u = (operator_time - prediction_.time) / prediction_.step;
+    if (u <= 0) {
+      y = prediction_.command;
+      return true;
+    }
+    const int i = static_cast<int>(u);
+    if (i >= kHorizon) return false;  // past the horizon: no prediction left
+    const double f = u - i;
+    const auto a = i == 0 ? prediction_.command : ChannelVector(prediction_.horizon.col(i - 1));
+    const ChannelVector b = prediction_.horizon.col(i);
+    y = (1 - f) * a + f * b;
+    return true;
+  }
+
+  Settings settings_;
+  bool initialised_ = false;
+  int joint_of_[kChannels] = {};
+  JointVector rest_ = JointVector::Zero();
+  link::Receiver<kChannels, 64> receiver_;
+  link::DelayEstimator<101> delay_;
+  link::Delivered<kChannels> delivered_[kMaxPacketsPerTick];
+  Engine engine_;
+  typename Engine::Prediction prediction_;
+  bool has_prediction_ = false;
+  blend::Blender<kChannels> blender_;
+  Ik ik_;
+  typename Ik::ReferencesT refs_;
+  typename Ik::Result ik_result_;
+  ChannelVector command_ = ChannelVector::Zero(), previous_command_ = ChannelVector::Zero();
+  ChannelVector delayed_ = ChannelVector::Zero(), predicted_ = ChannelVector::Zero(), blend_from_ = ChannelVector::Zero();
+  ChannelVector ticks_per_unit_ = ChannelVector::Ones();
+  Mode mode_ = Mode::kWaiting;
+  std::int64_t last_arrival_ns_ = 0, tau_f_ns_ = 0;
+  std::uint64_t overruns_ = 0, ticks_ = 0;
+  StageTimer timers_[5];
+};
+
+// ---------------------------------------------------------------------------
+
+template <class Sizes>
+Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
+  if (!initialised_) return Status::kNotInitialised;
+  const auto t0 = Clock::now();
+  const double now = static_cast<double>(now_ns) * 1e-9;
+  const double dt = settings_.tick_s;
+
+  // ---- link: drain in timestamp order ----
+  const int n = receiver_.drain(now_ns, delivered_, kMaxPacketsPerTick);
+  const auto t1 = Clock::now();
+
+  // ---- ProMP: one observation per delivered packet (S17-S23) ----
+  for (int i = 0; i < n; ++i) {
+    const PacketT& p = delivered_[i].packet;
+    ChannelVector y;
+    for (int c = 0; c < kChannels; ++c) y[c] = p.channels[c];
+    delayed_ = y;
+    tau_f_ns_ = delivered_[i].tau_f_ns;  // (S8)
+    delay_.add(tau_f_ns_);
+    last_arrival_ns_ = delivered_[i].arrival_ns;
+    if (settings_.compensation) (void)engine_.observeNs(p.operator_time_ns, y);
+  }
+  const double tau_b = settings_.estimate_tau_b && delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9 : settings_.tau_b_s;
+  const bool predicting = settings_.compensation && engine_.mode() == promp::Mode::kPredicting;
+  if (predicting && (n > 0 || !has_prediction_)) {
+    // (S24-S26) the sample at t* + tau_f + tau_b = now + tau_b in operator time.
+    has_prediction_ = engine_.query(now + tau_b, dt, prediction_) == promp::Status::kOk && prediction_.predicted;
+  }
+  if (!predicting) has_prediction_ = false;
+  bool have_predicted = predicting && predictedAt(now + tau_b, predicted_);
+  const auto t2 = Clock::now();
+
+  // ---- blending and mode (S27-S29) ----
+  const bool stale = mode_ != Mode::kWaiting && now_ns - last_arrival_ns_ > static_cast<std::int64_t>(kHorizon * dt * 1e9);
+  previous_command_ = command_;
+  switch (mode_) {
+    case Mode::kWaiting:
+      if (n > 0) mode_ = Mode::kDelayed;
+      break;
+    case Mode::kHolding:
+      if (n > 0) mode_ = Mode::kDelayed;
+      break;
+    case Mode::kDelayed:
+      if (have_predicted) {
+        (void)blender_.start(delayed_, predicted_, ticks_per_unit_, settings_.max_blend_ticks);
+        mode_ = Mode::kBlendingIn;
+      }
+      break;
+    case Mode::kBlendingIn:
+    case Mode::kPredicting:
+      if (!have_predicted) {
+        // Fall-back (S29) or end of the motion: from the last predicted sample to the delayed reference.
+        blend_from_ = command_;
+        (void)blender_.start(blend_from_, delayed_, ticks_per_unit_, settings_.max_blend_ticks);
+        mode_ = Mode::kBlendingOut;
+      } else if (mode_ == Mode::kBlendingIn && blender_.done()) {
+        mode_ = Mode::kPredicting;
+      }
+      break;
+    case Mode::kBlendingOut:
+      if (blender_.done()) mode_ = Mode::kDelayed;
+      break;
+  }
+  if (stale && mode_ != Mode::kWaiting) mode_ = Mode::kHolding;
+  switch (mode_) {
+    case Mode::kWaiting:
+    case Mode::kHolding:
+      break;  // command frozen
+    case Mode::kDelayed:
+      command_ = delayed_;
+      break;
+    case Mode::kBlendingIn:
+      (void)blender_.step(delayed_, predicted_, command_);
+      break;
+    case Mode::kPredicting:
+      command_ = predicted_;
+      break;
+    case Mode::kBlendingOut:
+      (void)blender_.step(blend_from_, delayed_, command_);
+      break;
+  }
+  const bool frozen = mode_ == Mode::kWaiting || mode_ == Mode::kHolding;
+  const ChannelVector rate = frozen ? ChannelVector::Zero() : ChannelVector((command_ - previous_command_) / dt);
+  const auto t3 = Clock::now();
+
+  // ---- whole-body IK with self-collision ----
+  toIkReferences<kinematics::NancyRobot>(command_, rate, joint_of_, rest_, refs_);
+  out.ik_status = ik_.step(refs_, ik_result_);
+  const auto t4 = Clock::now();
+
+  out.q = ik_.q();
+  out.reference = command_;
+  out.delayed = delayed_;
+  out.mode = mode_;
+  out.task = settings_.compensation ? engine_.task() : -1;
+  out.alpha = engine_.alpha();
+  out.tau_f_s = static_cast<double>(tau_f_ns_) * 1e-9;
+  out.tau_b_s = tau_b;
+  out.packets = n;
+  out.min_distance = ik_result_.min_distance;
+  out.times.link_us = us(t0, t1);
+  out.times.promp_us = us(t1, t2);
+  out.times.blend_us = us(t2, t3);
+  out.times.ik_us = us(t3, t4);
+  out.times.total_us = us(t0, Clock::now());
+  timers_[0].add(out.times.link_us);
+  timers_[1].add(out.times.promp_us);
+  timers_[2].add(out.times.blend_us);
+  timers_[3].add(out.times.ik_us);
+  timers_[4].add(out.times.total_us);
+  if (out.times.total_us > settings_.overrun_budget_us) ++overruns_;
+  ++ticks_;
+  return Status::kOk;
+}
+
+}  // namespace prescient::controller

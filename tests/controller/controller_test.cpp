@@ -1,0 +1,226 @@
+// The prescient tick: zero heap per tick over a whole replayed motion,
+// bit-identical outputs for identical inputs, bad packets counted and
+// harmless, a hold when the link goes silent, and a golden command stream
+// (the PX4 change-indicator pattern) that flags any behaviour change.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "common/demo_csv.hpp"
+#include "common/output.hpp"
+#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/controller/controller.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace {
+
+using namespace prescient;
+namespace mt = generated::multiple_tasks;
+namespace gen = generated::icub_nancy01;
+using C = controller::Controller<mt::Sizes>;
+
+const hil::Demonstration& demo() {
+  static const hil::Demonstration d = hil::readDemo(std::string(PRESCIENT_DATASETS_DIR) + "/multiple_tasks/test/bottle_table_00.csv");
+  return d;
+}
+
+struct Datagram {
+  std::int64_t arrival_ns;
+  std::vector<std::uint8_t> bytes;
+};
+
+// 50 Hz packets, tau_f = 750 ms + N(0, 100 ms), seeded.
+std::vector<Datagram> network(const hil::Demonstration& d, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> jitter(0.0, 0.1);
+  std::vector<Datagram> net;
+  std::uint32_t seq = 0;
+  // The operator keeps streaming, still, for 3 s after the recording.
+  for (std::size_t i = 0; i < d.reference.size() + 300; i += 2) {
+    link::Packet<controller::kChannels> p;
+    p.sequence = seq++;
+    p.operator_time_ns = static_cast<std::int64_t>(i) * 10'000'000LL;
+    const auto& y = d.reference[std::min(i, d.reference.size() - 1)];
+    for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = y[c];
+    std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
+    (void)link::encode(p, b.data(), b.size());
+    net.push_back({p.operator_time_ns + static_cast<std::int64_t>(std::max(0.0, 0.75 + jitter(rng)) * 1e9), b});
+  }
+  std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival_ns < b.arrival_ns; });
+  return net;
+}
+
+struct RunResult {
+  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a over the joint commands' bytes
+  std::vector<C::Output> outputs;
+  std::size_t allocations = 0;
+};
+
+RunResult run(const std::vector<Datagram>& net, int ticks, bool count_allocations, bool keep = false) {
+  auto ctl = std::make_unique<C>();
+  C::Settings s;
+  s.receiver.hold_ns = 200'000'000;
+  EXPECT_EQ(ctl->init(mt::kSet, s, kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
+  RunResult r;
+  auto out = std::make_unique<C::Output>();
+  std::size_t next = 0;
+  {
+    prescient::test::CountingScope scope;
+    if (!count_allocations) r.allocations = 0;
+    for (int j = 0; j < ticks; ++j) {
+      const std::int64_t now = static_cast<std::int64_t>(j) * 10'000'000LL;
+      while (next < net.size() && net[next].arrival_ns <= now) {
+        (void)ctl->receive(net[next].bytes.data(), net[next].bytes.size(), net[next].arrival_ns);
+        ++next;
+      }
+      if (ctl->tick(now, *out) != controller::Status::kOk) ADD_FAILURE() << "tick " << j;
+      const auto* bytes = reinterpret_cast<const unsigned char*>(out->q.data());
+      for (std::size_t b = 0; b < sizeof(double) * gen::kDofs; ++b) r.hash = (r.hash ^ bytes[b]) * 1099511628211ull;
+      if (keep) {
+        Eigen::internal::set_is_malloc_allowed(true);
+        r.outputs.push_back(*out);
+      }
+    }
+    r.allocations = count_allocations ? scope.allocations() : 0;
+  }
+  return r;
+}
+
+TEST(Controller, ZeroAllocationsPerTickOverAWholeReplayedMotion) {
+  const auto net = network(demo(), 7);
+  const int ticks = static_cast<int>(demo().time.size()) + 250;
+  const RunResult r = run(net, ticks, true);
+  std::printf("[controller] %d ticks (receive + tick): %zu heap allocations\n", ticks, r.allocations);
+  EXPECT_EQ(r.allocations, 0u);
+}
+
+TEST(Controller, IdenticalInputsGiveBitIdenticalOutputs) {
+  const auto net = network(demo(), 7);
+  const int ticks = static_cast<int>(demo().time.size()) + 250;
+  const RunResult a = run(net, ticks, false), b = run(net, ticks, false);
+  EXPECT_EQ(a.hash, b.hash);
+  const RunResult c = run(network(demo(), 8), ticks, false);  // another network: another stream
+  EXPECT_NE(a.hash, c.hash);
+}
+
+TEST(Controller, RecognisesAndPredictsThenReturnsToDelayed) {
+  const auto net = network(demo(), 7);
+  const RunResult r = run(net, static_cast<int>(demo().time.size()) + 700, false, true);
+  bool predicted = false, back_to_delayed = false;
+  int task = -1;
+  for (const auto& o : r.outputs) {
+    if (predicted && (o.mode == controller::Mode::kBlendingOut || o.mode == controller::Mode::kDelayed)) back_to_delayed = true;
+    predicted = predicted || o.mode == controller::Mode::kPredicting;
+    if (o.task >= 0) task = o.task;
+    for (int j = 0; j < gen::kDofs; ++j) {
+      ASSERT_GE(o.q[j], gen::kJointTable[j].lower - 1e-9);
+      ASSERT_LE(o.q[j], gen::kJointTable[j].upper + 1e-9);
+    }
+  }
+  EXPECT_TRUE(predicted);
+  ASSERT_GE(task, 0);
+  EXPECT_STREQ(mt::kTaskNames[task], "bottle_table");
+  EXPECT_TRUE(back_to_delayed);
+  // The operator stops sending 3 s after the recording: the robot then holds.
+  EXPECT_EQ(r.outputs.back().mode, controller::Mode::kHolding);
+}
+
+TEST(Controller, BadPacketsAreCountedAndHarmless) {
+  auto ctl = std::make_unique<C>();
+  ASSERT_EQ(ctl->init(mt::kSet, C::Settings{}, kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
+  link::Packet<controller::kChannels> p;
+  for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = demo().reference[0][c];
+  std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
+  (void)link::encode(p, b.data(), b.size());
+  auto bad = b;
+  bad[25] ^= 0x01;  // CRC
+  (void)ctl->receive(bad.data(), bad.size(), 0);
+  (void)ctl->receive(b.data(), 7, 0);  // truncated
+  p.sequence = 1;
+  p.operator_time_ns = 60'000'000'000LL;  // from the future
+  (void)link::encode(p, b.data(), b.size());
+  (void)ctl->receive(b.data(), b.size(), 0);
+  p.sequence = 2;
+  p.operator_time_ns = 0;
+  p.channels[3] = std::numeric_limits<double>::quiet_NaN();
+  (void)link::encode(p, b.data(), b.size());
+  (void)ctl->receive(b.data(), b.size(), 0);
+  C::Output out;
+  for (int j = 0; j < 50; ++j) ASSERT_EQ(ctl->tick(j * 10'000'000LL, out), controller::Status::kOk);
+  const auto& c = ctl->linkCounters();
+  EXPECT_EQ(c.bad_crc, 1u);
+  EXPECT_EQ(c.truncated, 1u);
+  EXPECT_EQ(c.future, 1u);
+  EXPECT_EQ(c.non_finite, 1u);
+  EXPECT_EQ(c.delivered, 0u);
+  EXPECT_EQ(out.mode, controller::Mode::kWaiting);
+  EXPECT_TRUE(out.q.allFinite());
+  EXPECT_TRUE((out.q - ik::homePosture()).cwiseAbs().maxCoeff() < 1e-3);  // nothing moved
+}
+
+TEST(Controller, SilentLinkLeadsToAHold) {
+  auto net = network(demo(), 7);
+  // Cut the link 2 s into the motion (operator time): nothing arrives after that.
+  net.erase(std::remove_if(net.begin(), net.end(), [](const Datagram& d) { return d.arrival_ns > 2'750'000'000LL; }), net.end());
+  const RunResult r = run(net, 1500, false, true);
+  EXPECT_EQ(r.outputs.back().mode, controller::Mode::kHolding);
+  // Held: the joints stop (the IK converges on the frozen reference).
+  const auto& a = r.outputs[r.outputs.size() - 2].q;
+  const auto& b = r.outputs.back().q;
+  std::printf("[controller] silent link: mode %s, last joint step %.3g rad\n", controller::toString(r.outputs.back().mode),
+              (b - a).cwiseAbs().maxCoeff());
+  EXPECT_LT((b - a).cwiseAbs().maxCoeff(), 2e-5);  // < 2 mrad/s
+}
+
+TEST(Controller, GoldenCommandStream) {
+  // One replay's joint commands, every 10th tick, 6 decimals: a behaviour
+  // change shows up as a diff. Update deliberately with PRESCIENT_UPDATE_GOLDEN=1.
+  const auto net = network(demo(), 7);
+  const RunResult r = run(net, static_cast<int>(demo().time.size()) + 250, false, true);
+  std::ostringstream now;
+  now.setf(std::ios::fixed);
+  now.precision(6);
+  now << "tick,mode,task";
+  for (int j = 0; j < gen::kDofs; ++j) now << ",q_" << gen::kJointTable[j].name;
+  now << "\n";
+  for (std::size_t k = 0; k < r.outputs.size(); k += 10) {
+    now << k << "," << controller::toString(r.outputs[k].mode) << "," << r.outputs[k].task;
+    for (int j = 0; j < gen::kDofs; ++j) now << "," << r.outputs[k].q[j];
+    now << "\n";
+  }
+  if (std::getenv("PRESCIENT_UPDATE_GOLDEN")) {
+    std::ofstream(PRESCIENT_GOLDEN) << now.str();
+    GTEST_SKIP() << "golden stream rewritten: " << PRESCIENT_GOLDEN;
+  }
+  std::ifstream in(PRESCIENT_GOLDEN);
+  ASSERT_TRUE(in) << PRESCIENT_GOLDEN << " missing (run with PRESCIENT_UPDATE_GOLDEN=1)";
+  std::stringstream golden;
+  golden << in.rdbuf();
+  // Compare line by line, numbers to 2e-6 (last-digit rounding across builds).
+  std::istringstream g(golden.str()), n(now.str());
+  std::string gl, nl;
+  int line = 0, diffs = 0;
+  while (std::getline(g, gl) && std::getline(n, nl)) {
+    ++line;
+    if (gl == nl) continue;
+    std::istringstream ga(gl), na(nl);
+    std::string gf, nf;
+    int col = 0;
+    while (std::getline(ga, gf, ',') && std::getline(na, nf, ',')) {
+      ++col;
+      if (gf == nf) continue;
+      char* e1 = nullptr;
+      char* e2 = nullptr;
+      const double x = std::strtod(gf.c_str(), &e1), y = std::strtod(nf.c_str(), &e2);
+      if (*e1 != 0 || *e2 != 0 || std::abs(x - y) > 2e-6) {
+        if (diffs++ < 5) ADD_FAILURE() << "golden line " << line << " column " << col << ": " << gf << " -> " << nf;
+      }
+    }
+  }
+  EXPECT_EQ(diffs, 0) << "the command stream changed; if intended, run with PRESCIENT_UPDATE_GOLDEN=1 and commit";
+}
+
+}  // namespace
