@@ -17,6 +17,7 @@
 // If the QP is infeasible or fails, the IK holds the last safe posture
 // (nu = 0, within limits) and reports it.
 #include <Eigen/Core>
+#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
@@ -162,6 +163,11 @@ class WholeBodyIk {
   typename Qp::Solution solution_;
   typename Kinematics::FrameJacobian J6_;
   typename Kinematics::PointJacobian J3_;
+  Eigen::Matrix<double, 12, kN> feet_J_;
+  Eigen::Matrix<double, 12, 1> feet_e_;
+  Eigen::Matrix<double, 12, 12> feet_JJt_;
+  Eigen::LDLT<Eigen::Matrix<double, 12, 12>> feet_ldlt_;
+  VelocityVector feet_d_;
 };
 
 // ---------------------------------------------------------------------------
@@ -172,8 +178,9 @@ void WholeBodyIk<Robot, R>::projectFeet() noexcept {
   // step leaves an O(dt^2 |qdot|^2) pose error at the soles; the minimum-norm
   // displacement d = -J^T (J J^T)^-1 e (J: both soles, 12 x (6 + n)) removes it
   // to second order. Only leg and base coordinates have non-zero columns.
-  Eigen::Matrix<double, 12, kN> J;
-  Eigen::Matrix<double, 12, 1> e;
+  // Workspace members, not locals: keeps the stack frame small.
+  auto& J = feet_J_;
+  auto& e = feet_e_;
   const int soles[2] = {Robot::kFrameLeftSole, Robot::kFrameRightSole};
   for (int f = 0; f < 2; ++f) {
     (void)kin_.frameJacobian(soles[f], J6_);
@@ -183,9 +190,12 @@ void WholeBodyIk<Robot, R>::projectFeet() noexcept {
     e.template segment<3>(6 * f + 3) = rotationError(X.R, sole_target_[f].R);
   }
   if (e.template lpNorm<Eigen::Infinity>() < 1e-13) return;
-  const Eigen::Matrix<double, 12, 12> JJt = J.lazyProduct(J.transpose()) + 1e-12 * Eigen::Matrix<double, 12, 12>::Identity();
-  const Eigen::Matrix<double, 12, 1> lambda = JJt.ldlt().solve(e);
-  const VelocityVector d = -J.transpose().lazyProduct(lambda);
+  feet_JJt_ = J.lazyProduct(J.transpose());
+  feet_JJt_.diagonal().array() += 1e-12;
+  feet_ldlt_.compute(feet_JJt_);
+  const Eigen::Matrix<double, 12, 1> lambda = feet_ldlt_.solve(e);
+  feet_d_.noalias() = -J.transpose().lazyProduct(lambda);
+  const VelocityVector& d = feet_d_;
   for (int j = 0; j < kDofs; ++j) q_[j] = std::clamp(q_[j] + d[6 + j], Robot::joints()[j].lower, Robot::joints()[j].upper);
   base_.p += d.template head<3>();
   const Eigen::Vector3d w = d.template segment<3>(3);
