@@ -13,7 +13,6 @@
 #include "common/output.hpp"
 #include "common/subcommand.hpp"
 #include "multiple_tasks/promp_tables.hpp"
-#include "promp/training.hpp"
 #include "replay/replay.hpp"
 
 namespace prescient::hil {
@@ -49,33 +48,6 @@ std::vector<std::pair<DemoInfo, Demonstration>> loadSplit(const std::string& dir
   }
   if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
   return out;
-}
-
-// Trains a one-task family in memory and fills the runtime tables.
-std::unique_ptr<promp::PrimitiveSet<SmallSizes>> trainSmall(const std::string& dir, const std::string& dataset,
-                                                            std::vector<std::string>& names) {
-  namespace pt = promp::training;
-  const pt::Spec spec = pt::parseSpec(dir + "/" + dataset + ".spec");
-  const pt::TrainedSet t = pt::trainSet(spec, pt::loadDemos(spec, dir));
-  if (t.tasks.size() != 1 || t.basis != 25 || static_cast<int>(t.trajectories.size()) != controller::kChannels ||
-      t.stdSamples != 101 || t.maxObservations != 200 || t.horizon != 100 || t.maxAlphas > 10)
-    throw codegen::CodegenError(dir + "/" + dataset + ".spec: the replay's in-memory set needs 1 task, m = 25, 20 trajectories");
-  auto set = std::make_unique<promp::PrimitiveSet<SmallSizes>>();
-  set->basisWidth = t.basisWidth;
-  set->handCount = static_cast<int>(t.handDims.size() / 3);
-  for (std::size_t i = 0; i < t.handDims.size(); ++i) set->handDims[i] = t.handDims[i];
-  const pt::TrainedTask& k = t.tasks[0];
-  set->meanDuration[0] = k.meanDuration;
-  set->alphaCount[0] = static_cast<int>(k.alphas.size());
-  for (std::size_t a = 0; a < k.alphas.size(); ++a) set->alphas[0][a] = k.alphas[a];
-  for (int n = 0; n < controller::kChannels; ++n) {
-    for (int m = 0; m < 25; ++m) set->meanWeights[0][n][m] = k.mean[static_cast<std::size_t>(n)][m];
-    for (int i = 0; i < 25; ++i)
-      for (int j = 0; j < 25; ++j) set->covWeights[0][n][i * 25 + j] = k.cov[static_cast<std::size_t>(n)](i, j);
-    for (int s = 0; s < 101; ++s) set->phaseStd[0][n][s] = k.phaseStd[static_cast<std::size_t>(n)][s];
-  }
-  names = {k.name};
-  return set;
 }
 
 void writeFile(const fs::path& p, const std::string& text) {
@@ -132,7 +104,7 @@ int runReplay(const std::vector<std::string>& args) {
         break;
       }
   } else {
-    small = trainSmall(dir, dataset, small_names);
+    small = trainOneTaskSet(dir, dataset, small_names);
     for (const auto& n : small_names) small_cnames.push_back(n.c_str());
     reports = replay(*small, small_cnames.data(), tests, o, stats, &trace);
   }

@@ -1,0 +1,98 @@
+// The HIL replay on the generated datasets at the paper's Table S2 setting
+// (tau_f,D = 750 ms, sigma = 100 ms, tau_b = 750 ms): compensation must beat
+// plain delayed teleoperation on the right hand, in training-like motions and
+// in motions not seen in training; an operator who changes their mind
+// triggers the fall-back and the error settles back to the delayed level.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "common/output.hpp"
+#include "multiple_tasks/promp_tables.hpp"
+#include "replay/replay.hpp"
+
+namespace {
+
+using namespace prescient::hil;
+namespace mt = prescient::generated::multiple_tasks;
+
+std::vector<std::pair<DemoInfo, Demonstration>> tests(const std::string& dataset) {
+  const std::string dir = PRESCIENT_DATASETS_DIR;
+  std::ifstream in(dir + "/manifest.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<DemoInfo, Demonstration>> out;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() < 7 || f[0] != dataset || f[1] != "test") continue;
+    DemoInfo info{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])};
+    out.push_back({info, readDemo(dir + "/" + info.file)});
+  }
+  return out;
+}
+
+TEST(Replay, CompensationBeatsDelayedTeleoperationOnMultipleTasks) {
+  const auto t = tests("multiple_tasks");
+  ASSERT_EQ(t.size(), 41u);
+  ReplayOptions o;
+  o.progress = false;
+  ReplayStats stats;
+  const auto reports = replay(mt::kSet, mt::kTaskNames, t, o, stats, nullptr);
+  const Eigen::Vector3d ratio = handRatio(reports);
+  std::printf("[replay] multiple_tasks right-hand RMS ratio (compensated / none): %.3f %.3f %.3f\n", ratio.x(), ratio.y(), ratio.z());
+  EXPECT_LT(ratio.maxCoeff(), 1.0);
+  // Identical inputs, identical report: the replay is deterministic.
+  ReplayStats again;
+  const auto second = replay(mt::kSet, mt::kTaskNames, {t[0], t[25]}, o, again, nullptr);
+  EXPECT_EQ(second[0].rms_comp, reports[0].rms_comp);
+  EXPECT_EQ(second[1].rms_comp, reports[25].rms_comp);
+}
+
+TEST(Replay, OperatorChangingTheirMindFallsBackToDelayed) {
+  const auto t = tests("multiple_tasks");
+  const auto* bottle = &t[0];
+  for (const auto& x : t)
+    if (x.first.task == "bottle_table" && x.first.scenario == "free") {
+      bottle = &x;
+      break;
+    }
+  ReplayOptions o;
+  o.progress = false;
+  ReplayStats stats;
+  Trace trace;
+  const auto r = replay(mt::kSet, mt::kTaskNames, {changeOfMind(*bottle, 0.45)}, o, stats, &trace);
+  ASSERT_EQ(r.size(), 1u);
+  std::printf("[replay] change of mind: %d fall-back(s) at robot t = %.2f s; after it RMS %.2f cm (comp) vs %.2f cm (none)\n",
+              r[0].fallbacks, r[0].fallback_time, 100 * r[0].tail_hand_rms_comp, 100 * r[0].tail_hand_rms_nocomp);
+  EXPECT_GE(r[0].fallbacks, 1);
+  // Settled: at the end, what the operator sees equals their own reference as
+  // closely as plain delayed teleoperation does (both converge on the hold).
+  const auto& end_comp = trace.compensated.back();
+  const auto& end_ideal = trace.ideal.back();
+  EXPECT_LT((end_comp.segment<3>(prescient::controller::kRHandX) - end_ideal.segment<3>(prescient::controller::kRHandX)).norm(), 0.005);
+}
+
+TEST(Replay, NotSeenInTrainingObstaclesAndGoalsStillGain) {
+  // These sets are trained in memory from the datasets' training demos.
+  for (const char* dataset : {"obstacles", "goals"}) {
+    const auto t = tests(dataset);
+    ASSERT_FALSE(t.empty()) << dataset;
+    std::vector<std::string> names;
+    const auto set = trainOneTaskSet(PRESCIENT_DATASETS_DIR, dataset, names);
+    std::vector<const char*> cnames = {names[0].c_str()};
+    ReplayOptions o;
+    o.progress = false;
+    ReplayStats stats;
+    const auto reports = replay(*set, cnames.data(), t, o, stats, nullptr);
+    const Eigen::Vector3d ratio = handRatio(reports);
+    std::printf("[replay] %s (test motions not in training): right-hand RMS ratio %.3f %.3f %.3f\n", dataset, ratio.x(), ratio.y(),
+                ratio.z());
+    EXPECT_LT(ratio.maxCoeff(), 1.0) << dataset;
+  }
+}
+
+}  // namespace
