@@ -6,7 +6,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake pkg-config git
-  libeigen3-dev libccd-dev libfcl-dev liburdfdom-dev liburdfdom-headers-dev
+  libeigen3-dev libccd-dev libfcl-dev liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev
   libgtest-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev
   valgrind
