@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "common/output.hpp"
+#include "common/rng.hpp"
 #include "common/sha256.hpp"
 #include "prescient/model/robot_model.hpp"
 #include "robot/robot_gen.hpp"
@@ -84,18 +85,7 @@ std::string relativeName(const std::string& path, const std::string& root) {
   return fs::path(path).filename().string();
 }
 
-// Uniform random numbers from a fixed generator (splitmix64), so pair pruning
-// gives the same bytes with any standard library.
-struct Rng {
-  unsigned long long s;
-  unsigned long long next() {
-    unsigned long long z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
-};
+using tools::Rng;
 
 struct LinkPlace {
   int body;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "common/output.hpp"
+#include "common/rng.hpp"
 #include "prescient/ik/icub_nancy01.hpp"
 
 namespace prescient::hil {
@@ -33,22 +34,7 @@ constexpr double kNoiseCartesian = 0.0001; // sensor noise std on Cartesian chan
 constexpr double kNoisePosture = 0.001;    // sensor noise std on postural channels [rad]
 constexpr int kOperators = 3;              // demonstrations cycle through 3 simulated operators
 
-// Deterministic PRNG (splitmix64) + Box-Muller: the same bytes with any standard library.
-struct Rng {
-  unsigned long long s;
-  unsigned long long next() {
-    unsigned long long z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  double normal() {
-    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-  }
-};
+using tools::Rng;
 
 // A keyframe: channel offsets from the operator's rest references, reached at
 // time t (nominal seconds from the motion start) by a minimum-jerk segment.

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <sstream>
 
 #include "common/output.hpp"
+#include "common/rng.hpp"
 #include "multiple_tasks/promp_tables.hpp"
 #include "promp/training.hpp"
 
@@ -16,20 +18,7 @@ namespace {
 namespace gen = generated::icub_nancy01;
 using namespace controller;
 
-struct Rng {  // splitmix64 + Box-Muller: identical streams everywhere
-  unsigned long long s;
-  unsigned long long next() {
-    unsigned long long z = (s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
-  double normal() {
-    const double u1 = std::max(uniform(), 1e-300), u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-  }
-};
+using tools::Rng;
 
 constexpr double kTick = 0.01;             // robot loop [s]
 constexpr double kPacketPeriod = 0.02;     // operator sends at 50 Hz (the paper's rate)
@@ -289,6 +278,26 @@ std::unique_ptr<promp::PrimitiveSet<SmallSizes>> trainOneTaskSet(const std::stri
   }
   names = {k.name};
   return set;
+}
+
+std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::string& dir, const std::string& dataset, const std::string& split) {
+  const std::string manifest = dir + "/manifest.csv";
+  std::ifstream in(manifest);
+  if (!in) throw codegen::CodegenError(manifest + ": not found (build the 'datasets' target, or pass --data)");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<DemoInfo, Demonstration>> out;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() < 7 || f[0] != dataset || f[1] != split) continue;
+    DemoInfo info{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])};
+    out.push_back({info, readDemo(dir + "/" + info.file)});
+  }
+  if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
+  return out;
 }
 
 Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports) {

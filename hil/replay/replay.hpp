@@ -68,6 +68,11 @@ struct ReplayStats {
 /// Multiple Tasks are trained in memory from their training demos).
 using SmallSizes = promp::PrimitiveSizes<1, controller::kChannels, 25, 10, 101, 200, 100>;
 
+/// The demonstrations of one split ("train"/"test") of a dataset folder written
+/// by `prescient-hil datasets` (its manifest.csv). Throws when none.
+std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::string& dir, const std::string& dataset,
+                                                                 const std::string& split);
+
 /// Trains the one-task ProMP family of `dataset` (its <dataset>.spec in the
 /// datasets folder `dir`) in memory and fills runtime tables; `names` gets the task name.
 std::unique_ptr<promp::PrimitiveSet<SmallSizes>> trainOneTaskSet(const std::string& dir, const std::string& dataset,

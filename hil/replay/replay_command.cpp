@@ -30,25 +30,6 @@ double parseDuration(const std::string& v) {
   return unit == "ms" ? x / 1000.0 : x;
 }
 
-std::vector<std::pair<DemoInfo, Demonstration>> loadSplit(const std::string& dir, const std::string& dataset, const std::string& split) {
-  const std::string manifest = dir + "/manifest.csv";
-  std::ifstream in(manifest);
-  if (!in) throw codegen::CodegenError(manifest + ": not found (build the 'datasets' target, or pass --data)");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::pair<DemoInfo, Demonstration>> out;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) f.push_back(x);
-    if (f.size() < 7 || f[0] != dataset || f[1] != split) continue;
-    DemoInfo info{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])};
-    out.push_back({info, readDemo(dir + "/" + info.file)});
-  }
-  if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
-  return out;
-}
 
 void writeFile(const fs::path& p, const std::string& text) {
   std::ofstream o(p);
@@ -83,7 +64,7 @@ int runReplay(const std::vector<std::string>& args) {
   if (!(o.delay.loss >= 0 && o.delay.loss < 1) || !(o.delay.duplicate >= 0 && o.delay.duplicate < 1))
     throw codegen::CodegenError("--loss and --duplicate are probabilities in [0, 1)");
   if (out_dir.empty()) out_dir = "replay-" + dataset;
-  auto tests = loadSplit(dir, dataset, "test");
+  auto tests = loadDatasetSplit(dir, dataset, "test");
   if (limit > 0 && static_cast<int>(tests.size()) > limit) tests.resize(static_cast<std::size_t>(limit));
   ReplayStats stats;
   Trace trace;

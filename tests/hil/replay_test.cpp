@@ -18,21 +18,7 @@ using namespace prescient::hil;
 namespace mt = prescient::generated::multiple_tasks;
 
 std::vector<std::pair<DemoInfo, Demonstration>> tests(const std::string& dataset) {
-  const std::string dir = PRESCIENT_DATASETS_DIR;
-  std::ifstream in(dir + "/manifest.csv");
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::pair<DemoInfo, Demonstration>> out;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) f.push_back(x);
-    if (f.size() < 7 || f[0] != dataset || f[1] != "test") continue;
-    DemoInfo info{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])};
-    out.push_back({info, readDemo(dir + "/" + info.file)});
-  }
-  return out;
+  return loadDatasetSplit(PRESCIENT_DATASETS_DIR, dataset, "test");
 }
 
 TEST(Replay, CompensationBeatsDelayedTeleoperationOnMultipleTasks) {
