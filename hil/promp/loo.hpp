@@ -65,34 +65,28 @@ struct Report {
   FoldResult mean;  ///< fold average
 };
 
-/// Runs all folds (every demo of every task). `settings` are the engine's.
+/// One test demonstration through the engine bound to `set` (already filled
+/// from `trained`): Table S1 snapshots and S30 errors. `dims` selects the
+/// trajectories the errors are taken over (empty: all N).
 template <class Sizes>
-Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& loaded,
-                      const typename promp::Engine<Sizes>::Settings& settings) {
+FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std::size_t k, const std::string& taskName,
+                        const pt::Demo& test, const typename promp::Engine<Sizes>::Settings& settings,
+                        const promp::PrimitiveSet<Sizes>& set, promp::Engine<Sizes>& engineRef,
+                        typename promp::Engine<Sizes>::Prediction& predRef, const double (&aheadSeconds)[2],
+                        const std::vector<int>& dims) {
   using Engine = promp::Engine<Sizes>;
   using Vector = typename Engine::Vector;
   constexpr int N = Sizes::kTrajectories;
-  Report rep;
-  rep.set = spec.name;
-  rep.sampleRateHz = spec.sampleRateHz;
   const double rate = spec.sampleRateHz;
-  auto set = std::make_unique<promp::PrimitiveSet<Sizes>>();
-  auto engine = std::make_unique<Engine>();
-  auto pred = std::make_unique<typename Engine::Prediction>();
-  for (std::size_t k = 0; k < loaded.size(); ++k) {
-    for (std::size_t f = 0; f < loaded[k].demos.size(); ++f) {
-      std::vector<pt::LoadedTask> train = loaded;
-      train[k].demos.erase(train[k].demos.begin() + long(f));
-      if (train[k].demos.size() < 2) throw codegen::CodegenError(spec.path + ": leave-one-out needs 3+ demos per task");
-      const pt::TrainedSet trained = pt::trainSet(spec, train);
-      fillSet(trained, *set);
-      const pt::Demo& test = loaded[k].demos[f];
+  Engine* engine = &engineRef;
+  typename Engine::Prediction* pred = &predRef;
+  (void)set;
       const Eigen::MatrixXd y = pt::selectTrajectories(test, spec);
       const pt::MotionRange mr = pt::motionRange(y, spec.handDims, rate, spec.onsetSpeed, test.name);
       const double t0 = mr.first / rate;
       const double duration = (mr.last - mr.first) / rate;
       FoldResult fr;
-      fr.task = loaded[k].name;
+      fr.task = taskName;
       fr.demo = test.name;
       fr.alphaTrue = duration / trained.tasks[k].meanDuration;
       auto row = [&](int r) { return Vector(y.row(r).transpose()); };
@@ -101,8 +95,13 @@ Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& l
         int cnt = 0;
         for (int r = mr.first; r <= mr.last; ++r) {
           const Vector e = predictAt(r / rate) - row(r);
-          s2 += e.squaredNorm();
-          cnt += N;
+          if (dims.empty()) {
+            s2 += e.squaredNorm();
+            cnt += N;
+          } else {
+            for (int d : dims) s2 += e(d) * e(d);
+            cnt += int(dims.size());
+          }
         }
         return std::sqrt(s2 / cnt);
       };
@@ -116,13 +115,13 @@ Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& l
           return out;
         });
       }
-      if (engine->init(*set, settings) != promp::Status::kOk) throw codegen::CodegenError("engine init failed");
+      if (engine->init(set, settings) != promp::Status::kOk) throw codegen::CodegenError("engine init failed");
       auto engineAt = [&](double t) {
         if (engine->query(t, 0.0, *pred) != promp::Status::kOk) throw codegen::CodegenError("query failed");
         return Vector(pred->command);
       };
       int stage = 1;
-      const int aheadRows[2] = {int(std::lround(rep.aheadSeconds[0] * rate)), int(std::lround(rep.aheadSeconds[1] * rate))};
+      const int aheadRows[2] = {int(std::lround(aheadSeconds[0] * rate)), int(std::lround(aheadSeconds[1] * rate))};
       double aheadSum[2] = {0, 0}, delayedSum[2] = {0, 0};
       int aheadCount[2] = {0, 0};
       for (int r = 0; r < int(y.rows()); ++r) {
@@ -150,9 +149,18 @@ Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& l
           for (int i = 0; i < 2; ++i) {  // (S30) mean |pred - truth| over the motion
             if (r + aheadRows[i] > mr.last) continue;
             const Vector truth = row(r + aheadRows[i]);
-            aheadSum[i] += (engineAt(t + rep.aheadSeconds[i]) - truth).cwiseAbs().sum();
-            delayedSum[i] += (row(r) - truth).cwiseAbs().sum();
-            aheadCount[i] += N;
+            const Vector ep = (engineAt(t + aheadSeconds[i]) - truth).cwiseAbs(), ed = (row(r) - truth).cwiseAbs();
+            if (dims.empty()) {
+              aheadSum[i] += ep.sum();
+              delayedSum[i] += ed.sum();
+              aheadCount[i] += N;
+            } else {
+              for (int d : dims) {
+                aheadSum[i] += ep(d);
+                delayedSum[i] += ed(d);
+              }
+              aheadCount[i] += int(dims.size());
+            }
           }
         }
       }
@@ -161,12 +169,77 @@ Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& l
         fr.delayed[i] = aheadCount[i] ? delayedSum[i] / aheadCount[i] : 0.0;
       }
       fr.fallbacks = int(engine->counters().fallbacks);
+  return fr;
+}
+
+/// Runs all folds (every demo of every task). `settings` are the engine's.
+template <class Sizes>
+Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& loaded,
+                      const typename promp::Engine<Sizes>::Settings& settings) {
+  using Engine = promp::Engine<Sizes>;
+  using Vector = typename Engine::Vector;
+  constexpr int N = Sizes::kTrajectories;
+  Report rep;
+  rep.set = spec.name;
+  rep.sampleRateHz = spec.sampleRateHz;
+  const double rate = spec.sampleRateHz;
+  auto set = std::make_unique<promp::PrimitiveSet<Sizes>>();
+  auto engine = std::make_unique<Engine>();
+  auto pred = std::make_unique<typename Engine::Prediction>();
+  for (std::size_t k = 0; k < loaded.size(); ++k) {
+    for (std::size_t f = 0; f < loaded[k].demos.size(); ++f) {
+      std::vector<pt::LoadedTask> train = loaded;
+      train[k].demos.erase(train[k].demos.begin() + long(f));
+      if (train[k].demos.size() < 2) throw codegen::CodegenError(spec.path + ": leave-one-out needs 3+ demos per task");
+      const pt::TrainedSet trained = pt::trainSet(spec, train);
+      fillSet(trained, *set);
+      const pt::Demo& test = loaded[k].demos[f];
+      FoldResult fr = evaluateDemo<Sizes>(spec, trained, k, loaded[k].name, test, settings, *set, *engine, *pred, rep.aheadSeconds, {});
       rep.folds.push_back(fr);
     }
   }
   FoldResult& m = rep.mean;
   m.task = "mean";
   m.demo = "";
+  const double nf = double(rep.folds.size());
+  for (const FoldResult& fr : rep.folds) {
+    for (int i = 0; i < 4; ++i) m.rms[i] += fr.rms[i] / nf;
+    for (int i = 0; i < 2; ++i) {
+      m.ahead[i] += fr.ahead[i] / nf;
+      m.delayed[i] += fr.delayed[i] / nf;
+    }
+    m.alphaHat += fr.alphaHat / nf;
+    m.alphaTrue += fr.alphaTrue / nf;
+    m.recognitionTime += fr.recognitionTime / nf;
+    m.fallbacks += fr.fallbacks;
+  }
+  return rep;
+}
+
+/// Trains on all of `train` once and evaluates every demo of `test` (tasks
+/// matched by name), errors over `dims` (empty: all trajectories).
+template <class Sizes>
+Report runTestSplit(const pt::Spec& spec, const std::vector<pt::LoadedTask>& train, const std::vector<pt::LoadedTask>& test,
+                    const typename promp::Engine<Sizes>::Settings& settings, const std::vector<int>& dims) {
+  using Engine = promp::Engine<Sizes>;
+  Report rep;
+  rep.set = spec.name;
+  rep.sampleRateHz = spec.sampleRateHz;
+  const pt::TrainedSet trained = pt::trainSet(spec, train);
+  auto set = std::make_unique<promp::PrimitiveSet<Sizes>>();
+  fillSet(trained, *set);
+  auto engine = std::make_unique<Engine>();
+  auto pred = std::make_unique<typename Engine::Prediction>();
+  for (const pt::LoadedTask& t : test) {
+    std::size_t k = trained.tasks.size();
+    for (std::size_t i = 0; i < trained.tasks.size(); ++i)
+      if (trained.tasks[i].name == t.name) k = i;
+    if (k == trained.tasks.size()) throw codegen::CodegenError(spec.path + ": test task '" + t.name + "' has no trained primitive");
+    for (const pt::Demo& d : t.demos)
+      rep.folds.push_back(evaluateDemo<Sizes>(spec, trained, k, t.name, d, settings, *set, *engine, *pred, rep.aheadSeconds, dims));
+  }
+  FoldResult& m = rep.mean;
+  m.task = "mean";
   const double nf = double(rep.folds.size());
   for (const FoldResult& fr : rep.folds) {
     for (int i = 0; i < 4; ++i) m.rms[i] += fr.rms[i] / nf;

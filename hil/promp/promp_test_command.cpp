@@ -1,0 +1,72 @@
+// prescient-hil promp-test --dataset <name> [--data <datasets dir>]
+// Table S1-style prediction errors (no obs / after recognition / 1/4 / 1/2 of
+// the motion) and the S30 1 s / 2 s ahead errors of a dataset's ProMPs —
+// trained on its training split — on its TEST split, over both hands (mm).
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include "common/subcommand.hpp"
+#include "multiple_tasks/promp_tables.hpp"
+#include "promp/loo.hpp"
+#include "replay/replay.hpp"
+
+namespace {
+
+namespace pe = prescient::hil::promp_eval;
+using prescient::codegen::CodegenError;
+
+template <class Sizes>
+pe::Report evaluate(const pe::pt::Spec& spec, const std::vector<pe::pt::LoadedTask>& train, const std::vector<pe::pt::LoadedTask>& test) {
+  typename prescient::promp::Engine<Sizes>::Settings settings;
+  settings.onsetSpeed = spec.onsetSpeed;
+  settings.catchUpPerObservation = Sizes::kMaxObservations;
+  settings.fallbackMargin = 1e9;  // the tables measure the ProMP itself
+  return pe::runTestSplit<Sizes>(spec, train, test, settings, spec.handDims);
+}
+
+int run(const std::vector<std::string>& args) {
+  std::string dataset = "multiple_tasks", dir = PRESCIENT_DATASETS_DIR;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) throw CodegenError("promp-test: " + args[i] + " needs a value");
+      return args[++i];
+    };
+    if (args[i] == "--dataset") dataset = value();
+    else if (args[i] == "--data") dir = value();
+    else throw CodegenError("promp-test: unknown argument '" + args[i] + "' (usage: promp-test --dataset <name> [--data <dir>])");
+  }
+  const pe::pt::Spec spec = pe::pt::parseSpec(dir + "/" + dataset + ".spec");
+  const auto train = pe::pt::loadDemos(spec, dir);
+  // The test split, grouped by task, from the datasets' manifest.
+  std::ifstream in(dir + "/manifest.csv");
+  if (!in) throw CodegenError(dir + "/manifest.csv: not found");
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, pe::pt::LoadedTask> by_task;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    std::string x;
+    while (std::getline(ss, x, ',')) f.push_back(x);
+    if (f.size() < 7 || f[0] != dataset || f[1] != "test") continue;
+    auto& t = by_task[f[2]];
+    t.name = f[2];
+    t.demos.push_back(pe::pt::readDemo(dir + "/" + f[5], f[5], spec.headerRows));
+  }
+  std::vector<pe::pt::LoadedTask> test;
+  for (auto& [name, t] : by_task) test.push_back(std::move(t));
+  if (test.empty()) throw CodegenError(dir + "/manifest.csv: no test motions of dataset '" + dataset + "'");
+  const pe::Report r = dataset == "multiple_tasks" ? evaluate<prescient::generated::multiple_tasks::Sizes>(spec, train, test)
+                                                   : evaluate<prescient::hil::SmallSizes>(spec, train, test);
+  std::printf("Dataset '%s': ProMPs trained on the training split, evaluated on the %zu test motions (both hands)\n", dataset.c_str(),
+              r.folds.size());
+  std::cout << pe::formatReport(r, 1000.0, "mm");
+  return 0;
+}
+
+const prescient::tools::Subcommand kPrompTest{"promp-test", "Table S1 / S30 errors of a dataset's ProMPs on its test split", &run};
+
+}  // namespace
