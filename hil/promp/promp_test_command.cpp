@@ -1,4 +1,4 @@
-// prescient-hil promp-test --dataset <name> [--data <datasets dir>]
+// prescient-hil promp-test --dataset <name> [--data <datasets dir>] [--obs-std <y units>] [--recognition-seconds <s>]
 // Table S1-style prediction errors (no obs / after recognition / 1/4 / 1/2 of
 // the motion) and the S30 1 s / 2 s ahead errors of a dataset's ProMPs —
 // trained on its training split — on its TEST split, over both hands (mm).
@@ -19,8 +19,11 @@ namespace pe = prescient::hil::promp_eval;
 using prescient::codegen::CodegenError;
 
 template <class Sizes>
-pe::Report evaluate(const pe::pt::Spec& spec, const std::vector<pe::pt::LoadedTask>& train, const std::vector<pe::pt::LoadedTask>& test) {
+pe::Report evaluate(const pe::pt::Spec& spec, const std::vector<pe::pt::LoadedTask>& train, const std::vector<pe::pt::LoadedTask>& test,
+                    double obs_std, double recognition_seconds) {
   typename prescient::promp::Engine<Sizes>::Settings settings;
+  if (obs_std > 0) settings.observationStd.setConstant(obs_std);
+  if (recognition_seconds > 0) settings.recognitionSeconds = recognition_seconds;
   settings.onsetSpeed = spec.onsetSpeed;
   settings.catchUpPerObservation = Sizes::kMaxObservations;
   settings.fallbackMargin = 1e9;  // the tables measure the ProMP itself
@@ -29,6 +32,7 @@ pe::Report evaluate(const pe::pt::Spec& spec, const std::vector<pe::pt::LoadedTa
 
 int run(const std::vector<std::string>& args) {
   std::string dataset = "multiple_tasks", dir = PRESCIENT_DATASETS_DIR;
+  double obs_std = 0, recognition_seconds = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() -> std::string {
       if (i + 1 >= args.size()) throw CodegenError("promp-test: " + args[i] + " needs a value");
@@ -36,6 +40,8 @@ int run(const std::vector<std::string>& args) {
     };
     if (args[i] == "--dataset") dataset = value();
     else if (args[i] == "--data") dir = value();
+    else if (args[i] == "--obs-std") obs_std = std::stod(value());
+    else if (args[i] == "--recognition-seconds") recognition_seconds = std::stod(value());
     else throw CodegenError("promp-test: unknown argument '" + args[i] + "' (usage: promp-test --dataset <name> [--data <dir>])");
   }
   const pe::pt::Spec spec = pe::pt::parseSpec(dir + "/" + dataset + ".spec");
@@ -59,8 +65,8 @@ int run(const std::vector<std::string>& args) {
   std::vector<pe::pt::LoadedTask> test;
   for (auto& [name, t] : by_task) test.push_back(std::move(t));
   if (test.empty()) throw CodegenError(dir + "/manifest.csv: no test motions of dataset '" + dataset + "'");
-  const pe::Report r = dataset == "multiple_tasks" ? evaluate<prescient::generated::multiple_tasks::Sizes>(spec, train, test)
-                                                   : evaluate<prescient::hil::SmallSizes>(spec, train, test);
+  const pe::Report r = dataset == "multiple_tasks" ? evaluate<prescient::generated::multiple_tasks::Sizes>(spec, train, test, obs_std, recognition_seconds)
+                                                   : evaluate<prescient::hil::SmallSizes>(spec, train, test, obs_std, recognition_seconds);
   std::printf("Dataset '%s': ProMPs trained on the training split, evaluated on the %zu test motions (both hands)\n", dataset.c_str(),
               r.folds.size());
   std::cout << pe::formatReport(r, 1000.0, "mm");
