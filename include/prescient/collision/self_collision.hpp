@@ -142,7 +142,7 @@ Status SelfCollision<Robot, kMaxRows>::init(const Settings& s) noexcept {
     local_R_[c].col(0) = x;
     local_R_[c].col(1) = z.cross(x);
     local_R_[c].col(2) = z;
-    new (storage_[c]) fcl::Capsuled(caps[c].radius, len);
+    new (storage_[c]) fcl::Capsuled(caps[c].radius, len);  // placement new into member storage: init-only, no heap
     world_[c].setIdentity();
     seg_a_[c] = p0;
     seg_b_[c] = p1;
