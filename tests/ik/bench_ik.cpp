@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <ctime>
 #include <cmath>
 #include <vector>
 
@@ -27,7 +28,7 @@ void BM_IkTickReaching(benchmark::State& state) {
   refs.com_x = k.com().x();
   refs.waist_z = k.framePose(gen::kFrameRoot).p.z();
   refs.posture = prescient::ik::homePosture();
-  std::vector<double> total, qp, coll, kin, integ;
+  std::vector<double> total, qp, coll, kin, integ, cpu;
   std::vector<int> iters;
   long tick = 0;
   NancyIk::Result res;
@@ -37,7 +38,13 @@ void BM_IkTickReaching(benchmark::State& state) {
     const double s = u * u * u * (10 - 15 * u + 6 * u * u), sd = 30 * u * u * (1 - u) * (1 - u) / T * (t < T ? 1 : -1);
     refs.hand_position[1] = r0 + s * (goal - r0);
     refs.hand_velocity[1] = sd * (goal - r0);
+    // Thread CPU time too: excludes the time this thread was preempted, so its
+    // maximum reflects the tick's work rather than the shared machine.
+    timespec c0, c1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
     benchmark::DoNotOptimize(ik->step(refs, res));
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    cpu.push_back((c1.tv_sec - c0.tv_sec) * 1e6 + (c1.tv_nsec - c0.tv_nsec) * 1e-3);
     total.push_back(res.timing.total_us);
     qp.push_back(res.timing.qp_us);
     coll.push_back(res.timing.collision_us);
@@ -53,6 +60,13 @@ void BM_IkTickReaching(benchmark::State& state) {
   state.counters["median_us"] = pct(total, 0.5);
   state.counters["p99_us"] = pct(total, 0.99);
   state.counters["max_us"] = pct(total, 1.0);
+  state.counters["cpu_median_us"] = pct(cpu, 0.5);
+  state.counters["cpu_p99_us"] = pct(cpu, 0.99);
+  state.counters["cpu_max_us"] = pct(cpu, 1.0);
+  state.counters["max_tick"] = static_cast<double>(std::max_element(total.begin(), total.end()) - total.begin());
+  // Steady state: the maximum after the first 10 ticks (first-touch page faults
+  // of the workspaces happen in the first tick).
+  if (total.size() > 10) state.counters["max_after_10_us"] = *std::max_element(total.begin() + 10, total.end());
   state.counters["qp_median_us"] = pct(qp, 0.5);
   state.counters["collision_median_us"] = pct(coll, 0.5);
   state.counters["tasks_median_us"] = pct(kin, 0.5);
