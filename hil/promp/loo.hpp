@@ -177,12 +177,9 @@ template <class Sizes>
 Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& loaded,
                       const typename promp::Engine<Sizes>::Settings& settings) {
   using Engine = promp::Engine<Sizes>;
-  using Vector = typename Engine::Vector;
-  constexpr int N = Sizes::kTrajectories;
   Report rep;
   rep.set = spec.name;
   rep.sampleRateHz = spec.sampleRateHz;
-  const double rate = spec.sampleRateHz;
   auto set = std::make_unique<promp::PrimitiveSet<Sizes>>();
   auto engine = std::make_unique<Engine>();
   auto pred = std::make_unique<typename Engine::Prediction>();
