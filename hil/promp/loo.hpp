@@ -65,6 +65,26 @@ struct Report {
   FoldResult mean;  ///< fold average
 };
 
+/// Fills rep.mean with the average over rep.folds (fall-backs summed).
+inline void averageFolds(Report& rep) {
+  FoldResult& m = rep.mean;
+  m = FoldResult{};
+  m.task = "mean";
+  m.demo = "";
+  const double nf = double(rep.folds.size());
+  for (const FoldResult& fr : rep.folds) {
+    for (int i = 0; i < 4; ++i) m.rms[i] += fr.rms[i] / nf;
+    for (int i = 0; i < 2; ++i) {
+      m.ahead[i] += fr.ahead[i] / nf;
+      m.delayed[i] += fr.delayed[i] / nf;
+    }
+    m.alphaHat += fr.alphaHat / nf;
+    m.alphaTrue += fr.alphaTrue / nf;
+    m.recognitionTime += fr.recognitionTime / nf;
+    m.fallbacks += fr.fallbacks;
+  }
+}
+
 /// One test demonstration through the engine bound to `set` (already filled
 /// from `trained`): Table S1 snapshots and S30 errors. `dims` selects the
 /// trajectories the errors are taken over (empty: all N).
@@ -195,21 +215,7 @@ Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& l
       rep.folds.push_back(fr);
     }
   }
-  FoldResult& m = rep.mean;
-  m.task = "mean";
-  m.demo = "";
-  const double nf = double(rep.folds.size());
-  for (const FoldResult& fr : rep.folds) {
-    for (int i = 0; i < 4; ++i) m.rms[i] += fr.rms[i] / nf;
-    for (int i = 0; i < 2; ++i) {
-      m.ahead[i] += fr.ahead[i] / nf;
-      m.delayed[i] += fr.delayed[i] / nf;
-    }
-    m.alphaHat += fr.alphaHat / nf;
-    m.alphaTrue += fr.alphaTrue / nf;
-    m.recognitionTime += fr.recognitionTime / nf;
-    m.fallbacks += fr.fallbacks;
-  }
+  averageFolds(rep);
   return rep;
 }
 
@@ -235,20 +241,7 @@ Report runTestSplit(const pt::Spec& spec, const std::vector<pt::LoadedTask>& tra
     for (const pt::Demo& d : t.demos)
       rep.folds.push_back(evaluateDemo<Sizes>(spec, trained, k, t.name, d, settings, *set, *engine, *pred, rep.aheadSeconds, dims));
   }
-  FoldResult& m = rep.mean;
-  m.task = "mean";
-  const double nf = double(rep.folds.size());
-  for (const FoldResult& fr : rep.folds) {
-    for (int i = 0; i < 4; ++i) m.rms[i] += fr.rms[i] / nf;
-    for (int i = 0; i < 2; ++i) {
-      m.ahead[i] += fr.ahead[i] / nf;
-      m.delayed[i] += fr.delayed[i] / nf;
-    }
-    m.alphaHat += fr.alphaHat / nf;
-    m.alphaTrue += fr.alphaTrue / nf;
-    m.recognitionTime += fr.recognitionTime / nf;
-    m.fallbacks += fr.fallbacks;
-  }
+  averageFolds(rep);
   return rep;
 }
 
