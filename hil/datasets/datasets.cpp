@@ -164,19 +164,6 @@ std::vector<ChannelVector> perform(const Script& script, const ChannelVector& re
   return out;
 }
 
-// The operator's rest references: the robot's home posture seen as references.
-ChannelVector restReferences(const kinematics::NancyKinematics& k, const int (&joint_of)[kChannels]) {
-  ChannelVector y = zero();
-  y[kComX] = k.com().x();
-  y[kComY] = k.com().y();
-  y[kWaistZ] = k.framePose(gen::kFrameRoot).p.z();
-  y.segment<3>(kLHandX) = k.framePose(gen::kFrameLeftHand).p;
-  y.segment<3>(kRHandX) = k.framePose(gen::kFrameRightHand).p;
-  for (int c = 0; c < kChannels; ++c)
-    if (joint_of[c] >= 0) y[c] = gen::kJointTable[joint_of[c]].home;
-  return y;
-}
-
 // Runs the IK along the references (no delay) and records them with the joints.
 Demonstration track(const std::string& name, std::vector<ChannelVector> refs, double rate, const int (&joint_of)[kChannels],
                     DemoInfo& info) {
@@ -221,7 +208,8 @@ std::vector<std::pair<DemoInfo, Demonstration>> generateDatasets(const DatasetOp
   if (!postureJointMap<kinematics::NancyRobot>(joint_of)) throw codegen::CodegenError("a postural channel has no robot joint");
   kinematics::NancyKinematics home;
   (void)home.update(kinematics::Pose{}, ik::homePosture());
-  const ChannelVector rest = restReferences(home, joint_of);
+  // The operator's rest references: the robot's home posture seen as references.
+  const ChannelVector rest = channelsOf<kinematics::NancyRobot>(home, ik::homePosture(), joint_of);
   Rng rng{o.seed};
   Operator ops[kOperators];
   for (auto& op : ops)

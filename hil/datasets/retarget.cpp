@@ -100,14 +100,7 @@ std::vector<ChannelVector> retarget(const std::vector<XsensFrame>& frames, const
   (void)k.update(kinematics::Pose{}, ik::homePosture());
   int joint_of[kChannels];
   (void)postureJointMap<kinematics::NancyRobot>(joint_of);
-  ChannelVector rest = ChannelVector::Zero();
-  rest[kComX] = k.com().x();
-  rest[kComY] = k.com().y();
-  rest[kWaistZ] = k.framePose(gen::kFrameRoot).p.z();
-  rest.segment<3>(kLHandX) = k.framePose(gen::kFrameLeftHand).p;
-  rest.segment<3>(kRHandX) = k.framePose(gen::kFrameRightHand).p;
-  for (int c = 0; c < kChannels; ++c)
-    if (joint_of[c] >= 0) rest[c] = gen::kJointTable[joint_of[c]].home;
+  const ChannelVector rest = channelsOf<kinematics::NancyRobot>(k, ik::homePosture(), joint_of);
   auto axis = [&](int c) { return k.jointAxis(gen::kJointTable[joint_of[c]].body); };
   const Vec3 robot_l = k.framePose(gen::kFrameLeftSole).p, robot_r = k.framePose(gen::kFrameRightSole).p;
   const double robot_leg = k.framePose(gen::kFrameRoot).p.z() - 0.5 * (robot_l.z() + robot_r.z());

@@ -25,19 +25,6 @@ constexpr double kPacketPeriod = 0.02;     // operator sends at 50 Hz (the paper
 constexpr double kTailStill = 3.0;         // the operator stays still after the recording [s]
 constexpr std::int64_t kNs = 1000000000LL;
 
-ChannelVector executedChannels(const ik::NancyIk& ik, const int (&joint_of)[kChannels]) {
-  const auto& k = ik.kinematics();
-  ChannelVector y;
-  y[kComX] = k.com().x();
-  y[kComY] = k.com().y();
-  y[kWaistZ] = k.framePose(gen::kFrameRoot).p.z();
-  y.segment<3>(kLHandX) = k.framePose(gen::kFrameLeftHand).p;
-  y.segment<3>(kRHandX) = k.framePose(gen::kFrameRightHand).p;
-  for (int c = 0; c < kChannels; ++c)
-    if (joint_of[c] >= 0) y[c] = ik.q()[joint_of[c]];
-  return y;
-}
-
 // The operator's reference at operator time t (demo at 100 Hz, held after its end).
 ChannelVector operatorAt(const Demonstration& d, double t) {
   const double u = t / kTick;
@@ -112,7 +99,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     }
     (void)ctl->tick(now_ns, out);
     run.reference.push_back(out.reference);
-    run.executed.push_back(executedChannels(ctl->ik(), joint_of));
+    run.executed.push_back(channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of));
     if (out.ik_status != ik::Status::kOk) ++run.held;
     run.min_distance = std::min(run.min_distance, out.min_distance);
     if (out.task >= 0 && run.recognised.empty()) run.recognised = names[out.task];

@@ -104,15 +104,7 @@ class Controller {
     delay_ = link::DelayEstimator<101>{};
     rest_ = q;
     // The initial reference: what the robot does now (no jump at the first packet).
-    const auto& k = ik_.kinematics();
-    command_.setZero();
-    command_[kComX] = k.com().x();
-    command_[kComY] = k.com().y();
-    command_[kWaistZ] = k.framePose(kinematics::NancyRobot::kFrameRoot).p.z();
-    command_.template segment<3>(kLHandX) = k.framePose(kinematics::NancyRobot::kFrameLeftHand).p;
-    command_.template segment<3>(kRHandX) = k.framePose(kinematics::NancyRobot::kFrameRightHand).p;
-    for (int c = 0; c < kChannels; ++c)
-      if (joint_of_[c] >= 0) command_[c] = q[joint_of_[c]];
+    command_ = channelsOf<kinematics::NancyRobot>(ik_.kinematics(), q, joint_of_);
     delayed_ = command_;
     predicted_ = command_;
     for (int c = 0; c < kChannels; ++c)

@@ -74,6 +74,23 @@ bool postureJointMap(int (&joint_of)[kChannels]) noexcept {
   return true;
 }
 
+/// The channels a robot state realises: CoM ground projection, waist (root)
+/// height and hand positions from the kinematics, postures from q. Used as
+/// the operator's rest references and to read the executed posture.
+template <class Robot>
+ChannelVector channelsOf(const kinematics::Kinematics<Robot>& k, const Eigen::Matrix<double, Robot::kDofs, 1>& q,
+                         const int (&joint_of)[kChannels]) noexcept {
+  ChannelVector y = ChannelVector::Zero();
+  y[kComX] = k.com().x();
+  y[kComY] = k.com().y();
+  y[kWaistZ] = k.framePose(Robot::kFrameRoot).p.z();
+  y.template segment<3>(kLHandX) = k.framePose(Robot::kFrameLeftHand).p;
+  y.template segment<3>(kRHandX) = k.framePose(Robot::kFrameRightHand).p;
+  for (int c = 0; c < kChannels; ++c)
+    if (joint_of[c] >= 0) y[c] = q[joint_of[c]];
+  return y;
+}
+
 /// IK references from channel values and their rates. Joints without a
 /// channel keep the posture in `rest` (the home posture).
 template <class Robot>
