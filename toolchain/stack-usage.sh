@@ -97,9 +97,13 @@ fi
 nfun="$(printf '%s\n' "$table" | wc -l)"
 echo "Stack usage of prescient_runtime ($build): ${#su_files[@]} objects, $nfun functions, threshold $threshold bytes"
 echo "top $top by stack bytes:"
-printf '%s\n' "$table" | head -n "$top" | awk -F'\t' -v brief="$brief" '
+# awk reads the whole table (no `head`: its early exit would SIGPIPE printf,
+# which pipefail turns into a failure of the script).
+printf '%s\n' "$table" | awk -F'\t' -v brief="$brief" -v top="$top" '
+  NR > top { next }
   { if (brief) gsub(/ \[with [^]]*\]/, "", $3); printf "  %7d  %-16s %s  (%s)\n", $1, $2, $3, $4 }'
-printf '%s\n' "$table" | head -n 1 | awk -F'\t' -v brief="$brief" '
+printf '%s\n' "$table" | awk -F'\t' -v brief="$brief" '
+  NR > 1 { next }
   { if (brief) gsub(/ \[with [^]]*\]/, "", $3); printf "largest: %d bytes (%s) in %s (%s)\n", $1, $2, $3, $4 }'
 
 status=0
