@@ -48,12 +48,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
             bool compensation, ReplayStats* stats) {
   using C = Controller<Sizes>;
   auto ctl = std::make_unique<C>();
-  typename C::Settings s;
-  s.compensation = compensation;
-  s.tau_b_s = dm.tau_b;
-  s.estimate_tau_b = dm.estimate_tau_b;
-  // Hold packets up to 2 sigma after arrival to undo the jitter's reordering.
-  s.receiver.hold_ns = static_cast<std::int64_t>(std::min(0.25, 2.0 * dm.sigma()) * 1e9);
+  const typename C::Settings s = replaySettings<Sizes>(dm, compensation);
   // The robot starts where the demonstration's IK started (its first posture).
   if (ctl->init(set, s, kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : ik::homePosture()) != Status::kOk) {
     throw codegen::CodegenError(demo.name + ": controller init failed");
@@ -62,7 +57,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   (void)postureJointMap<kinematics::NancyRobot>(joint_of);
   // Packets of this motion with their arrival times (same seed for both runs:
   // compensation and none see the same network).
-  Rng rng{dm.seed ^ std::hash<std::string>{}(demo.name)};
+  Rng rng{motionSeed(dm, demo.name)};
   struct Datagram {
     double arrival;
     std::vector<std::uint8_t> bytes;
@@ -78,17 +73,16 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
     std::vector<std::uint8_t> b(link::packetBytes(kChannels));
     (void)link::encode(p, b.data(), b.size());
-    const double tau = std::max(0.0, dm.tau_f + dm.sigma() * rng.normal());
-    if (rng.uniform() < dm.loss) continue;
-    net.push_back({t + tau, b});
-    if (rng.uniform() < dm.duplicate) net.push_back({t + tau + 0.005 * rng.uniform(), b});
+    const DatagramFate fate = drawDatagramFate(rng, dm);
+    if (fate.lost) continue;
+    net.push_back({t + fate.tau, b});
+    if (fate.duplicated) net.push_back({t + fate.tau + fate.duplicate_extra, b});
   }
   std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival < b.arrival; });
   Run run;
-  const double end = T + kTailStill + dm.tau_f + dm.tau_b + 0.5;
   std::size_t next = 0;
   typename C::Output out;
-  const int ticks = static_cast<int>(std::ceil(end / kTick));
+  const int ticks = sessionTicks(demo, dm);
   std::uint32_t fallbacks_before = 0;
   for (int j = 0; j <= ticks; ++j) {
     const double now = j * kTick;
@@ -285,6 +279,42 @@ std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::stri
   }
   if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
   return out;
+}
+
+ReplayTiming replayTiming() { return {kTick, kPacketPeriod, kTailStill}; }
+
+ChannelVector operatorReferenceAt(const Demonstration& d, double t) { return operatorAt(d, t); }
+
+std::vector<double> packetTimes(const Demonstration& d) {
+  // The same floating-point accumulation as runOnce's packet loop.
+  std::vector<double> times;
+  const double T = d.time.back();
+  for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) times.push_back(t);
+  return times;
+}
+
+unsigned long long motionSeed(const DelayModel& dm, const std::string& motion_name) {
+  return dm.seed ^ std::hash<std::string>{}(motion_name);
+}
+
+DatagramFate drawDatagramFate(Rng& rng, const DelayModel& dm) {
+  DatagramFate f;
+  f.tau = std::max(0.0, dm.tau_f + dm.sigma() * rng.normal());
+  f.lost = rng.uniform() < dm.loss;
+  if (f.lost) return f;
+  f.duplicated = rng.uniform() < dm.duplicate;
+  if (f.duplicated) f.duplicate_extra = 0.005 * rng.uniform();
+  return f;
+}
+
+double sessionEnd(const Demonstration& d, const DelayModel& dm) { return d.time.back() + kTailStill + dm.tau_f + dm.tau_b + 0.5; }
+
+int sessionTicks(const Demonstration& d, const DelayModel& dm) { return static_cast<int>(std::ceil(sessionEnd(d, dm) / kTick)); }
+
+ChannelVector seenByOperator(const std::vector<ChannelVector>& series, double t, double tau_b) { return seen(series, t, tau_b); }
+
+ChannelVector rmsSeen(const Demonstration& d, const std::vector<ChannelVector>& series, double tau_b, double from) {
+  return rmsOver(d, series, tau_b, from);
 }
 
 Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports) {

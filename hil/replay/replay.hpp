@@ -9,10 +9,13 @@
 // reference at t, for the robot's reference ("compensation" or plain delayed
 // teleoperation, "no compensation") and for the executed posture (FK of the
 // commanded joints).
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "common/rng.hpp"
 #include "datasets/datasets.hpp"
 #include "prescient/controller/controller.hpp"
 
@@ -102,5 +105,60 @@ std::string svgHistogram(const std::vector<double>& tick_us, const std::string& 
 
 /// Hand RMS ratio compensated / uncompensated, averaged over motions, per coordinate (x, y, z of the right hand).
 Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports);
+
+// ---- The replay's building blocks, public so that the real link over UDP
+// (hil/udp) streams, delays and scores a motion exactly as the replay does.
+
+/// Robot tick [s], operator packet period (50 Hz) [s], and how long the
+/// operator stays still after the recording [s].
+struct ReplayTiming {
+  double tick, packet_period, tail_still;
+};
+ReplayTiming replayTiming();
+
+/// The operator's reference at operator time t (demo at 100 Hz, held after its end).
+controller::ChannelVector operatorReferenceAt(const Demonstration& d, double t);
+
+/// Operator times [s] of the packets the replay sends for `d`, in sequence order.
+std::vector<double> packetTimes(const Demonstration& d);
+
+/// Seed of the network draws of one motion (the same for both replay runs).
+unsigned long long motionSeed(const DelayModel& dm, const std::string& motion_name);
+
+/// The network's treatment of one packet, drawn in the replay's order:
+/// tau = max(0, tau_f,D + sigma N(0,1)); lost with probability `loss`; if
+/// not lost, duplicated with probability `duplicate`, the copy arriving
+/// `duplicate_extra` [s] after the original.
+struct DatagramFate {
+  double tau = 0;
+  bool lost = false, duplicated = false;
+  double duplicate_extra = 0;
+};
+DatagramFate drawDatagramFate(tools::Rng& rng, const DelayModel& dm);
+
+/// Robot time [s] of the replay's last tick for `d` (ticks 0..ceil(end / tick)).
+double sessionEnd(const Demonstration& d, const DelayModel& dm);
+int sessionTicks(const Demonstration& d, const DelayModel& dm);
+
+/// The controller settings the replay runs with.
+template <class Sizes>
+typename controller::Controller<Sizes>::Settings replaySettings(const DelayModel& dm, bool compensation) {
+  typename controller::Controller<Sizes>::Settings s;
+  s.compensation = compensation;
+  s.tau_b_s = dm.tau_b;
+  s.estimate_tau_b = dm.estimate_tau_b;
+  // Hold packets up to 2 sigma after arrival to undo the jitter's reordering.
+  s.receiver.hold_ns = static_cast<std::int64_t>(std::min(0.25, 2.0 * dm.sigma()) * 1e9);
+  return s;
+}
+
+/// What the operator sees at operator time t: the robot's per-tick series
+/// (tick j at robot time j * tick) at t - tau_b.
+controller::ChannelVector seenByOperator(const std::vector<controller::ChannelVector>& series, double t, double tau_b);
+
+/// RMS over the demo's samples (from operator time `from`) of what the
+/// operator sees against their own reference.
+controller::ChannelVector rmsSeen(const Demonstration& d, const std::vector<controller::ChannelVector>& series, double tau_b,
+                                  double from = 0);
 
 }  // namespace prescient::hil

@@ -1,0 +1,110 @@
+#pragma once
+// The real link over UDP (issue 6): three processes of prescient-hil on the
+// loopback interface, sharing CLOCK_MONOTONIC (so their clocks are exactly
+// "synchronised") and one common epoch (operator time 0 = robot time 0):
+//
+//   udp-operator  streams one test motion's reference channels at 50 Hz in
+//                 real time (absolute deadlines), link::encode'd, to the relay
+//   udp-relay     the userspace delay relay (Linux netem is not available):
+//                 draws each packet's fate from the replay's delay model with
+//                 the replay's RNG stream for that motion (drawDatagramFate,
+//                 motionSeed), holds it in a fixed-size timer queue and
+//                 forwards it to the robot at receipt time + tau
+//   udp-robot     the 100 Hz controller tick on absolute deadlines
+//                 (clock_nanosleep TIMER_ABSTIME), every pending datagram
+//                 received each tick with its kernel arrival time
+//                 (SO_TIMESTAMPNS), deadline misses counted, the command
+//                 series written out at the end
+//
+// `prescient-hil udp` (runSession) creates the three sockets bound to
+// 127.0.0.1 port 0 (ephemeral: parallel sessions never collide), hands each
+// child its socket as fd 3 and the peers' ports, waits for them, and scores
+// the robot's series exactly as the replay scores its own (rmsSeen). The
+// no-compensation baseline comes from the in-process replay of the same
+// motion and seed, or (--baseline udp) from a second real-time session.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "replay/replay.hpp"
+
+namespace prescient::hil::udp {
+
+struct SessionOptions {
+  std::string dataset = "multiple_tasks";
+  std::string data_dir;         // datasets folder (manifest.csv)
+  std::string motion = "0";     // index into the test split, name (bottle_table_00) or file
+  DelayModel delay;
+  double duration = -1;         // > 0: stream only the first `duration` s of the motion
+  double start_margin = 1.0;    // children start-up time before the common epoch [s]
+  bool realtime = true;         // try SCHED_FIFO + mlockall in the robot (reported either way)
+  bool udp_baseline = false;    // no-compensation baseline from a second UDP session
+  std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in
+  std::string out_dir;          // children's logs and series; report.txt
+  std::string inject_crash;     // test only: "operator" | "relay" | "robot" aborts 1 s in
+  bool progress = true;
+};
+
+/// Quantiles of a sample (us).
+struct Spread {
+  double median = 0, p99 = 0, max = 0;
+};
+Spread spreadOf(std::vector<double> v);
+
+/// One real-time session (one robot run) and what its processes counted.
+struct SessionRun {
+  std::vector<controller::ChannelVector> reference, executed;  // per tick, resampled on the nominal tick grid
+  std::string recognised;
+  int fallbacks = 0, held = 0;
+  double min_distance = 1e9;
+  double fallback_time = -1;
+  // operator
+  std::uint64_t sent = 0;
+  Spread send_late_us;
+  // relay
+  std::uint64_t relay_received = 0, relay_lost = 0, relay_duplicated = 0, relay_forwarded = 0, relay_overflow = 0,
+                relay_undecodable = 0;
+  Spread forward_late_us;
+  // robot
+  std::uint64_t robot_received = 0, delivered = 0, dropped = 0, late = 0, duplicate = 0;
+  int ticks = 0;
+  std::uint64_t late_starts = 0;  // tick started more than 1 ms after its deadline
+  std::uint64_t overruns = 0;     // tick ended after the next deadline
+  std::uint64_t deadline_misses = 0;  // ticks with either
+  Spread work_us;                 // wake-up to end of the tick (receive + controller tick + bookkeeping)
+  Spread tick_us;                 // the controller's own total per tick
+  Spread wake_late_us;            // wake-up - deadline
+  std::string scheduling;         // what the robot got (SCHED_FIFO or not, mlockall)
+  double startup_slack_s = 0;     // robot ready this long before the epoch
+};
+
+struct SessionResult {
+  DemoInfo info;
+  MotionReport udp;      // compensated from the UDP session; no-compensation from `baseline`
+  MotionReport replay;   // in-process replay of the same motion and seed (both runs)
+  SessionRun comp, none;  // none: only with udp_baseline
+  std::uint64_t replay_delivered = 0, replay_dropped = 0, replay_late = 0;  // the replay's link counters (compensated run)
+  std::string baseline;  // "in-process replay" | "UDP session"
+  double wall_s = 0;
+};
+
+/// Runs the session(s); throws std::runtime_error with one line on any failure
+/// (children are killed and reaped first).
+SessionResult runSession(const SessionOptions& o);
+
+/// The Table S2-style report, the UDP-vs-replay comparison, link counters,
+/// deadline misses and tick times.
+std::string formatSession(const SessionResult& r, const SessionOptions& o);
+
+/// Hand RMS (right hand, over x/y/z) of a report channel vector [m].
+double rightHandRms(const controller::ChannelVector& rms);
+
+/// The motion, trimmed to its first `duration` s when duration > 0.
+Demonstration trimmed(Demonstration d, double duration);
+
+// The three roles (hidden subcommands udp-operator, udp-relay, udp-robot).
+int operatorMain(const std::vector<std::string>& args);
+int relayMain(const std::vector<std::string>& args);
+int robotMain(const std::vector<std::string>& args);
+
+}  // namespace prescient::hil::udp

@@ -1,0 +1,395 @@
+// The three processes of the real link over UDP (see udp.hpp).
+#include <poll.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <memory>
+
+#include "common/rng.hpp"
+#include "multiple_tasks/promp_tables.hpp"
+#include "udp/udp.hpp"
+#include "udp/udp_internal.hpp"
+
+namespace prescient::hil::udp {
+
+using namespace detail;
+using controller::ChannelVector;
+using controller::kChannels;
+
+Spread spreadOf(std::vector<double> v) {
+  Spread s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))]; };
+  s.median = q(0.5);
+  s.p99 = q(0.99);
+  s.max = v.back();
+  return s;
+}
+
+Demonstration trimmed(Demonstration d, double duration) {
+  if (!(duration > 0)) return d;
+  std::size_t n = 0;
+  while (n < d.time.size() && d.time[n] <= duration + 1e-9) ++n;
+  if (n < 2) throw Error("--duration " + fmt(duration) + " s keeps fewer than 2 samples of " + d.name);
+  d.time.resize(n);
+  d.reference.resize(n);
+  if (d.joints.size() > n) d.joints.resize(n);
+  return d;
+}
+
+namespace {
+
+constexpr std::int64_t kTickNs = 10000000;  // 100 Hz
+constexpr std::size_t kPacket = link::packetBytes(kChannels);
+
+std::vector<std::pair<std::string, std::string>> spreadKv(const std::string& name, const std::vector<double>& v) {
+  const Spread s = spreadOf(v);
+  return {{name + "_median", fmt(s.median)}, {name + "_p99", fmt(s.p99)}, {name + "_max", fmt(s.max)}};
+}
+
+void append(std::vector<std::pair<std::string, std::string>>& a, const std::vector<std::pair<std::string, std::string>>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+}
+
+// Every role sleeps on absolute deadlines; 1 ns timer slack instead of the default 50 us.
+void tightTimers() { (void)prctl(PR_SET_TIMERSLACK, 1UL, 0UL, 0UL, 0UL); }
+
+void checkBeforeEpoch(const char* role, std::int64_t epoch_ns) {
+  const std::int64_t slack = epoch_ns - monoNs();
+  if (slack < 0)
+    throw Error(std::string(role) + ": ready " + fmt(-slack * 1e-9) + " s after the session's epoch (start-up took longer than --start-margin)");
+}
+
+// Test only: the role dies 1 s into the session, as a crash would.
+void maybeCrash(double crash_at_s, std::int64_t epoch_ns) {
+  if (crash_at_s >= 0 && monoNs() - epoch_ns > static_cast<std::int64_t>(crash_at_s * 1e9)) std::abort();
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// udp-operator --fd 3 --to-port P --epoch-ns E --motion-file F [--duration d] --stats S [--crash-at s]
+int operatorMain(const std::vector<std::string>& args) {
+  const Args a("udp-operator", args);
+  const int fd = static_cast<int>(a.i64("--fd"));
+  const sockaddr_in relay = loopback(static_cast<int>(a.i64("--to-port")));
+  const std::int64_t epoch = a.i64("--epoch-ns");
+  const double crash_at = a.num("--crash-at", -1);
+  tightTimers();
+  const Demonstration demo = trimmed(readDemo(a.str("--motion-file")), a.num("--duration", -1));
+  // The replay's packets: same times (same accumulation), same contents.
+  const std::vector<double> times = packetTimes(demo);
+  std::vector<std::array<std::uint8_t, kPacket>> bytes(times.size());
+  std::vector<std::int64_t> stamp(times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    link::Packet<kChannels> p;
+    p.sequence = static_cast<std::uint32_t>(k);
+    p.operator_time_ns = static_cast<std::int64_t>(std::llround(times[k] * 1e9));
+    const ChannelVector y = operatorReferenceAt(demo, times[k]);
+    for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
+    if (link::encode(p, bytes[k].data(), bytes[k].size()) != kPacket) throw Error("udp-operator: encode failed");
+    stamp[k] = p.operator_time_ns;
+  }
+  std::vector<double> late_us(times.size(), 0.0);
+  checkBeforeEpoch("udp-operator", epoch);
+  std::uint64_t sent = 0, send_failed = 0;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const std::int64_t due = epoch + stamp[k];
+    sleepUntil(due);
+    late_us[k] = static_cast<double>(monoNs() - due) * 1e-3;
+    if (sendTo(fd, relay, bytes[k].data(), bytes[k].size())) ++sent;
+    else ++send_failed;
+    maybeCrash(crash_at, epoch);
+  }
+  std::vector<std::pair<std::string, std::string>> kv = {{"sent", fmt(static_cast<std::uint64_t>(sent))},
+                                                         {"send_failed", fmt(static_cast<std::uint64_t>(send_failed))}};
+  append(kv, spreadKv("send_late_us", late_us));
+  writeKeyValues(a.str("--stats"), kv);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------
+// udp-relay --fd 3 --to-port P --epoch-ns E --until-ns U --tau-f s --jitter s --loss p --duplicate p
+//           --rng-seed n --stats S [--crash-at s]
+int relayMain(const std::vector<std::string>& args) {
+  const Args a("udp-relay", args);
+  const int fd = static_cast<int>(a.i64("--fd"));
+  const sockaddr_in robot = loopback(static_cast<int>(a.i64("--to-port")));
+  const std::int64_t epoch = a.i64("--epoch-ns");
+  const std::int64_t until = epoch + a.i64("--until-ns");
+  DelayModel dm;
+  dm.tau_f = a.num("--tau-f");
+  dm.jitter = a.num("--jitter");
+  dm.loss = a.num("--loss");
+  dm.duplicate = a.num("--duplicate");
+  const double crash_at = a.num("--crash-at", -1);
+  tools::Rng rng{a.u64("--rng-seed")};
+  tightTimers();
+  const bool stamps = enableArrivalStamps(fd);
+
+  // The timer queue: fixed slots, an index array kept sorted by due time
+  // (equal times keep their insertion order, as the replay's stable_sort).
+  constexpr int kSlots = 1024;
+  constexpr std::size_t kMaxDatagram = 512;
+  struct Slot {
+    std::int64_t due = 0;
+    std::size_t size = 0;
+    std::array<std::uint8_t, kMaxDatagram> bytes{};
+  };
+  std::vector<Slot> slots(kSlots);
+  std::vector<int> order(kSlots), free_slots(kSlots);
+  int queued = 0, free_count = kSlots;
+  for (int i = 0; i < kSlots; ++i) free_slots[static_cast<std::size_t>(i)] = kSlots - 1 - i;
+  std::uint64_t received = 0, undecodable = 0, lost = 0, duplicated = 0, forwarded = 0, overflow = 0, missing = 0, send_failed = 0;
+  std::vector<double> forward_late_us;
+  forward_late_us.reserve(1 << 16);
+  auto enqueue = [&](std::int64_t due, const std::uint8_t* b, std::size_t n) {
+    if (free_count == 0) {
+      ++overflow;
+      return;
+    }
+    const int s = free_slots[static_cast<std::size_t>(--free_count)];
+    slots[static_cast<std::size_t>(s)].due = due;
+    slots[static_cast<std::size_t>(s)].size = n;
+    std::memcpy(slots[static_cast<std::size_t>(s)].bytes.data(), b, n);
+    int i = queued;
+    while (i > 0 && slots[static_cast<std::size_t>(order[static_cast<std::size_t>(i - 1)])].due > due) {
+      order[static_cast<std::size_t>(i)] = order[static_cast<std::size_t>(i - 1)];
+      --i;
+    }
+    order[static_cast<std::size_t>(i)] = s;
+    ++queued;
+  };
+  std::uint32_t next_seq = 0;
+  std::array<std::uint8_t, kMaxDatagram> buf{};
+  checkBeforeEpoch("udp-relay", epoch);
+  for (;;) {
+    std::int64_t now = monoNs();
+    if (now >= until) break;
+    const std::int64_t wake = queued ? std::min(until, slots[static_cast<std::size_t>(order[0])].due) : until;
+    const std::int64_t wait = std::max<std::int64_t>(0, wake - now);
+    timespec ts{static_cast<time_t>(wait / 1000000000LL), static_cast<long>(wait % 1000000000LL)};
+    pollfd p{fd, POLLIN, 0};
+    const int r = ppoll(&p, 1, &ts, nullptr);
+    if (r < 0 && errno != EINTR) throw Error(std::string("udp-relay: ppoll: ") + std::strerror(errno));
+    now = monoNs();
+    if (r > 0 && (p.revents & (POLLERR | POLLNVAL))) throw Error("udp-relay: socket error");
+    if (r > 0 && (p.revents & POLLIN)) {
+      const std::int64_t offset = realtimeOffsetNs();
+      std::int64_t arrival = 0;
+      bool truncated = false;
+      long n;
+      while ((n = receiveOne(fd, buf.data(), buf.size(), offset, now, arrival, truncated)) >= 0) {
+        ++received;
+        link::Packet<kChannels> pk;
+        const std::size_t size = static_cast<std::size_t>(n);
+        if (truncated || link::decode<kChannels>(buf.data(), size, pk) != link::DecodeStatus::kOk) {
+          // Not ours to judge: delayed by tau_f,D without a draw, so the
+          // operator's packets keep the replay's RNG stream.
+          ++undecodable;
+          enqueue(arrival + static_cast<std::int64_t>(dm.tau_f * 1e9), buf.data(), std::min(size, buf.size()));
+          continue;
+        }
+        DatagramFate fate;
+        if (pk.sequence >= next_seq) {
+          // Packets the relay never saw still consume their draws (stream kept aligned by sequence).
+          while (next_seq < pk.sequence) {
+            (void)drawDatagramFate(rng, dm);
+            ++next_seq;
+            ++missing;
+          }
+          fate = drawDatagramFate(rng, dm);
+          ++next_seq;
+        } else {
+          fate.tau = dm.tau_f;  // an old sequence number again (never on loopback): no draw
+        }
+        if (fate.lost) {
+          ++lost;
+          continue;
+        }
+        const std::int64_t due = arrival + static_cast<std::int64_t>(std::llround(fate.tau * 1e9));
+        enqueue(due, buf.data(), size);
+        if (fate.duplicated) {
+          ++duplicated;
+          enqueue(due + static_cast<std::int64_t>(std::llround(fate.duplicate_extra * 1e9)), buf.data(), size);
+        }
+      }
+    }
+    while (queued > 0 && slots[static_cast<std::size_t>(order[0])].due <= now) {
+      const int s = order[0];
+      const Slot& slot = slots[static_cast<std::size_t>(s)];
+      if (sendTo(fd, robot, slot.bytes.data(), slot.size)) ++forwarded;
+      else ++send_failed;
+      if (forward_late_us.size() < forward_late_us.capacity()) forward_late_us.push_back(static_cast<double>(now - slot.due) * 1e-3);
+      for (int i = 1; i < queued; ++i) order[static_cast<std::size_t>(i - 1)] = order[static_cast<std::size_t>(i)];
+      --queued;
+      free_slots[static_cast<std::size_t>(free_count++)] = s;
+      now = monoNs();
+    }
+    maybeCrash(crash_at, epoch);
+  }
+  std::vector<std::pair<std::string, std::string>> kv = {
+      {"received", fmt(static_cast<std::uint64_t>(received))},   {"undecodable", fmt(static_cast<std::uint64_t>(undecodable))},
+      {"lost", fmt(static_cast<std::uint64_t>(lost))},           {"duplicated", fmt(static_cast<std::uint64_t>(duplicated))},
+      {"forwarded", fmt(static_cast<std::uint64_t>(forwarded))}, {"overflow", fmt(static_cast<std::uint64_t>(overflow))},
+      {"missing", fmt(static_cast<std::uint64_t>(missing))},     {"send_failed", fmt(static_cast<std::uint64_t>(send_failed))},
+      {"still_queued", fmt(queued)},                             {"kernel_stamps", stamps ? "1" : "0"}};
+  append(kv, spreadKv("forward_late_us", forward_late_us));
+  writeKeyValues(a.str("--stats"), kv);
+  return 0;
+}
+
+// ---------------------------------------------------------------------------
+// udp-robot --fd 3 --epoch-ns E --ticks K --tau-f s --jitter s --tau-b s --estimate-tau-b 0|1
+//           --compensation 0|1 --realtime 0|1 --out PREFIX [--crash-at s]
+// Writes PREFIX.csv (per tick: nominal index, actual time, lateness, work,
+// controller total, reference and executed channels) and PREFIX.txt (counters).
+int robotMain(const std::vector<std::string>& args) {
+  namespace mt = generated::multiple_tasks;
+  using C = controller::Controller<mt::Sizes>;
+  const Args a("udp-robot", args);
+  const int fd = static_cast<int>(a.i64("--fd"));
+  const std::int64_t epoch = a.i64("--epoch-ns");
+  const int ticks = static_cast<int>(a.i64("--ticks"));
+  if (ticks < 1 || ticks > 1000000) throw Error("udp-robot: --ticks out of range");
+  DelayModel dm;
+  dm.tau_f = a.num("--tau-f");
+  dm.jitter = a.num("--jitter");
+  dm.tau_b = a.num("--tau-b");
+  dm.estimate_tau_b = a.i64("--estimate-tau-b") != 0;
+  const bool compensation = a.i64("--compensation") != 0;
+  const bool realtime = a.i64("--realtime") != 0;
+  const std::string out_prefix = a.str("--out");
+  const double crash_at = a.num("--crash-at", -1);
+  tightTimers();
+  const bool stamps = enableArrivalStamps(fd);
+
+  // ---- start-up: everything the loop touches is allocated here ----
+  auto ctl = std::make_unique<C>();
+  const controller::Status init =
+      ctl->init(mt::kSet, replaySettings<mt::Sizes>(dm, compensation), kinematics::Pose{}, ik::homePosture());
+  if (init != controller::Status::kOk) throw Error("udp-robot: controller init failed (status " + fmt(static_cast<int>(init)) + ")");
+  int joint_of[kChannels];
+  (void)controller::postureJointMap<kinematics::NancyRobot>(joint_of);
+  const std::size_t n = static_cast<std::size_t>(ticks) + 1;
+  std::vector<ChannelVector> reference(n, ChannelVector::Zero()), executed(n, ChannelVector::Zero());
+  std::vector<std::int64_t> actual_ns(n, 0), late_ns(n, 0), work_ns(n, 0);
+  std::vector<double> ctl_us(n, 0.0);
+  std::array<std::uint8_t, 2048> buf{};
+  C::Output out;
+  std::string scheduling = "SCHED_OTHER";
+  if (realtime) {
+    sched_param sp{};
+    sp.sched_priority = 50;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) scheduling = "SCHED_FIFO 50";
+    else scheduling += std::string(" (SCHED_FIFO refused: ") + std::strerror(errno) + ")";
+    if (mlockall(MCL_CURRENT) == 0) scheduling += ", memory locked";
+    else scheduling += std::string(", mlockall refused: ") + std::strerror(errno);
+  } else {
+    scheduling += " (--no-rt)";
+  }
+  if (!stamps) scheduling += ", no kernel arrival stamps (arrival = wake-up)";
+  const double slack = static_cast<double>(epoch - monoNs()) * 1e-9;
+  checkBeforeEpoch("udp-robot", epoch);
+
+  // ---- the 100 Hz loop: no allocation, no output ----
+  std::uint64_t received = 0, late_starts = 0, overruns = 0, misses = 0;
+  int held = 0, task = -1;
+  double min_distance = 1e9, fallback_time = -1;
+  std::uint32_t fallbacks_before = 0;
+  constexpr int kMaxReceivePerTick = 64;
+  for (int j = 0; j <= ticks; ++j) {
+    const std::int64_t deadline = epoch + static_cast<std::int64_t>(j) * kTickNs;
+    sleepUntil(deadline);
+    const std::int64_t wake = monoNs();
+    const std::int64_t offset = realtimeOffsetNs();
+    for (int k = 0; k < kMaxReceivePerTick; ++k) {
+      std::int64_t arrival = 0;
+      bool truncated = false;
+      const long got = receiveOne(fd, buf.data(), buf.size(), offset, wake, arrival, truncated);
+      if (got < 0) break;
+      ++received;
+      (void)ctl->receive(buf.data(), static_cast<std::size_t>(got), arrival - epoch);
+    }
+    (void)ctl->tick(wake - epoch, out);
+    const std::size_t i = static_cast<std::size_t>(j);
+    reference[i] = out.reference;
+    executed[i] = controller::channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of);
+    if (out.ik_status != ik::Status::kOk) ++held;
+    min_distance = std::min(min_distance, out.min_distance);
+    if (out.task >= 0 && task < 0) task = out.task;
+    if (ctl->prompCounters().fallbacks > fallbacks_before) {
+      fallbacks_before = ctl->prompCounters().fallbacks;
+      if (fallback_time < 0) fallback_time = j * 0.01;
+    }
+    const std::int64_t end = monoNs();
+    actual_ns[i] = wake - epoch;
+    late_ns[i] = wake - deadline;
+    work_ns[i] = end - wake;
+    ctl_us[i] = out.times.total_us;
+    const bool late = wake - deadline > 1000000;
+    const bool overrun = end > deadline + kTickNs;
+    late_starts += late;
+    overruns += overrun;
+    misses += late || overrun;
+    maybeCrash(crash_at, epoch);
+  }
+
+  // ---- after the session ----
+  {
+    const std::string path = out_prefix + ".csv";
+    std::ofstream o(path + ".tmp");
+    o << "tick,actual_ns,late_ns,work_ns,controller_us";
+    for (int c = 0; c < kChannels; ++c) o << ",ref_" << controller::kChannelTable[c].name;
+    for (int c = 0; c < kChannels; ++c) o << ",exec_" << controller::kChannelTable[c].name;
+    o << '\n';
+    for (std::size_t i = 0; i < n; ++i) {
+      o << i << ',' << actual_ns[i] << ',' << late_ns[i] << ',' << work_ns[i] << ',' << fmt(ctl_us[i]);
+      for (int c = 0; c < kChannels; ++c) o << ',' << fmt(reference[i][c]);
+      for (int c = 0; c < kChannels; ++c) o << ',' << fmt(executed[i][c]);
+      o << '\n';
+    }
+    o.close();
+    if (!o || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw Error(path + ": cannot write");
+  }
+  const auto& lc = ctl->linkCounters();
+  std::vector<double> work_us(n), late_us(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    work_us[i] = static_cast<double>(work_ns[i]) * 1e-3;
+    late_us[i] = static_cast<double>(late_ns[i]) * 1e-3;
+  }
+  std::vector<std::pair<std::string, std::string>> kv = {
+      {"ticks", fmt(ticks)},
+      {"received", fmt(static_cast<std::uint64_t>(received))},
+      {"delivered", fmt(static_cast<std::uint64_t>(lc.delivered))},
+      {"dropped", fmt(static_cast<std::uint64_t>(lc.dropped()))},
+      {"late", fmt(static_cast<std::uint64_t>(lc.late))},
+      {"duplicate", fmt(static_cast<std::uint64_t>(lc.duplicate))},
+      {"late_starts", fmt(static_cast<std::uint64_t>(late_starts))},
+      {"overruns", fmt(static_cast<std::uint64_t>(overruns))},
+      {"deadline_misses", fmt(static_cast<std::uint64_t>(misses))},
+      {"task", fmt(task)},
+      {"fallbacks", fmt(static_cast<std::uint64_t>(ctl->prompCounters().fallbacks))},
+      {"fallback_time", fmt(fallback_time)},
+      {"held", fmt(held)},
+      {"min_distance", fmt(min_distance)},
+      {"scheduling", scheduling},
+      {"startup_slack_s", fmt(slack)}};
+  append(kv, spreadKv("work_us", work_us));
+  append(kv, spreadKv("tick_us", ctl_us));
+  append(kv, spreadKv("wake_late_us", late_us));
+  writeKeyValues(out_prefix + ".txt", kv);
+  return 0;
+}
+
+}  // namespace prescient::hil::udp
