@@ -111,6 +111,16 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       need(1);
       spec.onsetSpeed = parseNumber(w[1], path, line, key);
       if (spec.onsetSpeed <= 0) fail(path, line, "onset_speed must be positive");
+    } else if (key == "alpha_grid") {
+      if (w.size() != 2 && w.size() != 3) fail(path, line, "alpha_grid needs <n> [<margin>]");
+      spec.alphaGrid = parseInt(w[1], path, line, key);
+      if (spec.alphaGrid < 2) fail(path, line, "alpha_grid needs at least 2 values");
+      if (w.size() == 3) spec.alphaMargin = parseNumber(w[2], path, line, key);
+      if (!(spec.alphaMargin >= 0) || spec.alphaMargin >= 1) fail(path, line, "alpha_grid margin must be in [0, 1)");
+    } else if (key == "onset_window") {
+      need(1);
+      spec.onsetWindow = parseNumber(w[1], path, line, key);
+      if (!(spec.onsetWindow >= 0) || spec.onsetWindow > 10) fail(path, line, "onset_window must be in [0, 10] seconds");
     } else if (key == "header") {
       need(1);
       spec.headerRows = parseInt(w[1], path, line, key);
@@ -223,26 +233,27 @@ Eigen::MatrixXd selectTrajectories(const Demo& d, const Spec& spec) {
 }
 
 MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& handDims, double rate,
-                        double onsetSpeed, const std::string& what) {
+                        double onsetSpeed, const std::string& what, double window) {
   const Eigen::Index r = y.rows();
-  auto speed = [&](Eigen::Index i) {  // between rows i and i + 1
+  const Eigen::Index w = std::max<Eigen::Index>(1, Eigen::Index(std::llround(window * rate)));
+  auto speed = [&](Eigen::Index i) {  // over rows [i, i + w]
     double best = 0.0;
-    if (handDims.empty()) return (y.row(i + 1) - y.row(i)).norm() * rate;
+    if (handDims.empty()) return (y.row(i + w) - y.row(i)).norm() * rate / double(w);
     for (std::size_t h = 0; h + 2 < handDims.size(); h += 3) {
       double s2 = 0.0;
       for (int c = 0; c < 3; ++c) {
-        const double dd = y(i + 1, handDims[h + c]) - y(i, handDims[h + c]);
+        const double dd = y(i + w, handDims[h + c]) - y(i, handDims[h + c]);
         s2 += dd * dd;
       }
       best = std::max(best, s2);
     }
-    return std::sqrt(best) * rate;
+    return std::sqrt(best) * rate / double(w);
   };
   MotionRange m{-1, -1};
-  for (Eigen::Index i = 0; i + 1 < r; ++i) {
+  for (Eigen::Index i = 0; i + w < r; ++i) {
     if (speed(i) > onsetSpeed) {
       if (m.first < 0) m.first = int(i);
-      m.last = int(i + 1);
+      m.last = int(i + w);
     }
   }
   if (m.first < 0 || m.last - m.first < 2)
@@ -284,7 +295,7 @@ TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd
   std::vector<std::vector<Eigen::VectorXd>> w(static_cast<std::size_t>(n));  // [traj][demo]
   for (int i = 0; i < d; ++i) {
     const MotionRange mr = motionRange(demos[std::size_t(i)], spec.handDims, spec.sampleRateHz, spec.onsetSpeed,
-                                       demoNames[std::size_t(i)]);
+                                       demoNames[std::size_t(i)], spec.onsetWindow);
     const int rows = mr.last - mr.first + 1;
     durations.push_back(double(rows - 1) / spec.sampleRateHz);
     const Eigen::MatrixXd phi = basisMatrix(rows, m, spec.basisWidth);  // phase v in [0, 1] per demo
@@ -297,6 +308,12 @@ TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd
   for (double x : durations) sum += x;
   t.meanDuration = sum / d;
   for (double x : durations) t.alphas.push_back(x / t.meanDuration);  // S_alpha_k (S18)
+  if (spec.alphaGrid > 0) {  // evenly spanning the demos' range (+ margin)
+    const auto [lo, hi] = std::minmax_element(t.alphas.begin(), t.alphas.end());
+    const double a0 = (1.0 - spec.alphaMargin) * *lo, a1 = (1.0 + spec.alphaMargin) * *hi;
+    t.alphas.clear();
+    for (int i = 0; i < spec.alphaGrid; ++i) t.alphas.push_back(a0 + (a1 - a0) * double(i) / double(spec.alphaGrid - 1));
+  }
   for (int k = 0; k < n; ++k) {
     Eigen::VectorXd mu = Eigen::VectorXd::Zero(m);
     for (const auto& wi : w[std::size_t(k)]) mu += wi;
@@ -365,7 +382,7 @@ TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded) {
       names.push_back(d.name);
     }
     s.tasks.push_back(trainTask(lt.name, ys, spec, names));
-    s.maxAlphas = std::max(s.maxAlphas, int(lt.demos.size()));
+    s.maxAlphas = std::max(s.maxAlphas, int(s.tasks.back().alphas.size()));
   }
   return s;
 }

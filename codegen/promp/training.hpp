@@ -33,6 +33,13 @@ struct TaskSpec {
 ///   max_observations <O>           engine capacity for the S17/S18 window (default 2 x rate)
 ///   horizon <H>                    engine horizon (default 100)
 ///   onset_speed <v>                hand speed (units/s) that starts/ends a demo's motion (default 0.1)
+///   alpha_grid <n> [<margin>]      S_alpha_k (S18): n values evenly from (1 - margin) min to
+///                                  (1 + margin) max of the demos' alphas, instead of the demos'
+///                                  alphas themselves (default: those; a task with few demos
+///                                  otherwise only knows a few speeds)
+///   onset_window <s>               the speed is |p(r) - p(r - w)| / w over this window (seconds;
+///                                  default 0: one sample). A window keeps sensor noise from
+///                                  triggering the onset; the runtime must use the same one.
 ///   header <rows>                  header lines at the top of every demo (default 0); with 1,
 ///                                  each trajectory's column header must be <name>[<unit>]
 ///   trajectory <name> <column> <unit>   one per trajectory, in order (N of them)
@@ -52,6 +59,9 @@ struct Spec {
   int horizon = 100;
   int headerRows = 0;  // 'header <rows>': header lines to skip (hil/common/demo_csv.hpp files have 1)
   double onsetSpeed = 0.1;
+  double onsetWindow = 0.0;  ///< seconds; 0: one sample
+  int alphaGrid = 0;         ///< > 0: S_alpha is this many values spanning the demos' alphas (+ margin); 0: the demos' alphas
+  double alphaMargin = 0.0;
   std::vector<TrajectorySpec> trajectories;
   std::vector<int> handDims;  // groups of 3 trajectory indices
   std::vector<TaskSpec> tasks;
@@ -70,14 +80,16 @@ struct Demo {
 Demo readDemo(const std::string& path, const std::string& name, int headerRows = 0,
               std::vector<std::string>* header = nullptr);
 
-/// First and last row of the motion: the hand speed (max over hands of
-/// |p(r+1) - p(r)| x rate) first / last exceeds onsetSpeed. Throws when never.
+/// First and last row of the motion. With a window of w = max(1, round(window
+/// x rate)) rows the hand speed over rows [r, r + w] is |p(r + w) - p(r)| x
+/// rate / w (max over hands); the motion runs from the start r of the first
+/// window faster than onsetSpeed to the end r + w of the last one. Throws when never.
 struct MotionRange {
   int first = 0;
   int last = 0;
 };
 MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& handDims, double rate,
-                        double onsetSpeed, const std::string& what);
+                        double onsetSpeed, const std::string& what, double window = 0.0);
 
 /// The trajectories (columns) of a demo, rows x N. Throws naming the demo when a column is out of range.
 Eigen::MatrixXd selectTrajectories(const Demo& d, const Spec& spec);

@@ -149,6 +149,52 @@ TEST(Spec, ErrorsNameFileAndLine) {
   EXPECT_EQ(ok.maxObservations, 120);
 }
 
+TEST(Spec, AlphaGridAndOnsetWindow) {
+  const std::string head = "set s\nsample_rate_hz 60\nbasis 10\ntrajectory x 0 m\n";
+  expectSpecError(head + "alpha_grid 1\n", "x.spec:5: alpha_grid needs at least 2 values");
+  expectSpecError(head + "alpha_grid 5 1.5\n", "x.spec:5: alpha_grid margin must be in [0, 1)");
+  expectSpecError(head + "alpha_grid\n", "x.spec:5: alpha_grid needs <n> [<margin>]");
+  expectSpecError(head + "onset_window -0.1\n", "x.spec:5: onset_window must be in [0, 10] seconds");
+  const pt::Spec ok = pt::parseSpecText(head + "alpha_grid 7 0.1\nonset_window 0.1\ntask a p q\n", "x.spec");
+  EXPECT_EQ(ok.alphaGrid, 7);
+  EXPECT_DOUBLE_EQ(ok.alphaMargin, 0.1);
+  EXPECT_DOUBLE_EQ(ok.onsetWindow, 0.1);
+}
+
+TEST(Training, AlphaGridSpansTheDemosSpeedsWithTheMargin) {
+  // Three demos of 2, 2.5 and 3 s: alphas 0.8, 1, 1.2; a 5-value grid with a
+  // 10 % margin runs evenly from 0.72 to 1.32.
+  pt::Spec spec = pt::parseSpecText("set t\nsample_rate_hz 50\nbasis 8\nonset_speed 0.01\nalpha_grid 5 0.1\n"
+                                    "trajectory x 0 m\nhand x x x\ntask a f1 f2 f3\n",
+                                    "mem.spec");
+  std::vector<Eigen::MatrixXd> demos;
+  for (int rows : {101, 126, 151}) {
+    Eigen::MatrixXd y(rows, 1);
+    for (int r = 0; r < rows; ++r) y(r, 0) = 0.5 * double(r) / double(rows - 1);  // steady, always above onset speed
+    demos.push_back(y);
+  }
+  const pt::TrainedTask t = pt::trainTask("a", demos, spec, {"f1", "f2", "f3"});
+  ASSERT_EQ(t.alphas.size(), 5u);
+  for (int i = 0; i < 5; ++i) EXPECT_NEAR(t.alphas[std::size_t(i)], 0.72 + 0.15 * i, 1e-12) << i;
+}
+
+TEST(Training, WindowedMotionRangeIgnoresNoiseAtRest) {
+  // 1 s still with 0.1 mm noise, a 2 s ramp of 10 cm/s, 1 s still, at 100 Hz:
+  // per-sample speeds of the noise exceed 2 cm/s, a 0.1 s window's do not.
+  std::mt19937 rng(8);
+  std::normal_distribution<double> g(0.0, 1e-4);
+  Eigen::MatrixXd y(401, 3);
+  for (int r = 0; r < 401; ++r) {
+    const double t = r / 100.0, p = t < 1 ? 0 : (t < 3 ? 0.1 * (t - 1) : 0.2);
+    for (int c = 0; c < 3; ++c) y(r, c) = p + g(rng);
+  }
+  const pt::MotionRange perSample = pt::motionRange(y, {0, 1, 2}, 100.0, 0.02, "d");
+  const pt::MotionRange windowed = pt::motionRange(y, {0, 1, 2}, 100.0, 0.02, "d", 0.1);
+  EXPECT_LT(perSample.first, 90) << "the noise is too weak to show anything";
+  EXPECT_NEAR(windowed.first, 100, 10);  // the ramp starts at row 100
+  EXPECT_NEAR(windowed.last, 300, 10);
+}
+
 // ---- the `prescient-codegen promp` command ---------------------------------
 
 struct Cli : ::testing::Test {
