@@ -6,6 +6,8 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <random>
@@ -211,6 +213,174 @@ TEST_F(Fixture, DivergenceFallsBackAndNextMotionPredictsAgain) {
   EXPECT_EQ(engine->counters().motions, 2u);
 }
 
+// Dense batch conditioning (S19-S23 on all observations at once) of task k's
+// prior on the observations y(first .. last) of weights w: the oracle of the
+// engine's sequential, restarted and out-of-order conditioning.
+void expectBatchPosterior(const PrimitiveSet<Sizes>& set, const E& engine, int k, int first, int last,
+                          const std::function<E::Vector(int)>& obs, double var) {
+  const double t0 = engine.motionStart(), d = engine.motionDuration();
+  const int count = last - first + 1;
+  constexpr int M = Sizes::kBasis;
+  Eigen::MatrixXd phi(count, M);
+  Eigen::Matrix<double, M, 1> b;
+  for (int r = 0; r < count; ++r) {
+    const double tStar = (first + r) * kDt - t0;
+    evaluateBasisDirect(tStar < 0 ? 0.0 : tStar / d, set.basisWidth, b);
+    phi.row(r) = b.transpose();
+  }
+  for (int n = 0; n < Sizes::kTrajectories; ++n) {
+    Eigen::VectorXd mu(M), y(count);
+    Eigen::MatrixXd sigma(M, M);
+    for (int c = 0; c < M; ++c) {
+      mu(c) = set.meanWeights[k][n][c];
+      for (int q = 0; q < M; ++q) sigma(c, q) = set.covWeights[k][n][c * M + q];
+    }
+    for (int r = 0; r < count; ++r) y(r) = obs(first + r)(n);
+    const Eigen::MatrixXd s = phi * sigma * phi.transpose() + var * Eigen::MatrixXd::Identity(count, count);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(s);
+    const Eigen::MatrixXd sp = sigma * phi.transpose();
+    const Eigen::VectorXd muB = mu + sp * ldlt.solve(y - phi * mu);
+    const Eigen::MatrixXd sigmaB = sigma - sp * ldlt.solve(sp.transpose());
+    EXPECT_LE((Eigen::VectorXd(engine.conditionedMeans().col(n)) - muB).cwiseAbs().maxCoeff(), 1e-9) << n;
+    EXPECT_LE((Eigen::MatrixXd(engine.conditionedCovariance(n)) - sigmaB).cwiseAbs().maxCoeff(), 1e-9) << n;
+  }
+}
+
+E::Settings extendedSettings() {
+  E::Settings s = syntheticSettings();
+  s.earlySeconds = 0.1;
+  s.earlyMinDisplacement = 0.005;
+  s.alphaUpdateSeconds = 2.0;
+  s.normalisedDistance = true;
+  s.maxMeanDistance = 1e3;  // std units; the synthetic tasks are far apart anyway
+  s.jointAlpha = true;
+  s.posteriorDivergence = true;
+  s.fallbackMargin = 0.05;
+  return s;
+}
+
+TEST_F(Fixture, EarlyPredictionIsProvisionalAndItsRestartsEqualTheBatchOracle) {
+  // Before T_obs the engine already predicts with the best (task, alpha) so
+  // far, re-selected as observations come; the task is fixed at T_obs and
+  // alpha^ keeps being re-estimated until alphaUpdateSeconds. Every change
+  // restarts from the new prior and re-conditions the stored observations
+  // (newest first): whatever the path, the posterior must equal the dense
+  // batch conditioning of the final (task, alpha)'s prior on all of them.
+  std::mt19937 rng(77);
+  int provisional = 0, finalCorrect = 0, restarts = 0;
+  const int trials = 40;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int k = trial % Sizes::kTasks;
+    const int a = int(rng() % unsigned(set->alphaCount[k]));
+    const double duration = set->alphas[k][a] * set->meanDuration[k];
+    const W w = test::sampleWeights<Sizes>(*set, k, rng);
+    ASSERT_EQ(engine->init(*set, extendedSettings()), Status::kOk);
+    int i = 0;
+    bool early = false;
+    for (; i * kDt < kStill + 1.6; ++i) {
+      ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+      if (engine->mode() == Mode::kPredicting && !engine->taskFinal()) {
+        early = true;
+        EXPECT_LT(i * kDt - engine->motionStart(), 1.0 + 1e-9);  // before T_obs
+        ASSERT_EQ(engine->query(i * kDt + 0.5, kDt, *pred), Status::kOk);
+        EXPECT_TRUE(pred->predicted);
+      }
+    }
+    provisional += early;
+    ASSERT_EQ(engine->mode(), Mode::kPredicting) << "trial " << trial;
+    ASSERT_TRUE(engine->taskFinal());
+    EXPECT_EQ(engine->counters().recognised, 1u);
+    finalCorrect += engine->task() == k;
+    restarts += int(engine->counters().reselections);
+    ASSERT_EQ(engine->backlog(), 0);
+    const int first = int(std::lround(engine->motionStart() / kDt));
+    expectBatchPosterior(*set, *engine, engine->task(), first, i - 1, [&](int r) { return at(w, r, duration); },
+                         extendedSettings().observationStd(0) * extendedSettings().observationStd(0));
+  }
+  std::printf("[engine] early prediction in %d of %d motions, final task right in %d, %d restarts in all\n", provisional, trials,
+              finalCorrect, restarts);
+  EXPECT_EQ(provisional, trials);
+  EXPECT_GE(finalCorrect, trials - 1);
+  EXPECT_GT(restarts, 0) << "no re-selection happened: the restart path was not exercised";
+}
+
+TEST_F(Fixture, WithoutEarlyPredictionNothingIsPredictedBeforeTobs) {
+  std::mt19937 rng(78);
+  const int k = 1;
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  for (int i = 0; i * kDt < kStill + 0.99; ++i) {
+    ASSERT_EQ(engine->observe(i * kDt, at(w, i, set->meanDuration[k])), Status::kOk);
+    EXPECT_NE(engine->mode(), Mode::kPredicting) << i;
+  }
+}
+
+TEST_F(Fixture, WindowedOnsetIgnoresSensorNoiseThatTriggersPerSampleSpeed) {
+  // 0.3 mm of white noise per coordinate at 50 Hz: per-sample speeds reach
+  // ~4 cm/s, over a 0.1 s window only ~1 cm/s, below the 2 cm/s onset.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.0003);
+  auto run = [&](double window) {
+    E::Settings s = syntheticSettings();
+    s.onsetWindowSeconds = window;
+    EXPECT_EQ(engine->init(*set, s), Status::kOk);
+    const E::Vector rest = E::Vector::Constant(0.1);
+    for (int i = 0; i < 1500; ++i) {  // 30 s at rest
+      E::Vector y = rest;
+      for (int n = 0; n < Sizes::kTrajectories; ++n) y(n) += noise(rng);
+      EXPECT_EQ(engine->observe(i * kDt, y), Status::kOk);
+    }
+    return engine->counters().motions;
+  };
+  EXPECT_GT(run(0.0), 0u) << "the noise is too weak to show anything";
+  EXPECT_EQ(run(0.1), 0u);
+  // A real motion still starts, at the window's start (the trainer's rule).
+  E::Settings s = syntheticSettings();
+  s.onsetWindowSeconds = 0.1;
+  ASSERT_EQ(engine->init(*set, s), Status::kOk);
+  const W w = test::sampleWeights<Sizes>(*set, 0, rng);
+  int onsetRow = -1;
+  for (int i = 0; i * kDt < kStill + 1.5; ++i) {
+    ASSERT_EQ(engine->observe(i * kDt, at(w, i, set->meanDuration[0])), Status::kOk);
+    if (onsetRow < 0 && engine->mode() != Mode::kIdle) onsetRow = i;
+  }
+  ASSERT_GE(onsetRow, 0);
+  EXPECT_EQ(engine->counters().motions, 1u);
+  // t0 is the newest observation at least 0.1 s before the detecting one.
+  EXPECT_NEAR(engine->motionStart(), (onsetRow - 5) * kDt, 1e-9);
+  EXPECT_GE(engine->motionStart(), kStill - 1e-9 - 5 * kDt);
+}
+
+TEST_F(Fixture, PosteriorDivergenceFollowsTheConditionedPrediction) {
+  std::mt19937 rng(12);
+  const int k = 2;
+  const double duration = set->meanDuration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  E::Settings s = extendedSettings();
+  s.alphaUpdateSeconds = 0.0;
+  ASSERT_EQ(engine->init(*set, s), Status::kOk);
+  int i = 0;
+  for (; i * kDt < kStill + 1.3; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  ASSERT_EQ(engine->mode(), Mode::kPredicting);
+  ASSERT_TRUE(engine->taskFinal());
+  // The conditioned mean and std of hand coordinate 1 at the next observation.
+  const double phase = (i * kDt - engine->motionStart()) / engine->motionDuration();
+  Eigen::Matrix<double, Sizes::kBasis, 1> b;
+  evaluateBasis(phase, set->basisWidth, b);
+  const double mean = engine->conditionedMeans().col(1).dot(b);
+  const double sd = std::sqrt(b.dot(engine->conditionedCovariance(1) * b));
+  E::Vector y = at(w, i, duration);
+  y(1) = mean + sd + 0.04;  // inside std + 5 cm: still predicting
+  ASSERT_EQ(engine->observe(i * kDt, y), Status::kOk);
+  EXPECT_EQ(engine->mode(), Mode::kPredicting);
+  ++i;
+  evaluateBasis((i * kDt - engine->motionStart()) / engine->motionDuration(), set->basisWidth, b);
+  y = at(w, i, duration);
+  y(1) = engine->conditionedMeans().col(1).dot(b) + std::sqrt(b.dot(engine->conditionedCovariance(1) * b)) + 0.06;
+  ASSERT_EQ(engine->observe(i * kDt, y), Status::kOk);
+  EXPECT_EQ(engine->mode(), Mode::kDelayed);
+  EXPECT_EQ(engine->counters().fallbacks, 1u);
+}
+
 TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
   std::mt19937 rng(21);
   const int k = 4;
@@ -218,6 +388,11 @@ TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
   const W w = test::sampleWeights<Sizes>(*set, k, rng);
   std::vector<E::Vector> ys;  // prepared before counting
   for (int i = 0; i * kDt < kStill + duration + 1.5; ++i) ys.push_back(at(w, i, duration));
+  // ... with the controller's extensions (early prediction, restarts, windowed onset)
+  E::Settings s = extendedSettings();
+  s.onsetWindowSeconds = 0.1;
+  s.catchUpPerObservation = 8;
+  ASSERT_EQ(engine->init(*set, s), Status::kOk);
   prescient::test::CountingScope scope;
   Eigen::internal::set_is_malloc_allowed(false);
   bool sawPredicting = false, sawIdleAfter = false;

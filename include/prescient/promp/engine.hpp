@@ -7,6 +7,7 @@
 // Bounded work per observe() (K tasks, N trajectories, m basis, A = |S_alpha|):
 //   always:      K basis evaluations + K N m multiply-adds            (S17 distance)
 //   recognising: + K A basis evaluations + K A N m multiply-adds       (S18 distances)
+//                (also while predicting, as long as the task or alpha^ may change)
 //   at recognition (once): + N m^2 copies, then as predicting
 //   predicting:  + (1 + catchUpPerObservation) x (1 basis + N x 4 m^2)  (S19-S23)
 //                + 1 basis + 6 m for the divergence test                  (S29)
@@ -42,6 +43,7 @@ class Engine {
 
   struct Settings {
     double onsetSpeed = 0.10;          ///< hand speed (m/s) whose first crossing starts a motion
+    double onsetWindowSeconds = 0.0;   ///< speeds are displacements over this window (the trainer's onset_window); 0: since the previous observation
     double endSpeed = 0.05;            ///< hand speed (m/s) below which the hand counts as still
     double endStillSeconds = 0.5;      ///< still this long (and phase >= 1 when predicting) ends the motion
     double recognitionSeconds = 1.0;   ///< T_obs of S17/S18: observations up to t* = this, about n_obs
@@ -49,6 +51,15 @@ class Engine {
     double fallbackMargin = 0.05;      ///< S29: Delta sigma = learned std + this margin (m)
     int catchUpPerObservation = 8;     ///< stored observations conditioned per observe() after recognition
     Vector observationStd = Vector::Constant(0.02);  ///< sqrt(Sigma*_y) per trajectory (S20); 2 cm: best of 2 mm-5 cm on the PutasideBox leave-one-out
+    // Extensions of the paper's single recognition at T_obs. The defaults are
+    // the paper's method; controller::defaultPrompSettings() turns them on.
+    double earlySeconds = -1.0;          ///< >= 0: predict from this t* on with the provisional best (task, alpha), re-selected at every observation until recognitionSeconds fixes the task; < 0: off
+    double earlyMinDisplacement = 0.01;  ///< ... once some hand is this far (m) from where it was at the onset
+    double alphaUpdateSeconds = 0.0;     ///< after recognition alpha^ is re-estimated (S18 on the growing window) until this t*; 0: never
+    double switchHysteresis = 0.05;      ///< a new task or alpha must beat the current one's distance by this fraction
+    bool normalisedDistance = false;     ///< S17/S18 residuals in units of the learned per-phase std + observationStd, not raw units of y
+    bool jointAlpha = false;             ///< (task, alpha) = argmin of the S18 distances over both, not the task by S17 first
+    bool posteriorDivergence = false;    ///< S29 against the conditioned prediction (its std) instead of the learned prior
   };
 
   struct Prediction {
@@ -70,6 +81,7 @@ class Engine {
     std::uint32_t recognised = 0;
     std::uint32_t unrecognised = 0;  ///< motions with no task close enough (stayed delayed)
     std::uint32_t fallbacks = 0;     ///< S29 divergences
+    std::uint32_t reselections = 0;  ///< provisional task or alpha^ changed (conditioning restarted)
   };
 
   /// Binds the tables (which must outlive the engine) and the settings; resets the state.
@@ -85,6 +97,8 @@ class Engine {
     hasLast_ = false;
     lastTime_ = 0.0;
     lastY_.setZero();
+    recentHead_ = -1;
+    recentCount_ = 0;
     initialised_ = true;
     return Status::kOk;
   }
@@ -104,33 +118,52 @@ class Engine {
       hasLast_ = true;
       lastTime_ = operatorTime;
       lastY_ = y;
+      remember(operatorTime, y);
       return Status::kOk;
     }
     const double dt = operatorTime - lastTime_;
-    const double speed = handSpeed(y) / dt;
+    int from = -1;  // recent observation the speed is measured from
+    const double speed = windowSpeed(operatorTime, y, from);
     switch (mode_) {
       case Mode::kIdle:
-        if (speed > settings_.onsetSpeed) startMotion(operatorTime, y);  // onset: t0 = previous sample
+        if (from >= 0 && speed > settings_.onsetSpeed) startMotion(operatorTime, y, from);  // onset: t0 = the window's start
         break;
       case Mode::kRecognising: {
         const double tStar = operatorTime - t0_;
         push(tStar, y);
+        const bool still = updateStill(speed, dt);
         if (tStar >= settings_.recognitionSeconds || obsCount_ == O) {
           recognise();
-        } else if (updateStill(speed, dt)) {
+        } else if (settings_.earlySeconds >= 0.0 && tStar >= settings_.earlySeconds && moved(y)) {
+          if (reselect(true)) {  // provisional (task, alpha): predicting before T_obs
+            mode_ = Mode::kPredicting;
+            catchUp();
+          }
+        } else if (still) {
           mode_ = Mode::kIdle;
         }
         break;
       }
       case Mode::kPredicting: {
         const double tStar = operatorTime - t0_;
-        accumulateDistance(tStar, y);  // keep the S17 distance running
-        if (diverged(tStar, y)) {      // (S29)
+        // Observations are stored while the task or alpha^ may still change
+        // (a change re-conditions them all); afterwards only S17 runs on.
+        const bool updating = obsCount_ < O && (!final_ || tStar < settings_.alphaUpdateSeconds);
+        if (updating) push(tStar, y);
+        else accumulateDistance(tStar, y);  // keep the S17 distance running
+        if (final_ && diverged(tStar, y)) {  // (S29)
           ++counters_.fallbacks;
           mode_ = Mode::kDelayed;
           break;
         }
-        condition(tStar, y);
+        bool restarted = false;
+        if (!final_ && (tStar >= settings_.recognitionSeconds || obsCount_ == O)) {
+          restarted = recognise();
+          if (mode_ != Mode::kPredicting) break;
+        } else if (updating) {
+          restarted = reselect(!final_);
+        }
+        if (!restarted) condition(tStar, y);  // a restart re-conditions every stored observation, this one included
         catchUp();
         if (updateStill(speed, dt) && tStar >= duration_) mode_ = Mode::kIdle;
         break;
@@ -141,6 +174,7 @@ class Engine {
     }
     lastTime_ = operatorTime;
     lastY_ = y;
+    remember(operatorTime, y);
     return Status::kOk;
   }
 
@@ -212,7 +246,9 @@ class Engine {
   double motionDuration() const noexcept { return duration_; }
   double lastObservationTime() const noexcept { return lastTime_; }
   /// Stored observations not yet conditioned after recognition.
-  int backlog() const noexcept { return mode_ == Mode::kPredicting ? obsCount_ - backlogNext_ : 0; }
+  int backlog() const noexcept { return mode_ == Mode::kPredicting ? pendingNext_ + 1 : 0; }
+  /// True once the task is fixed (T_obs reached); false while an early prediction's task is provisional.
+  bool taskFinal() const noexcept { return final_; }
   const Means& conditionedMeans() const noexcept { return muHat_; }
   const Covariance& conditionedCovariance(int n) const noexcept { return sigmaHat_[n]; }
   const Counters& counters() const noexcept { return counters_; }
@@ -238,12 +274,16 @@ class Engine {
   static bool validSettings(const Settings& s) noexcept {
     return s.onsetSpeed > 0.0 && s.endSpeed >= 0.0 && s.endStillSeconds >= 0.0 && s.recognitionSeconds > 0.0 &&
            s.maxMeanDistance > 0.0 && s.fallbackMargin >= 0.0 && s.catchUpPerObservation >= 0 &&
-           s.observationStd.allFinite() && (s.observationStd.array() > 0.0).all();
+           s.observationStd.allFinite() && (s.observationStd.array() > 0.0).all() && std::isfinite(s.earlySeconds) &&
+           s.onsetWindowSeconds >= 0.0 && s.onsetWindowSeconds <= 10.0 &&
+           s.earlyMinDisplacement >= 0.0 && s.alphaUpdateSeconds >= 0.0 && s.switchHysteresis >= 0.0 &&
+           s.switchHysteresis < 1.0;
   }
 
   void resetMotion() noexcept {
     obsCount_ = 0;
-    backlogNext_ = 0;
+    pendingNext_ = -1;
+    final_ = false;
     distanceSamples_ = 0;
     for (int k = 0; k < K; ++k) {
       distance_[k] = 0.0;
@@ -256,20 +296,48 @@ class Engine {
     stillTime_ = 0.0;
   }
 
-  /// Hand displacement since the last observation: the largest over the hands
-  /// (all trajectories when the set names no hand).
-  double handSpeed(const Vector& y) const noexcept {
-    if (set_->handCount == 0) return (y - lastY_).norm();
+  /// Hand displacement from `from` to y: the largest over the hands (all
+  /// trajectories when the set names no hand).
+  template <class F>
+  double handDisplacement(const Vector& y, const Eigen::MatrixBase<F>& from) const noexcept {
+    if (set_->handCount == 0) return (y - from).norm();
     double best = 0.0;
     for (int h = 0; h < set_->handCount; ++h) {
       double s2 = 0.0;
       for (int i = 0; i < 3; ++i) {
         const int d = set_->handDims[3 * h + i];
-        s2 += (y(d) - lastY_(d)) * (y(d) - lastY_(d));
+        s2 += (y(d) - from(d)) * (y(d) - from(d));
       }
       if (s2 > best) best = s2;
     }
     return std::sqrt(best);
+  }
+
+  /// Ring of the last kRecent accepted observations (for the windowed speed
+  /// and to hand a motion its observations from the window's start).
+  void remember(double t, const Vector& y) noexcept {
+    recentHead_ = (recentHead_ + 1) % kRecent;
+    recentT_[recentHead_] = t;
+    recentY_.col(recentHead_) = y;
+    if (recentCount_ < kRecent) ++recentCount_;
+  }
+  /// Ring slot of the i-th newest remembered observation (0: the newest).
+  int recentSlot(int i) const noexcept { return (recentHead_ - i + kRecent) % kRecent; }
+
+  /// Hand speed at (t, y) over the newest remembered observation at least
+  /// onsetWindowSeconds older (the previous one when the window is 0); `from`
+  /// gets its age index (-1 and speed 0 when none is old enough yet).
+  double windowSpeed(double t, const Vector& y, int& from) const noexcept {
+    from = -1;
+    for (int i = 0; i < recentCount_; ++i) {
+      const int slot = recentSlot(i);
+      const double age = t - recentT_[slot];
+      if (age >= settings_.onsetWindowSeconds && age > 0.0) {
+        from = i;
+        return handDisplacement(y, recentY_.col(slot)) / age;
+      }
+    }
+    return 0.0;
   }
 
   bool updateStill(double speed, double dt) noexcept {
@@ -277,12 +345,15 @@ class Engine {
     return stillTime_ >= settings_.endStillSeconds;
   }
 
-  void startMotion(double time, const Vector& y) noexcept {
+  /// Onset at (time, y), measured from the remembered observation `from`
+  /// (age index): t0 is that observation's time, and it and every newer one
+  /// are the motion's first observations.
+  void startMotion(double time, const Vector& y, int from) noexcept {
     resetMotion();
     ++counters_.motions;
-    t0_ = lastTime_;
+    t0_ = recentT_[recentSlot(from)];
     mode_ = Mode::kRecognising;
-    push(0.0, lastY_);
+    for (int i = from; i >= 0; --i) push(recentT_[recentSlot(i)] - t0_, recentY_.col(recentSlot(i)));
     push(time - t0_, y);
   }
 
@@ -295,55 +366,129 @@ class Engine {
       ++obsCount_;
     }
     accumulateDistance(tStar, y);
-    for (int k = 0; k < K; ++k) {
-      const TaskMeans mu(&set_->meanWeights[k][0][0]);
-      for (int a = 0; a < set_->alphaCount[k]; ++a) {
-        evaluateBasis(tStar / (set_->alphas[k][a] * set_->meanDuration[k]), set_->basisWidth, phi_);
-        pred_.noalias() = mu * phi_;
-        alphaDistance_[k][a] += (y - pred_).cwiseAbs().sum();  // (S18)
-      }
-    }
+    for (int k = 0; k < K; ++k)
+      for (int a = 0; a < set_->alphaCount[k]; ++a)
+        alphaDistance_[k][a] += residual(k, tStar / (set_->alphas[k][a] * set_->meanDuration[k]), y);  // (S18)
   }
 
   void accumulateDistance(double tStar, const Vector& y) noexcept {
-    for (int k = 0; k < K; ++k) {
-      evaluateBasis(tStar / set_->meanDuration[k], set_->basisWidth, phi_);
-      const TaskMeans mu(&set_->meanWeights[k][0][0]);
-      pred_.noalias() = mu * phi_;
-      distance_[k] += (y - pred_).cwiseAbs().sum();  // (S17)
-    }
+    for (int k = 0; k < K; ++k) distance_[k] += residual(k, tStar / set_->meanDuration[k], y);  // (S17)
     ++distanceSamples_;
   }
 
-  void recognise() noexcept {
-    int best = 0;
-    for (int k = 1; k < K; ++k)
-      if (distance_[k] < distance_[best]) best = k;  // (S17) k^ = argmin_k
+  /// |y - Phi(v) mu_k| summed over the trajectories; with normalisedDistance
+  /// each term is divided by the learned std at phase v plus observationStd.
+  double residual(int k, double v, const Vector& y) noexcept {
+    evaluateBasis(v, set_->basisWidth, phi_);
+    const TaskMeans mu(&set_->meanWeights[k][0][0]);
+    pred_.noalias() = mu * phi_;
+    if (!settings_.normalisedDistance) return (y - pred_).cwiseAbs().sum();
+    const double x = (v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v)) * double(S - 1);
+    int j = int(x);
+    if (j > S - 2) j = S - 2;
+    const double f = x - double(j);
+    double sum = 0.0;
+    for (int n = 0; n < N; ++n) {
+      const double* sd = set_->phaseStd[k][n];
+      sum += std::abs(y(n) - pred_(n)) / ((1.0 - f) * sd[j] + f * sd[j + 1] + settings_.observationStd(n));
+    }
+    return sum;
+  }
+
+  /// Some hand is at least earlyMinDisplacement from where it was at the onset.
+  bool moved(const Vector& y) const noexcept {
+    const double limit2 = settings_.earlyMinDisplacement * settings_.earlyMinDisplacement;
+    if (set_->handCount == 0) return (y - obsY_.col(0)).squaredNorm() >= limit2;
+    for (int h = 0; h < set_->handCount; ++h) {
+      double s2 = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        const int d = set_->handDims[3 * h + i];
+        s2 += (y(d) - obsY_(d, 0)) * (y(d) - obsY_(d, 0));
+      }
+      if (s2 >= limit2) return true;
+    }
+    return false;
+  }
+
+  /// (S17) + (S18) on the distances so far: the best task (when `task` is
+  /// false, the current one) and its alpha.
+  void bestPair(bool task, int& bk, int& ba) const noexcept {
+    bk = task ? 0 : task_;
+    ba = 0;
+    if (task && settings_.jointAlpha) {
+      for (int k = 0; k < K; ++k)
+        for (int a = 0; a < set_->alphaCount[k]; ++a)
+          if (alphaDistance_[k][a] < alphaDistance_[bk][ba]) bk = k, ba = a;
+      return;
+    }
+    if (task)
+      for (int k = 0; k < K; ++k)
+        if (distance_[k] < distance_[bk]) bk = k;  // (S17) k^ = argmin_k
+    for (int a = 0; a < set_->alphaCount[bk]; ++a)
+      if (alphaDistance_[bk][a] < alphaDistance_[bk][ba]) ba = a;  // (S18) alpha^ = argmin
+  }
+
+  double taskDistance(int k, int a) const noexcept {
+    if (k < 0 || k >= K || a < 0 || a >= A) return 0.0;  // (never: k, a come from bestPair; keeps GCC's bounds analysis quiet for K = 1)
+    return settings_.jointAlpha ? alphaDistance_[k][a] : distance_[k];
+  }
+
+  /// Re-selects (task, alpha) with hysteresis; on a change restarts the
+  /// conditioning from the new prior. Returns true when it restarted. A
+  /// candidate farther than maxMeanDistance is never adopted.
+  bool reselect(bool task) noexcept {
+    int k, a;
+    bestPair(task, k, a);
+    if (meanDistance(k) > settings_.maxMeanDistance) return false;
+    if (task_ >= 0) {
+      const double keep = 1.0 - settings_.switchHysteresis;
+      if (k == task_ && a == alphaIndex_) return false;
+      if (k != task_ && !(taskDistance(k, a) < keep * taskDistance(task_, alphaIndex_))) return false;
+      if (k == task_ && !(alphaDistance_[k][a] < keep * alphaDistance_[k][alphaIndex_])) return false;
+      ++counters_.reselections;
+    }
+    adopt(k, a);
+    return true;
+  }
+
+  /// Prior of (task k, alpha index a); every stored observation pending (catchUp()).
+  void adopt(int k, int a) noexcept {
+    task_ = k;
+    alphaIndex_ = a;
+    alpha_ = set_->alphas[k][a];
+    duration_ = alpha_ * set_->meanDuration[k];
+    for (int n = 0; n < N; ++n) {
+      muHat_.col(n) = Eigen::Map<const Weights>(&set_->meanWeights[k][n][0]);
+      sigmaHat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->covWeights[k][n][0]);
+    }
+    pendingNext_ = obsCount_ - 1;
+  }
+
+  /// Recognition at T_obs (S17, S18): fixes the task. Returns true when the
+  /// conditioning restarted (a new task or alpha).
+  bool recognise() noexcept {
+    int best, bestA;
+    bestPair(true, best, bestA);
     if (meanDistance(best) > settings_.maxMeanDistance) {
       ++counters_.unrecognised;
       mode_ = Mode::kDelayed;  // no task close enough: stay delayed
-      return;
+      return false;
     }
-    task_ = best;
-    int bestA = 0;
-    for (int a = 1; a < set_->alphaCount[best]; ++a)
-      if (alphaDistance_[best][a] < alphaDistance_[best][bestA]) bestA = a;  // (S18) alpha^ = argmin
-    alphaIndex_ = bestA;
-    alpha_ = set_->alphas[best][bestA];
-    duration_ = alpha_ * set_->meanDuration[best];
-    for (int n = 0; n < N; ++n) {
-      muHat_.col(n) = Eigen::Map<const Weights>(&set_->meanWeights[best][n][0]);
-      sigmaHat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->covWeights[best][n][0]);
-    }
-    backlogNext_ = 0;
+    const bool restart = best != task_ || bestA != alphaIndex_;
+    if (restart) adopt(best, bestA);
+    final_ = true;
     ++counters_.recognised;
     mode_ = Mode::kPredicting;
-    catchUp();
+    if (restart) catchUp();
+    return restart;
   }
 
+  /// Conditions up to catchUpPerObservation pending stored observations, the
+  /// newest first (the Gaussian updates commute, so the order only changes
+  /// which ones count while the backlog lasts: the recent ones matter most).
   void catchUp() noexcept {
-    for (int i = 0; i < settings_.catchUpPerObservation && backlogNext_ < obsCount_; ++i, ++backlogNext_)
-      condition(obsT_[backlogNext_], obsY_.col(backlogNext_));
+    for (int i = 0; i < settings_.catchUpPerObservation && pendingNext_ >= 0; ++i, --pendingNext_)
+      condition(obsT_[pendingNext_], obsY_.col(pendingNext_));
   }
 
   /// (S19)-(S23) on all N trajectories at t* (phase t*/(alpha^ T)).
@@ -364,11 +509,21 @@ class Engine {
     if (ok) ++counters_.conditioned;
   }
 
-  /// (S29) |y - Phi mu_w| > learned std + margin on any hand coordinate.
+  /// (S29) |y - Phi mu_w| > learned std + margin on any hand coordinate; with
+  /// posteriorDivergence against the conditioned mean and its std instead.
   bool diverged(double tStar, const Vector& y) noexcept {
     double v = tStar / duration_;
     if (v > 1.0) v = 1.0;
     evaluateBasis(v, set_->basisWidth, phi_);
+    if (settings_.posteriorDivergence) {
+      for (int i = 0; i < 3 * set_->handCount; ++i) {
+        const int d = set_->handDims[i];
+        s_.noalias() = sigmaHat_[d] * phi_;
+        const double std = std::sqrt(phi_.dot(s_) > 0.0 ? phi_.dot(s_) : 0.0);
+        if (std::abs(y(d) - muHat_.col(d).dot(phi_)) > std + settings_.fallbackMargin) return true;
+      }
+      return false;
+    }
     const double x = v * double(S - 1);
     int j = int(x);
     if (j > S - 2) j = S - 2;
@@ -393,13 +548,19 @@ class Engine {
   bool hasLast_ = false;
   double lastTime_ = 0.0;
   Vector lastY_ = Vector::Zero();
+  static constexpr int kRecent = 32;  ///< remembered observations: covers onsetWindowSeconds up to 32 observation periods
+  double recentT_[kRecent] = {};
+  Eigen::Matrix<double, N, kRecent> recentY_ = Eigen::Matrix<double, N, kRecent>::Zero();
+  int recentHead_ = -1;
+  int recentCount_ = 0;
   double t0_ = 0.0;
   double stillTime_ = 0.0;
 
   Eigen::Matrix<double, N, O> obsY_ = Eigen::Matrix<double, N, O>::Zero();
   double obsT_[O] = {};
   int obsCount_ = 0;
-  int backlogNext_ = 0;
+  int pendingNext_ = -1;  ///< stored observations [0, pendingNext_] still to condition (newest first)
+  bool final_ = false;    ///< task fixed (T_obs reached)
 
   double distance_[K] = {};
   double alphaDistance_[K][A] = {};
