@@ -305,7 +305,7 @@ void writeDatasets(const std::string& out, const std::vector<std::pair<DemoInfo,
   for (const auto& [dataset, tasks] : train) {
     std::string spec = "# ProMP training spec of the '" + dataset + "' dataset (written by prescient-hil datasets).\n";
     spec += "set " + dataset + "\nsample_rate_hz 100\nbasis 25\nbasis_width default\nridge 1e-12\ncov_floor 1e-6\nstd_samples 101\n";
-    spec += "max_observations 200\nhorizon 100\nonset_speed 0.02\nheader 1\n";
+    spec += "max_observations 200\nhorizon 100\nonset_speed 0.02\nonset_window 0.1\nalpha_grid 10 0.1\nheader 1\n";
     for (int c = 0; c < kChannels; ++c)
       spec += std::string("trajectory ") + kChannelTable[c].name + " " + std::to_string(1 + c) + " " + kChannelTable[c].unit + "\n";
     spec += "hand l_hand_x l_hand_y l_hand_z\nhand r_hand_x r_hand_y r_hand_z\n";

@@ -102,7 +102,7 @@ FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std
   typename Engine::Prediction* pred = &predRef;
   (void)set;
       const Eigen::MatrixXd y = pt::selectTrajectories(test, spec);
-      const pt::MotionRange mr = pt::motionRange(y, spec.handDims, rate, spec.onsetSpeed, test.name);
+      const pt::MotionRange mr = pt::motionRange(y, spec.handDims, rate, spec.onsetSpeed, test.name, spec.onsetWindow);
       const double t0 = mr.first / rate;
       const double duration = (mr.last - mr.first) / rate;
       FoldResult fr;
@@ -153,7 +153,8 @@ FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std
           fr.recognitionTime = t - engine->motionStart();
         }
         const double tStar = t - t0;
-        if (stage == 1 && engine->mode() != promp::Mode::kRecognising && r > mr.first) {
+        // Snapshot at recognition (T_obs: the task is fixed, or none was close enough).
+        if (stage == 1 && engine->counters().recognised + engine->counters().unrecognised > 0) {
           fr.rms[1] = rmsOver(engineAt);
           stage = 2;
         }

@@ -40,6 +40,7 @@ int run(const std::vector<std::string>& args) {
   pe::pt::Spec s = pe::pt::parseSpec(spec);
   if (covFloor > 0.0) s.covFloor = covFloor;
   settings.onsetSpeed = s.onsetSpeed;
+  settings.onsetWindowSeconds = s.onsetWindow;
   settings.catchUpPerObservation = gen::kMaxObservations;  // condition the whole window at recognition
   const auto loaded = pe::pt::loadDemos(s, dataRoot);
   // The tables measure the ProMP itself, so the S29 fall-back (which replaces

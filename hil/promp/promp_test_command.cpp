@@ -25,6 +25,7 @@ pe::Report evaluate(const pe::pt::Spec& spec, const std::vector<pe::pt::LoadedTa
   if (obs_std > 0) settings.observationStd.setConstant(obs_std);
   if (recognition_seconds > 0) settings.recognitionSeconds = recognition_seconds;
   settings.onsetSpeed = spec.onsetSpeed;
+  settings.onsetWindowSeconds = spec.onsetWindow;
   settings.catchUpPerObservation = Sizes::kMaxObservations;
   settings.fallbackMargin = 1e9;  // the tables measure the ProMP itself
   return pe::runTestSplit<Sizes>(spec, train, test, settings, spec.handDims);

@@ -56,11 +56,24 @@ class Controller {
   static constexpr int kMaxPacketsPerTick = 32;
   using PacketT = link::Packet<kChannels>;
 
-  /// Engine settings matching the trainer's spec of the datasets (onset at 2 cm/s).
+  /// Engine settings matching the trainer's spec of the datasets (onset at
+  /// 2 cm/s over 0.1 s), with the extensions of the paper's recognition that
+  /// the HIL replay measured to help on every dataset (README, "Prediction"):
+  /// early provisional prediction, alpha^ re-estimated on the growing window,
+  /// std-normalised S17/S18 distances with (task, alpha) chosen together, and
+  /// S29 against the conditioned prediction.
   static typename Engine::Settings defaultPrompSettings() noexcept {
     typename Engine::Settings p;
     p.onsetSpeed = 0.02;
+    p.onsetWindowSeconds = 0.1;
     p.endSpeed = 0.01;
+    p.earlySeconds = 0.1;
+    p.earlyMinDisplacement = 0.01;
+    p.alphaUpdateSeconds = 3.0;
+    p.normalisedDistance = true;
+    p.maxMeanDistance = 3.0;  // mean residual per sample and trajectory, in learned std (+ observation std)
+    p.jointAlpha = true;
+    p.posteriorDivergence = true;
     return p;
   }
 
@@ -70,7 +83,7 @@ class Controller {
     bool estimate_tau_b = false;  // else tau_b = running median of tau_f (tau_b = tau_f,D)
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
-    int max_blend_ticks = 300;    // cap of the S28 blend length (3 s)
+    int max_blend_ticks = 50;     // cap of the S28 blend length (0.5 s: the replay's best of 0.5-3 s)
     link::ReceiverSettings receiver{};
     typename Engine::Settings promp = defaultPrompSettings();
     ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
