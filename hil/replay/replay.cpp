@@ -41,6 +41,8 @@ struct Run {
   int fallbacks = 0, held = 0;
   double min_distance = 1e9;
   double fallback_time = -1;
+  double settled_time = -1;  // robot time the blend back after the first fall-back ended
+  double onset_time = -1;    // robot time the engine first detected the motion's onset
 };
 
 template <class Sizes>
@@ -49,6 +51,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   using C = Controller<Sizes>;
   auto ctl = std::make_unique<C>();
   const typename C::Settings s = replaySettings<Sizes>(dm, compensation);
+
   // The robot starts where the demonstration's IK started (its first posture).
   if (ctl->init(set, s, kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : ik::homePosture()) != Status::kOk) {
     throw codegen::CodegenError(demo.name + ": controller init failed");
@@ -96,11 +99,13 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     run.executed.push_back(channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of));
     if (out.ik_status != ik::Status::kOk) ++run.held;
     run.min_distance = std::min(run.min_distance, out.min_distance);
-    if (out.task >= 0 && run.recognised.empty()) run.recognised = names[out.task];
+    if (out.task >= 0 && run.recognised.empty() && ctl->engine().taskFinal()) run.recognised = names[out.task];
+    if (run.onset_time < 0 && ctl->engine().mode() != promp::Mode::kIdle) run.onset_time = now;
     if (ctl->prompCounters().fallbacks > fallbacks_before) {
       fallbacks_before = ctl->prompCounters().fallbacks;
       if (run.fallback_time < 0) run.fallback_time = now;
     }
+    if (run.fallback_time >= 0 && run.settled_time < 0 && out.mode == Mode::kDelayed) run.settled_time = now;
     if (stats && compensation) {
       stats->tick_us.push_back(out.times.total_us);
       const double st[5] = {out.times.link_us, out.times.promp_us, out.times.blend_us, out.times.ik_us, out.times.total_us};
@@ -172,6 +177,14 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     r.rms_nocomp = rmsOver(demo, none.reference, o.delay.tau_b);
     r.rms_exec_comp = rmsOver(demo, comp.executed, o.delay.tau_b);
     r.rms_exec_nocomp = rmsOver(demo, none.executed, o.delay.tau_b);
+    {  // the causal floor: delayed until the robot detects the onset, then the operator's own future
+      std::vector<ChannelVector> perfect(none.reference.size());
+      for (std::size_t j = 0; j < perfect.size(); ++j) {
+        const double now = static_cast<double>(j) * kTick;
+        perfect[j] = comp.onset_time >= 0 && now >= comp.onset_time ? operatorAt(demo, now + o.delay.tau_b) : none.reference[j];
+      }
+      r.rms_floor = rmsOver(demo, perfect, o.delay.tau_b);
+    }
     r.recognised = comp.recognised;
     r.fallbacks = comp.fallbacks;
     r.held_ticks = comp.held;
@@ -183,6 +196,12 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
       const double from = comp.fallback_time + o.delay.tau_b;
       r.tail_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.tau_b, from));
       r.tail_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.tau_b, from));
+      r.settled_time = comp.settled_time;
+      if (comp.settled_time >= 0) {
+        const double settled = comp.settled_time + o.delay.tau_b;
+        r.settled_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.tau_b, settled));
+        r.settled_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.tau_b, settled));
+      }
     }
     if (trace && k == o.trace_index) {
       for (std::size_t i = 0; i < demo.time.size(); ++i) {
@@ -275,7 +294,9 @@ std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::stri
     while (std::getline(ss, x, ',')) f.push_back(x);
     if (f.size() < 7 || f[0] != dataset || f[1] != split) continue;
     DemoInfo info{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])};
-    out.push_back({info, readDemo(dir + "/" + info.file)});
+    Demonstration d = readDemo(dir + "/" + info.file);
+    d.name = info.file;  // relative: the motion's network seed must not depend on where the datasets are
+    out.push_back({info, std::move(d)});
   }
   if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
   return out;
@@ -294,7 +315,9 @@ std::vector<double> packetTimes(const Demonstration& d) {
 }
 
 unsigned long long motionSeed(const DelayModel& dm, const std::string& motion_name) {
-  return dm.seed ^ std::hash<std::string>{}(motion_name);
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a: the same on every platform and standard library
+  for (const unsigned char c : motion_name) h = (h ^ c) * 1099511628211ull;
+  return dm.seed ^ h;
 }
 
 DatagramFate drawDatagramFate(Rng& rng, const DelayModel& dm) {
@@ -324,6 +347,15 @@ Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports) {
     none += r.rms_nocomp.segment<3>(kRHandX);
   }
   return comp.cwiseQuotient(none);
+}
+
+Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports) {
+  Eigen::Vector3d floor = Eigen::Vector3d::Zero(), none = Eigen::Vector3d::Zero();
+  for (const auto& r : reports) {
+    floor += r.rms_floor.segment<3>(kRHandX);
+    none += r.rms_nocomp.segment<3>(kRHandX);
+  }
+  return floor.cwiseQuotient(none);
 }
 
 namespace {
@@ -390,6 +422,11 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
   std::snprintf(line, sizeof line, "right hand RMS ratio compensated / uncompensated (mean over motions): x %.3f  y %.3f  z %.3f\n",
                 ratio.x(), ratio.y(), ratio.z());
   o << line;
+  const Eigen::Vector3d floor = handFloorRatio(reports);
+  std::snprintf(line, sizeof line,
+                "causal floor of that ratio (a perfect predictor from the onset the robot detects): x %.3f  y %.3f  z %.3f\n", floor.x(),
+                floor.y(), floor.z());
+  o << line;
   return o.str();
 }
 
@@ -408,6 +445,26 @@ std::string reportCsv(const std::vector<MotionReport>& reports) {
       o << "," << r.rms_comp[c.channel] << "," << r.rms_nocomp[c.channel] << "," << r.rms_exec_comp[c.channel] << ","
         << r.rms_exec_nocomp[c.channel];
     o << "\n";
+  }
+  return o.str();
+}
+
+std::string traceCsv(const Trace& tr) {
+  std::ostringstream o;
+  o << "t_s";
+  for (const char* series : {"ideal", "delayed", "compensated", "executed"})
+    for (int c = 0; c < kChannels; ++c) o << ',' << series << '_' << kChannelTable[c].name;
+  o << '\n';
+  char buf[32];
+  for (std::size_t i = 0; i < tr.t.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.2f", tr.t[i]);
+    o << buf;
+    for (const auto* s : {&tr.ideal, &tr.delayed, &tr.compensated, &tr.executed})
+      for (int c = 0; c < kChannels; ++c) {
+        std::snprintf(buf, sizeof buf, ",%.6g", (*s)[i][c]);
+        o << buf;
+      }
+    o << '\n';
   }
   return o.str();
 }

@@ -45,6 +45,10 @@ const std::vector<ReportChannel>& reportChannels();
 struct MotionReport {
   DemoInfo info;
   controller::ChannelVector rms_comp, rms_nocomp, rms_exec_comp, rms_exec_nocomp;  // SI units
+  // Causal floor: the RMS of a perfect predictor that starts when the robot
+  // detects the onset (the delayed reference before: nothing can know of the
+  // motion earlier). No compensation can do better than this.
+  controller::ChannelVector rms_floor;
   std::string recognised;  // task name, or "" if none
   int fallbacks = 0;
   int held_ticks = 0;      // IK ticks held (QP infeasible)
@@ -52,6 +56,9 @@ struct MotionReport {
   // After a fall-back: RMS of the hands from fall-back + settle to the end.
   double tail_hand_rms_comp = 0, tail_hand_rms_nocomp = 0;
   double fallback_time = -1;
+  // Settled: from when the blend back to the delayed reference has ended (robot time) + tau_b to the end.
+  double settled_time = -1;
+  double settled_hand_rms_comp = 0, settled_hand_rms_nocomp = 0;
 };
 
 /// Time series of one motion for the plots (operator time grid).
@@ -101,10 +108,14 @@ std::pair<DemoInfo, Demonstration> changeOfMind(const std::pair<DemoInfo, Demons
 std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& delay);
 std::string reportCsv(const std::vector<MotionReport>& reports);
 std::string svgPlot(const Trace& trace, const std::string& title, double tau_b);
+/// The plotted time series as CSV: t, then ideal/delayed/compensated/executed of every channel (SI units).
+std::string traceCsv(const Trace& trace);
 std::string svgHistogram(const std::vector<double>& tick_us, const std::string& title);
 
 /// Hand RMS ratio compensated / uncompensated, averaged over motions, per coordinate (x, y, z of the right hand).
 Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports);
+/// The same for the causal floor (perfect prediction from the detected onset) / uncompensated.
+Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports);
 
 // ---- The replay's building blocks, public so that the real link over UDP
 // (hil/udp) streams, delays and scores a motion exactly as the replay does.

@@ -1,6 +1,6 @@
 // `prescient-hil replay --dataset multiple_tasks --tau-f 750ms --tau-b 750ms
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b]
-//    [--data <datasets dir>] [--out <report dir>] [--limit N]`
+//    [--data <datasets dir>] [--out <report dir>] [--limit N] [--trace index]`
 // Runs every test motion of the dataset through the simulated network into the
 // real runtime controller (compensation and plain delayed teleoperation) and
 // prints the Table S2-style report; writes CSV tables and SVG plots.
@@ -58,6 +58,7 @@ int runReplay(const std::vector<std::string>& args) {
     else if (a == "--data") dir = value();
     else if (a == "--out") out_dir = value();
     else if (a == "--limit") limit = std::stoi(value());
+    else if (a == "--trace") o.trace_index = std::stoi(value());
     else if (a == "--quiet") o.progress = false;
     else throw codegen::CodegenError("unknown option '" + a + "'");
   }
@@ -91,14 +92,17 @@ int runReplay(const std::vector<std::string>& args) {
   }
   const std::string title = "prescient HIL replay, dataset " + dataset;
   std::string text = formatReport(title, reports, o.delay);
-  char line[512];
+  char line[1024];
   if (!mind.empty()) {
     const MotionReport& m = mind.front();
     std::snprintf(line, sizeof line,
-                  "\noperator changes their mind (%s): fall-backs %d (at robot t = %.2f s); right-hand RMS after it: compensation %.2f cm, "
-                  "no compensation %.2f cm (ratio %.2f)\n",
+                  "\noperator changes their mind (%s): fall-backs %d (at robot t = %.2f s); right-hand RMS from it (blend back "
+                  "included): compensation %.2f cm, no compensation %.2f cm (ratio %.2f); settled (blend done at t = %.2f s): "
+                  "%.2f cm vs %.2f cm (ratio %.2f)\n",
                   m.info.file.c_str(), m.fallbacks, m.fallback_time, 100 * m.tail_hand_rms_comp, 100 * m.tail_hand_rms_nocomp,
-                  m.tail_hand_rms_nocomp > 0 ? m.tail_hand_rms_comp / m.tail_hand_rms_nocomp : 0.0);
+                  m.tail_hand_rms_nocomp > 0 ? m.tail_hand_rms_comp / m.tail_hand_rms_nocomp : 0.0, m.settled_time,
+                  100 * m.settled_hand_rms_comp, 100 * m.settled_hand_rms_nocomp,
+                  m.settled_hand_rms_nocomp > 0 ? m.settled_hand_rms_comp / m.settled_hand_rms_nocomp : 0.0);
     text += line;
   }
   std::snprintf(line, sizeof line,
@@ -121,8 +125,9 @@ int runReplay(const std::vector<std::string>& args) {
   all.insert(all.end(), mind.begin(), mind.end());
   writeFile(fs::path(out_dir) / "motions.csv", reportCsv(all));
   writeFile(fs::path(out_dir) / "hand_xyz.svg", svgPlot(trace, title + ": " + (tests.empty() ? "" : tests.front().first.file), o.delay.tau_b));
+  writeFile(fs::path(out_dir) / "trace.csv", traceCsv(trace));
   writeFile(fs::path(out_dir) / "tick_histogram.svg", svgHistogram(stats.tick_us, "per-tick time of the controller [us]"));
-  std::printf("wrote %s/{report.txt, motions.csv, hand_xyz.svg, tick_histogram.svg}\n", out_dir.c_str());
+  std::printf("wrote %s/{report.txt, motions.csv, hand_xyz.svg, trace.csv, tick_histogram.svg}\n", out_dir.c_str());
   return 0;
 }
 

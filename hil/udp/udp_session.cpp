@@ -391,8 +391,9 @@ SessionResult runSession(const SessionOptions& o) {
   }
   chosen.second = trimmed(chosen.second, o.duration);
   const Demonstration& demo = chosen.second;
-  // The operator reads the same file (demo.name is its path, which also seeds the replay's network).
-  const std::string motion_file = demo.name;
+  // The operator reads the same file (demo.name, relative to the datasets folder
+  // for a manifest motion, also seeds the replay's network).
+  const std::string motion_file = pick ? (fs::path(o.data_dir) / chosen.first.file).string() : o.motion;
   fs::create_directories(o.out_dir);
 
   SessionResult r;

@@ -29,8 +29,20 @@ TEST(Replay, CompensationBeatsDelayedTeleoperationOnMultipleTasks) {
   ReplayStats stats;
   const auto reports = replay(mt::kSet, mt::kTaskNames, t, o, stats, nullptr);
   const Eigen::Vector3d ratio = handRatio(reports);
-  std::printf("[replay] multiple_tasks right-hand RMS ratio (compensated / none): %.3f %.3f %.3f\n", ratio.x(), ratio.y(), ratio.z());
-  EXPECT_LT(ratio.maxCoeff(), 1.0);
+  const Eigen::Vector3d floor = handFloorRatio(reports);
+  std::printf("[replay] multiple_tasks right-hand RMS ratio (compensated / none): %.3f %.3f %.3f; causal floor %.3f %.3f %.3f\n",
+              ratio.x(), ratio.y(), ratio.z(), floor.x(), floor.y(), floor.z());
+  // Measured 0.76 / 0.70 / 0.61 (README): a regression guard with some slack.
+  EXPECT_LT(ratio.maxCoeff(), 0.85);
+  // No causal predictor beats a perfect one that starts when the robot detects
+  // the onset (before it, both command the delayed reference): per motion and
+  // hand coordinate, up to the interpolation between ticks.
+  for (const auto& r : reports)
+    for (int c = 0; c < 3; ++c) {
+      const int ch = prescient::controller::kRHandX + c;
+      EXPECT_LE(r.rms_floor[ch], r.rms_comp[ch] + 1e-4) << r.info.file << " coordinate " << c;
+      EXPECT_LT(r.rms_floor[ch], r.rms_nocomp[ch]) << r.info.file << " coordinate " << c;
+    }
   // Identical inputs, identical report: the replay is deterministic.
   ReplayStats again;
   const auto second = replay(mt::kSet, mt::kTaskNames, {t[0], t[25]}, o, again, nullptr);
@@ -55,6 +67,11 @@ TEST(Replay, OperatorChangingTheirMindFallsBackToDelayed) {
   std::printf("[replay] change of mind: %d fall-back(s) at robot t = %.2f s; after it RMS %.2f cm (comp) vs %.2f cm (none)\n",
               r[0].fallbacks, r[0].fallback_time, 100 * r[0].tail_hand_rms_comp, 100 * r[0].tail_hand_rms_nocomp);
   EXPECT_GE(r[0].fallbacks, 1);
+  // Once the blend back has ended, the error is the no-compensation level, not above it.
+  std::printf("[replay] change of mind, settled (from t = %.2f s): %.2f cm (comp) vs %.2f cm (none)\n", r[0].settled_time,
+              100 * r[0].settled_hand_rms_comp, 100 * r[0].settled_hand_rms_nocomp);
+  ASSERT_GE(r[0].settled_time, r[0].fallback_time);
+  EXPECT_LE(r[0].settled_hand_rms_comp, 1.05 * r[0].settled_hand_rms_nocomp);
   // Settled: at the end, what the operator sees equals their own reference as
   // closely as plain delayed teleoperation does (both converge on the hold).
   const auto& end_comp = trace.compensated.back();
@@ -77,7 +94,7 @@ TEST(Replay, NotSeenInTrainingObstaclesAndGoalsStillGain) {
     const Eigen::Vector3d ratio = handRatio(reports);
     std::printf("[replay] %s (test motions not in training): right-hand RMS ratio %.3f %.3f %.3f\n", dataset, ratio.x(), ratio.y(),
                 ratio.z());
-    EXPECT_LT(ratio.maxCoeff(), 1.0) << dataset;
+    EXPECT_LT(ratio.maxCoeff(), 0.95) << dataset;  // measured 0.73-0.88 (README)
   }
 }
 
