@@ -7,7 +7,11 @@
 // Bounded work per observe() (K tasks, N trajectories, m basis, A = |S_alpha|):
 //   always:      K basis evaluations + K N m multiply-adds            (S17 distance)
 //   recognising: + K A basis evaluations + K A N m multiply-adds       (S18 distances)
-//                (also while predicting, as long as the task or alpha^ may change)
+//                (also while an early prediction's task is provisional; once the
+//                task is fixed and alpha^ is still re-estimated: A of each)
+//   onset:       the observations of the onset window (at most kRecent = 32) pushed at once
+//   a restart (new task or alpha^): N m^2 copies, then the stored observations
+//                are conditioned catchUpPerObservation per observe()
 //   at recognition (once): + N m^2 copies, then as predicting
 //   predicting:  + (1 + catchUpPerObservation) x (1 basis + N x 4 m^2)  (S19-S23)
 //                + 1 basis + 6 m for the divergence test                  (S29)
@@ -366,7 +370,9 @@ class Engine {
       ++obsCount_;
     }
     accumulateDistance(tStar, y);
-    for (int k = 0; k < K; ++k)
+    // Once the task is fixed only its alpha^ can still change: its S18 sums alone.
+    const int kFrom = final_ ? task_ : 0, kTo = final_ ? task_ + 1 : K;
+    for (int k = kFrom; k < kTo; ++k)
       for (int a = 0; a < set_->alphaCount[k]; ++a)
         alphaDistance_[k][a] += residual(k, tStar / (set_->alphas[k][a] * set_->meanDuration[k]), y);  // (S18)
   }
