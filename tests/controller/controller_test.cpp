@@ -161,6 +161,54 @@ TEST(Controller, BadPacketsAreCountedAndHarmless) {
   EXPECT_TRUE((out.q - ik::homePosture()).cwiseAbs().maxCoeff() < 1e-3);  // nothing moved
 }
 
+TEST(Controller, ABurstOfPacketsIsObservedAtMostTheBudgetPerTickAndNothingIsLost) {
+  // 1 s of the motion's packets all arrive at once (a stalled link that
+  // recovers): the delayed reference jumps to the newest at once, the ProMP
+  // takes them in order, max_observations_per_tick per tick.
+  auto ctl = std::make_unique<C>();
+  C::Settings s;
+  s.receiver.hold_ns = 0;
+  ASSERT_EQ(ctl->init(mt::kSet, s, kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
+  const int packets = 50;
+  const std::int64_t arrival = 1'800'000'000LL;
+  for (int i = 0; i < packets; ++i) {
+    link::Packet<controller::kChannels> p;
+    p.sequence = static_cast<std::uint32_t>(i);
+    p.operator_time_ns = static_cast<std::int64_t>(i) * 20'000'000LL;
+    for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = demo().reference[static_cast<std::size_t>(2 * i)][c];
+    std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
+    (void)link::encode(p, b.data(), b.size());
+    ASSERT_EQ(ctl->receive(b.data(), b.size(), arrival), link::ReceiveStatus::kAccepted) << i;
+  }
+  C::Output out;
+  const auto before = ctl->prompCounters();
+  ASSERT_EQ(ctl->tick(arrival, out), controller::Status::kOk);
+  EXPECT_EQ(out.packets, 32);  // kMaxPacketsPerTick drained per tick by the link
+  EXPECT_EQ(out.delayed, [&] {
+    controller::ChannelVector y;
+    for (int c = 0; c < controller::kChannels; ++c) y[c] = demo().reference[62][c];
+    return y;
+  }());  // the newest of the 32 at once
+  EXPECT_EQ(ctl->pendingObservations(), 32 - s.max_observations_per_tick);
+  int ticks = 1;
+  while (ctl->pendingObservations() > 0 || ticks < 2) {
+    const int pending = ctl->pendingObservations();
+    ASSERT_EQ(ctl->tick(arrival + ticks * 10'000'000LL, out), controller::Status::kOk);
+    ++ticks;
+    const int consumed = pending + out.packets - ctl->pendingObservations();
+    ASSERT_LE(consumed, s.max_observations_per_tick);
+    ASSERT_GE(consumed, std::min(s.max_observations_per_tick, pending + out.packets));
+    ASSERT_LT(ticks, 100);
+  }
+  EXPECT_EQ(ticks, (packets + s.max_observations_per_tick - 1) / s.max_observations_per_tick);
+  EXPECT_EQ(ctl->observationsDropped(), 0u);
+  // Every packet reached the engine once (accepted, not stale, not rejected).
+  const auto& after = ctl->prompCounters();
+  EXPECT_EQ(after.rejectedNonFinite, before.rejectedNonFinite);
+  EXPECT_EQ(after.ignoredStale, before.ignoredStale);
+  EXPECT_DOUBLE_EQ(ctl->engine().lastObservationTime(), (packets - 1) * 0.02);
+}
+
 TEST(Controller, SilentLinkLeadsToAHold) {
   auto net = network(demo(), 7);
   // Cut the link 2 s into the motion (operator time): nothing arrives after that.

@@ -13,8 +13,11 @@
 // With no packet for longer than the horizon, the command freezes and the
 // IK brings the robot to a hold (velocity feed-forward zero). Bounded work per
 // stage: link O(capacity) per packet and at most kMaxPacketsPerTick packets per
-// tick; ProMP see promp/engine.hpp; blend O(N); IK one QP with an iteration
-// cap. No heap after init(); identical inputs give bit-identical outputs.
+// tick; ProMP at most max_observations_per_tick engine observations per tick
+// (jitter delivers packets in bursts: the rest wait, in order, in a fixed
+// queue for the next ticks, 10 ms each, while the delayed reference uses the
+// newest packet at once), each bounded as in promp/engine.hpp, plus one
+// query; blend O(N); IK one QP with an iteration cap. No heap after init(); identical inputs give bit-identical outputs.
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -83,6 +86,7 @@ class Controller {
     bool estimate_tau_b = false;  // else tau_b = running median of tau_f (tau_b = tau_f,D)
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
+    int max_observations_per_tick = 2;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
     int max_blend_ticks = 50;     // cap of the S28 blend length (0.5 s: the replay's best of 0.5-3 s)
     link::ReceiverSettings receiver{};
     typename Engine::Settings promp = defaultPrompSettings();
@@ -108,7 +112,7 @@ class Controller {
 
   [[nodiscard]] Status init(const Set& set, const Settings& s, const kinematics::Pose& base, const JointVector& q) noexcept {
     initialised_ = false;
-    if (!(s.tick_s > 0) || !(s.tau_b_s >= 0)) return Status::kInvalidArgument;
+    if (!(s.tick_s > 0) || !(s.tau_b_s >= 0) || s.max_observations_per_tick < 1) return Status::kInvalidArgument;
     settings_ = s;
     if (!postureJointMap<kinematics::NancyRobot>(joint_of_)) return Status::kInvalidArgument;
     if (engine_.init(set, s.promp) != promp::Status::kOk) return Status::kPrompInitFailed;
@@ -124,6 +128,8 @@ class Controller {
       ticks_per_unit_[c] = kChannelTable[c].kind == ChannelKind::kCartesian ? 1000.0 : 1800.0 / M_PI;  // mm; 0.1 deg (S28)
     mode_ = Mode::kWaiting;
     has_prediction_ = false;
+    pending_head_ = pending_count_ = 0;
+    observations_dropped_ = 0;
     last_arrival_ns_ = 0;
     tau_f_ns_ = 0;
     overruns_ = 0;
@@ -146,6 +152,10 @@ class Controller {
   const Engine& engine() const noexcept { return engine_; }
   const Ik& ik() const noexcept { return ik_; }
   std::uint64_t overruns() const noexcept { return overruns_; }
+  /// Observations waiting for a later tick's ProMP budget, and those dropped
+  /// (oldest first) when more than kPending waited.
+  int pendingObservations() const noexcept { return pending_count_; }
+  std::uint64_t observationsDropped() const noexcept { return observations_dropped_; }
   std::uint64_t ticks() const noexcept { return ticks_; }
   /// Stage timers: 0 link, 1 promp, 2 blend, 3 ik, 4 total.
   const StageTimer& timer(int stage) const noexcept { return timers_[stage]; }
@@ -180,6 +190,14 @@ class Controller {
   link::Receiver<kChannels, 64> receiver_;
   link::DelayEstimator<101> delay_;
   link::Delivered<kChannels> delivered_[kMaxPacketsPerTick];
+  struct Observation {
+    std::int64_t operator_time_ns;
+    ChannelVector y;
+  };
+  static constexpr int kPending = 2 * kMaxPacketsPerTick;
+  Observation pending_[kPending];
+  int pending_head_ = 0, pending_count_ = 0;
+  std::uint64_t observations_dropped_ = 0;
   Engine engine_;
   typename Engine::Prediction prediction_;
   bool has_prediction_ = false;
@@ -218,11 +236,25 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
     tau_f_ns_ = delivered_[i].tau_f_ns;  // (S8)
     delay_.add(tau_f_ns_);
     last_arrival_ns_ = delivered_[i].arrival_ns;
-    if (settings_.compensation) (void)engine_.observeNs(p.operator_time_ns, y);
+    if (!settings_.compensation) continue;
+    if (pending_count_ == kPending) {  // a burst longer than the queue: the oldest goes
+      pending_head_ = (pending_head_ + 1) % kPending;
+      --pending_count_;
+      ++observations_dropped_;
+    }
+    pending_[(pending_head_ + pending_count_) % kPending] = Observation{p.operator_time_ns, y};
+    ++pending_count_;
+  }
+  const bool observed = pending_count_ > 0;
+  for (int k = 0; k < settings_.max_observations_per_tick && pending_count_ > 0; ++k) {
+    const Observation& o = pending_[pending_head_];
+    (void)engine_.observeNs(o.operator_time_ns, o.y);
+    pending_head_ = (pending_head_ + 1) % kPending;
+    --pending_count_;
   }
   const double tau_b = settings_.estimate_tau_b && delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9 : settings_.tau_b_s;
   const bool predicting = settings_.compensation && engine_.mode() == promp::Mode::kPredicting;
-  if (predicting && (n > 0 || !has_prediction_)) {
+  if (predicting && (observed || !has_prediction_)) {
     // (S24-S26) the sample at t* + tau_f + tau_b = now + tau_b in operator time.
     has_prediction_ = engine_.query(now + tau_b, dt, prediction_) == promp::Status::kOk && prediction_.predicted;
   }
