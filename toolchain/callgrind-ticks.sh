@@ -35,18 +35,18 @@ case_=$1; shift
 case "$case_" in
   ik) driver=$build/tests/ik/ik_tick_instructions
       # segments per tick at the IK's 5 clock reads: pre, tasks, collision, qp, integrate, post
-      segments=6; stage_names="tasks collision qp integrate" ;;
+      segments=6; stage_names="tasks collision qp integrate other" ;;
   controller) driver=$build/tests/controller/controller_tick_instructions
       # the controller's 6 clock reads and the IK's 5 in between:
       # pre, link, promp, blend, ik(pre, tasks, collision, qp, integrate, post), output, timers
-      segments=12; stage_names="link promp blend ik ik.tasks ik.collision ik.qp ik.integrate" ;;
+      segments=12; stage_names="link promp blend ik ik.tasks ik.collision ik.qp ik.integrate other" ;;
   *) echo "error: unknown case '$case_' (ik | controller)" >&2; exit 2 ;;
 esac
-command -v valgrind >/dev/null || { echo "error: valgrind not found (apt-get install valgrind)" >&2; exit 3; }
+command -v valgrind >/dev/null || { echo "skipped: valgrind not found (apt-get install valgrind)"; exit 3; }
 [[ -x $driver ]] || { echo "error: $driver not built (cmake --build $build)" >&2; exit 2; }
 
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/callgrind-ticks.XXXXXX")
+trap '[[ -n ${KEEP:-} ]] && echo "kept $tmp" >&2 || rm -rf "$tmp"' EXIT
 opts=(--tool=callgrind --combine-dumps=yes --dump-instr=no --dump-line=no --compress-pos=no
       --callgrind-out-file="$tmp/callgrind.out")
 [[ $stages == 1 ]] && opts+=("--dump-before=*steady_clock::now*")
@@ -65,10 +65,12 @@ awk -v stages="$stages" -v segments="$segments" -v kase="$case_" '
       line = name "," total
       if (stages) {
         if (nseg != segments) { printf("error: %s has %d segments, expected %d (a stage clock read added or removed?)\n", name, nseg, segments) > "/dev/stderr"; bad = 1; exit 1 }
-        if (kase == "ik") line = line "," seg[2] "," seg[3] "," seg[4] "," seg[5]
+        # "other": before the first and after the last stage clock read
+        # (call, output copy, the stage timers themselves)
+        if (kase == "ik") line = line "," seg[2] "," seg[3] "," seg[4] "," seg[5] "," seg[1] + seg[6]
         else {
           ik = 0; for (i = 5; i <= 10; i++) ik += seg[i]
-          line = line "," seg[2] "," seg[3] "," seg[4] "," ik "," seg[6] "," seg[7] "," seg[8] "," seg[9]
+          line = line "," seg[2] "," seg[3] "," seg[4] "," ik "," seg[6] "," seg[7] "," seg[8] "," seg[9] "," seg[1] + seg[11] + seg[12]
         }
       }
       print line

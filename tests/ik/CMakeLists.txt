@@ -15,5 +15,10 @@ if(NOT CMAKE_CROSSCOMPILING)
     target_include_directories(ik_tick_instructions PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PRESCIENT_VALGRIND_INCLUDE_DIR})
     target_compile_options(ik_tick_instructions PRIVATE ${PRESCIENT_WARN_FLAGS})
     target_link_libraries(ik_tick_instructions PRIVATE prescient::runtime)
+    # Bounded work per tick: over 200 ticks of the reaching motion no IK tick
+    # executes more than 1.5x the median tick's instructions (measured 1.008).
+    add_test(NAME ik_tick_instructions_bounded
+      COMMAND bash ${PROJECT_SOURCE_DIR}/toolchain/callgrind-ticks.sh --build ${CMAKE_BINARY_DIR} --ratio-below 1.5 ik 200)
+    set_tests_properties(ik_tick_instructions_bounded PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 3)
   endif()
 endif()

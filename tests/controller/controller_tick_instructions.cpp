@@ -1,0 +1,50 @@
+// Per-tick instruction counts of the whole controller tick under callgrind,
+// over replayed Multiple Tasks test motions (compensated; replay_ticks.hpp):
+// counters zeroed right before each tick(), one dump "tick M J" (motion M,
+// tick J) right after it. Run it through toolchain/callgrind-ticks.sh, which
+// also splits every tick into stages at the controller's (and the IK's)
+// stage clock reads. Outside valgrind the client requests are no-ops.
+//   controller_tick_instructions [motions=all] [first=0]
+#include <valgrind/callgrind.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+
+#include "controller/replay_ticks.hpp"
+#include "replay/replay.hpp"
+
+int main(int argc, char** argv) {
+  using prescient::test::ReplayTicks;
+  const auto tests = prescient::hil::loadDatasetSplit(PRESCIENT_DATASETS_DIR, "multiple_tasks", "test");
+  const std::size_t first = argc > 2 ? std::strtoul(argv[2], nullptr, 10) : 0;
+  std::size_t count = argc > 1 ? std::strtoul(argv[1], nullptr, 10) : tests.size();
+  if (first >= tests.size()) {
+    std::fprintf(stderr, "error: first motion %zu of %zu\n", first, tests.size());
+    return 2;
+  }
+  if (count == 0 || first + count > tests.size()) count = tests.size() - first;
+  auto ctl = std::make_unique<ReplayTicks::C>();
+  auto out = std::make_unique<ReplayTicks::C::Output>();
+  char name[48];
+  long ticks = 0;
+  for (std::size_t m = first; m < first + count; ++m) {
+    const ReplayTicks motion(tests[m].second);
+    std::printf("motion %zu %s %d ticks\n", m, tests[m].first.file.c_str(), motion.ticks());
+    std::fflush(stdout);
+    const bool ok = motion.run(
+        *ctl, *out,
+        [&](int j) {
+          std::snprintf(name, sizeof name, "tick %zu %d", m, j);
+          CALLGRIND_ZERO_STATS;
+        },
+        [&](int, const ReplayTicks::C::Output&) { CALLGRIND_DUMP_STATS_AT(name); });
+    if (!ok) {
+      std::fprintf(stderr, "error: %s: controller init or tick failed\n", tests[m].first.file.c_str());
+      return 1;
+    }
+    ticks += motion.ticks();
+  }
+  std::printf("controller_tick_instructions: %zu motions, %ld ticks%s\n", count, ticks, RUNNING_ON_VALGRIND ? " (under valgrind)" : "");
+  return 0;
+}
