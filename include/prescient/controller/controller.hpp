@@ -77,6 +77,7 @@ class Controller {
     p.maxMeanDistance = 3.0;  // mean residual per sample and trajectory, in learned std (+ observation std)
     p.jointAlpha = true;
     p.posteriorDivergence = true;
+    p.catchUpPerObservation = 4;  // a restart's backlog over more observations: bounds the tick (README, tick benchmark)
     return p;
   }
 
@@ -86,7 +87,7 @@ class Controller {
     bool estimate_tau_b = false;  // else tau_b = running median of tau_f (tau_b = tau_f,D)
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
-    int max_observations_per_tick = 2;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
+    int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
     int max_blend_ticks = 50;     // cap of the S28 blend length (0.5 s: the replay's best of 0.5-3 s)
     link::ReceiverSettings receiver{};
     typename Engine::Settings promp = defaultPrompSettings();
