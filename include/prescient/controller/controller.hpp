@@ -77,7 +77,7 @@ class Controller {
     p.maxMeanDistance = 3.0;  // mean residual per sample and trajectory, in learned std (+ observation std)
     p.jointAlpha = true;
     p.posteriorDivergence = true;
-    p.catchUpPerObservation = 4;  // a restart's backlog over more observations: bounds the tick (README, tick benchmark)
+    p.catchUpPerObservation = 2;  // a restart's backlog over more observations: bounds the tick (README, tick benchmark)
     return p;
   }
 

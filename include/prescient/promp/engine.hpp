@@ -9,7 +9,9 @@
 //   recognising: + K A basis evaluations + K A N m multiply-adds       (S18 distances)
 //                (also while an early prediction's task is provisional; once the
 //                task is fixed and alpha^ is still re-estimated: A of each)
-//   onset:       the observations of the onset window (at most kRecent = 32) pushed at once
+//   onset:       two pushes; the onset window's other observations (at most
+//                kRecent - 2) one per later observe(), all of them before a
+//                (task, alpha) is chosen
 //   a restart (new task or alpha^): N m^2 copies, then the stored observations
 //                are conditioned catchUpPerObservation per observe()
 //   at recognition (once): + N m^2 copies, then as predicting
@@ -134,6 +136,7 @@ class Engine {
         break;
       case Mode::kRecognising: {
         const double tStar = operatorTime - t0_;
+        drainOnset(1);
         push(tStar, y);
         const bool still = updateStill(speed, dt);
         if (tStar >= settings_.recognitionSeconds || obsCount_ == O) {
@@ -150,6 +153,7 @@ class Engine {
       }
       case Mode::kPredicting: {
         const double tStar = operatorTime - t0_;
+        drainOnset(1);
         // Observations are stored while the task or alpha^ may still change
         // (a change re-conditions them all); afterwards only S17 runs on.
         const bool updating = obsCount_ < O && (!final_ || tStar < settings_.alphaUpdateSeconds);
@@ -286,6 +290,8 @@ class Engine {
 
   void resetMotion() noexcept {
     obsCount_ = 0;
+    onsetLeft_ = 0;
+    onsetSlot_ = 0;
     pendingNext_ = -1;
     final_ = false;
     distanceSamples_ = 0;
@@ -357,8 +363,20 @@ class Engine {
     ++counters_.motions;
     t0_ = recentT_[recentSlot(from)];
     mode_ = Mode::kRecognising;
-    for (int i = from; i >= 0; --i) push(recentT_[recentSlot(i)] - t0_, recentY_.col(recentSlot(i)));
+    push(0.0, recentY_.col(recentSlot(from)));
+    // The window's other observations join one per later observe() (their sums
+    // commute), so the onset costs two pushes, not the whole window at once.
+    onsetLeft_ = from;
+    onsetSlot_ = from > 0 ? recentSlot(from - 1) : 0;
     push(time - t0_, y);
+  }
+
+  /// Pushes up to `count` of the onset window's observations not pushed yet (oldest first).
+  void drainOnset(int count) noexcept {
+    for (; count > 0 && onsetLeft_ > 0; --count, --onsetLeft_) {
+      push(recentT_[onsetSlot_] - t0_, recentY_.col(onsetSlot_));
+      onsetSlot_ = (onsetSlot_ + 1) % kRecent;
+    }
   }
 
   /// (S17) + (S18): stores the observation and adds |y - Phi mu| to every task's
@@ -386,8 +404,10 @@ class Engine {
   /// each term is divided by the learned std at phase v plus observationStd.
   double residual(int k, double v, const Vector& y) noexcept {
     evaluateBasis(v, set_->basisWidth, phi_);
-    const TaskMeans mu(&set_->meanWeights[k][0][0]);
-    pred_.noalias() = mu * phi_;
+    // pred = mu_k Phi: one fixed-size dot per trajectory over its contiguous
+    // weights (the generic matrix-vector kernel costs ~3x more at 20 x 25).
+    const double* w = &set_->meanWeights[k][0][0];
+    for (int n = 0; n < N; ++n) pred_(n) = Eigen::Map<const Weights>(w + n * M).dot(phi_);
     if (!settings_.normalisedDistance) return (y - pred_).cwiseAbs().sum();
     const double x = (v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v)) * double(S - 1);
     int j = int(x);
@@ -443,6 +463,7 @@ class Engine {
   /// conditioning from the new prior. Returns true when it restarted. A
   /// candidate farther than maxMeanDistance is never adopted.
   bool reselect(bool task) noexcept {
+    drainOnset(onsetLeft_);
     int k, a;
     bestPair(task, k, a);
     if (meanDistance(k) > settings_.maxMeanDistance) return false;
@@ -473,6 +494,7 @@ class Engine {
   /// Recognition at T_obs (S17, S18): fixes the task. Returns true when the
   /// conditioning restarted (a new task or alpha).
   bool recognise() noexcept {
+    drainOnset(onsetLeft_);  // every observation counts before a choice
     int best, bestA;
     bestPair(true, best, bestA);
     if (meanDistance(best) > settings_.maxMeanDistance) {
@@ -559,6 +581,8 @@ class Engine {
   Eigen::Matrix<double, N, kRecent> recentY_ = Eigen::Matrix<double, N, kRecent>::Zero();
   int recentHead_ = -1;
   int recentCount_ = 0;
+  int onsetSlot_ = 0;  ///< ring slot of the next onset-window observation to push
+  int onsetLeft_ = 0;  ///< onset-window observations not pushed yet
   double t0_ = 0.0;
   double stillTime_ = 0.0;
 
