@@ -253,6 +253,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
     pending_head_ = (pending_head_ + 1) % kPending;
     --pending_count_;
   }
+  if (!observed && settings_.compensation) engine_.idle();  // the engine's deferred work on a tick without packets
   const double tau_b = settings_.estimate_tau_b && delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9 : settings_.tau_b_s;
   const bool predicting = settings_.compensation && engine_.mode() == promp::Mode::kPredicting;
   if (predicting && (observed || !has_prediction_)) {

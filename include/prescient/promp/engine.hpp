@@ -141,7 +141,7 @@ class Engine {
         const bool still = updateStill(speed, dt);
         if (tStar >= settings_.recognitionSeconds || obsCount_ == O) {
           recognise();
-        } else if (settings_.earlySeconds >= 0.0 && tStar >= settings_.earlySeconds && moved(y)) {
+        } else if (settings_.earlySeconds >= 0.0 && tStar >= settings_.earlySeconds && onsetLeft_ == 0 && moved(y)) {
           if (reselect(true)) {  // provisional (task, alpha): predicting before T_obs
             mode_ = Mode::kPredicting;
             catchUp();
@@ -186,6 +186,16 @@ class Engine {
     return Status::kOk;
   }
 
+  /// Spare work for a tick with no observation (the caller's choice, e.g. every
+  /// other 10 ms tick at 50 Hz packets): one of the onset window's pending
+  /// pushes and one catch-up batch, so observation ticks carry less. Changes
+  /// when, never what, the engine computes (the sums and updates commute).
+  void idle() noexcept {
+    if (!initialised_) return;
+    if (mode_ == Mode::kRecognising || mode_ == Mode::kPredicting) drainOnset(1);
+    if (mode_ == Mode::kPredicting) catchUp();
+  }
+
   /// Same, with the operator time stamp in nanoseconds.
   [[nodiscard]] Status observeNs(std::int64_t operatorTimeNs, const Vector& y) noexcept {
     return observe(double(operatorTimeNs) * 1e-9, y);
@@ -217,7 +227,10 @@ class Engine {
     if (vEnd > 1.0) out.phaseClamped = true;
     evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basisWidth, phiH_);
     meansByRow_ = muHat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
-    for (int h = 0; h < H; ++h) out.horizon.col(h).noalias() = meansByRow_ * phiH_.col(h);  // (S24) per sample
+    // (S24) per sample. Not one (N x m)(m x H) product: Eigen's GEMM path
+    // allocates its blocking buffers on the stack with alloca (unbounded
+    // stack, refused by toolchain/stack-usage.sh) and is no cheaper here.
+    for (int h = 0; h < H; ++h) out.horizon.col(h).noalias() = meansByRow_ * phiH_.col(h);
     return Status::kOk;
   }
 
@@ -463,7 +476,6 @@ class Engine {
   /// conditioning from the new prior. Returns true when it restarted. A
   /// candidate farther than maxMeanDistance is never adopted.
   bool reselect(bool task) noexcept {
-    drainOnset(onsetLeft_);
     int k, a;
     bestPair(task, k, a);
     if (meanDistance(k) > settings_.maxMeanDistance) return false;
