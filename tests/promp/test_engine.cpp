@@ -274,11 +274,20 @@ TEST_F(Fixture, EarlyPredictionIsProvisionalAndItsRestartsEqualTheBatchOracle) {
     const int a = int(rng() % unsigned(set->alphaCount[k]));
     const double duration = set->alphas[k][a] * set->meanDuration[k];
     const W w = test::sampleWeights<Sizes>(*set, k, rng);
-    ASSERT_EQ(engine->init(*set, extendedSettings()), Status::kOk);
+    // Odd trials as the controller runs it: a windowed onset, a bounded
+    // catch-up, and the spare-tick work in between observations.
+    E::Settings s = extendedSettings();
+    if (trial % 2) {
+      s.onsetWindowSeconds = 0.1;
+      s.catchUpPerObservation = 2;
+      s.alphaUpdateSeconds = 1.2;  // the last restart's backlog is done by the end
+    }
+    ASSERT_EQ(engine->init(*set, s), Status::kOk);
     int i = 0;
     bool early = false;
     for (; i * kDt < kStill + 1.6; ++i) {
       ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+      if (trial % 2) engine->idle();  // the spare-tick work moves work, not results
       if (engine->mode() == Mode::kPredicting && !engine->taskFinal()) {
         early = true;
         EXPECT_LT(i * kDt - engine->motionStart(), 1.0 + 1e-9);  // before T_obs
@@ -398,6 +407,7 @@ TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
   bool sawPredicting = false, sawIdleAfter = false;
   for (std::size_t i = 0; i < ys.size(); ++i) {
     ASSERT_EQ(engine->observe(double(i) * kDt, ys[i]), Status::kOk);
+    engine->idle();
     ASSERT_EQ(engine->queryAhead(0.3, 0.01, *pred), Status::kOk);
     sawPredicting = sawPredicting || engine->mode() == Mode::kPredicting;
     sawIdleAfter = sawPredicting && engine->mode() == Mode::kIdle;
