@@ -71,7 +71,7 @@ class Controller {
     p.onsetWindowSeconds = 0.1;
     p.endSpeed = 0.01;
     p.earlySeconds = 0.1;
-    p.earlyMinDisplacement = 0.01;
+    p.earlyMinDisplacement = 0.003;  // 30x the datasets' 0.1 mm sensor noise
     p.alphaUpdateSeconds = 3.0;
     p.normalisedDistance = true;
     p.maxMeanDistance = 3.0;  // mean residual per sample and trajectory, in learned std (+ observation std)
@@ -88,7 +88,7 @@ class Controller {
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
-    int max_blend_ticks = 50;     // cap of the S28 blend length (0.5 s: the replay's best of 0.5-3 s)
+    int max_blend_ticks = 15;     // cap of the S28 blend length (0.15 s: the replay's best of 0.15-3 s; the IK bounds the joint speeds)
     link::ReceiverSettings receiver{};
     typename Engine::Settings promp = defaultPrompSettings();
     ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
