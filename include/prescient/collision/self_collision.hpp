@@ -19,7 +19,7 @@
 #include <Eigen/Core>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/narrowphase/detail/primitive_shape_algorithm/capsule_capsule.h>
-#include <new>
+#include <new>  // placement new of the FCL capsules into member storage, in init() only (no heap)
 
 #include "prescient/kinematics/kinematics.hpp"
 

@@ -5,6 +5,18 @@
 
 namespace prescient::promp {
 
+/// s = Sigma phi as axpys over Sigma's columns (fixed-size, vectorised; Eigen's
+/// generic matrix-vector kernel costs ~4x more at m = 25). A basis value below
+/// 1e-17 (phi sums to 1) changes s by less than its own rounding: skipped, which
+/// spares the ~third of the columns outside the Gaussian's support.
+template <int M>
+inline void sigmaTimesPhi(const Eigen::Matrix<double, M, M>& sigma, const Eigen::Matrix<double, M, 1>& phi,
+                          Eigen::Matrix<double, M, 1>& s) noexcept {
+  s.setZero();
+  for (int j = 0; j < M; ++j)
+    if (phi(j) > 1e-17) s += sigma.col(j) * phi(j);
+}
+
 /// Conditions w ~ N(mu, Sigma) on y* = phi' w + e, e ~ N(0, obsVariance):
 ///   L = Sigma phi (Sigma*_y + phi' Sigma phi)^-1          (S20)
 ///   mu^ = mu + L (y* - phi' mu)                            (S21)
@@ -20,13 +32,7 @@ template <int M>
 [[nodiscard]] inline bool conditionScalar(Eigen::Matrix<double, M, 1>& mu, Eigen::Matrix<double, M, M>& sigma,
                                           const Eigen::Matrix<double, M, 1>& phi, double y, double obsVariance,
                                           Eigen::Matrix<double, M, 1>& s) noexcept {
-  // s = Sigma phi as axpys over Sigma's columns (fixed-size, vectorised; the
-  // generic matrix-vector kernel costs ~4x more at m = 25). A basis value
-  // below 1e-17 (phi sums to 1) changes s by less than its own rounding: skipped,
-  // which spares the ~third of the columns outside the Gaussian's support.
-  s.setZero();
-  for (int j = 0; j < M; ++j)
-    if (phi(j) > 1e-17) s += sigma.col(j) * phi(j);
+  sigmaTimesPhi<M>(sigma, phi, s);
   const double d = obsVariance + phi.dot(s);
   if (!(d > 0.0)) return false;
   const double innovation = y - phi.dot(mu);        // (S21) y* - Phi' mu

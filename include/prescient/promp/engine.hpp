@@ -422,32 +422,31 @@ class Engine {
     const double* w = &set_->meanWeights[k][0][0];
     for (int n = 0; n < N; ++n) pred_(n) = Eigen::Map<const Weights>(w + n * M).dot(phi_);
     if (!settings_.normalisedDistance) return (y - pred_).cwiseAbs().sum();
-    const double x = (v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v)) * double(S - 1);
-    int j = int(x);
-    if (j > S - 2) j = S - 2;
-    const double f = x - double(j);
+    const PhaseSample p = phaseSample(v);
     double sum = 0.0;
-    for (int n = 0; n < N; ++n) {
-      const double* sd = set_->phaseStd[k][n];
-      sum += std::abs(y(n) - pred_(n)) / ((1.0 - f) * sd[j] + f * sd[j + 1] + settings_.observationStd(n));
-    }
+    for (int n = 0; n < N; ++n) sum += std::abs(y(n) - pred_(n)) / (learnedStd(k, n, p) + settings_.observationStd(n));
     return sum;
   }
 
-  /// Some hand is at least earlyMinDisplacement from where it was at the onset.
-  bool moved(const Vector& y) const noexcept {
-    const double limit2 = settings_.earlyMinDisplacement * settings_.earlyMinDisplacement;
-    if (set_->handCount == 0) return (y - obsY_.col(0)).squaredNorm() >= limit2;
-    for (int h = 0; h < set_->handCount; ++h) {
-      double s2 = 0.0;
-      for (int i = 0; i < 3; ++i) {
-        const int d = set_->handDims[3 * h + i];
-        s2 += (y(d) - obsY_(d, 0)) * (y(d) - obsY_(d, 0));
-      }
-      if (s2 >= limit2) return true;
-    }
-    return false;
+  /// Where phase v (clamped to [0, 1]) falls between the S learned-std samples.
+  struct PhaseSample {
+    int j;
+    double f;
+  };
+  static PhaseSample phaseSample(double v) noexcept {
+    const double x = (v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v)) * double(S - 1);
+    int j = int(x);
+    if (j > S - 2) j = S - 2;
+    return {j, x - double(j)};
   }
+  /// Learned std of trajectory n of task k at that phase (linear between samples).
+  double learnedStd(int k, int n, PhaseSample p) const noexcept {
+    const double* sd = set_->phaseStd[k][n];
+    return (1.0 - p.f) * sd[p.j] + p.f * sd[p.j + 1];
+  }
+
+  /// Some hand is at least earlyMinDisplacement from where it was at the onset.
+  bool moved(const Vector& y) const noexcept { return handDisplacement(y, obsY_.col(0)) >= settings_.earlyMinDisplacement; }
 
   /// (S17) + (S18) on the distances so far: the best task (when `task` is
   /// false, the current one) and its alpha.
@@ -558,22 +557,17 @@ class Engine {
     if (settings_.posteriorDivergence) {
       for (int i = 0; i < 3 * set_->handCount; ++i) {
         const int d = set_->handDims[i];
-        s_.noalias() = sigmaHat_[d] * phi_;
+        sigmaTimesPhi<M>(sigmaHat_[d], phi_, s_);
         const double std = std::sqrt(phi_.dot(s_) > 0.0 ? phi_.dot(s_) : 0.0);
         if (std::abs(y(d) - muHat_.col(d).dot(phi_)) > std + settings_.fallbackMargin) return true;
       }
       return false;
     }
-    const double x = v * double(S - 1);
-    int j = int(x);
-    if (j > S - 2) j = S - 2;
-    const double f = x - double(j);
+    const PhaseSample p = phaseSample(v);
     for (int i = 0; i < 3 * set_->handCount; ++i) {
       const int d = set_->handDims[i];
       const double mean = Eigen::Map<const Weights>(&set_->meanWeights[task_][d][0]).dot(phi_);
-      const double* sd = set_->phaseStd[task_][d];
-      const double std = (1.0 - f) * sd[j] + f * sd[j + 1];
-      if (std::abs(y(d) - mean) > std + settings_.fallbackMargin) return true;
+      if (std::abs(y(d) - mean) > learnedStd(task_, d, p) + settings_.fallbackMargin) return true;
     }
     return false;
   }
