@@ -37,6 +37,13 @@ ChannelVector operatorAt(const Demonstration& d, double t) {
 
 struct Run {
   std::vector<ChannelVector> reference, executed;  // per robot tick
+  std::vector<ChannelVector> newest;               // the newest packet's channels per tick (delayed reference without a jitter buffer)
+  std::vector<ik::NancyIk::JointVector> q;         // joint commands per tick
+  int first_packet_tick = -1;                      // first tick with a delivered packet
+  double first_arrival_after_start = -1;           // robot time the first packet stamped at or after the true start arrived
+  double max_jump = 0;                             // largest source jump the transition absorbed (hands) [m]
+  int restarts_late = 0;                           // (task, alpha) restarts past half the motion
+  double max_jump_late = 0;                        // largest absorbed jump of those [m]
   std::string recognised;
   int fallbacks = 0, held = 0;
   double min_distance = 1e9;
@@ -45,6 +52,17 @@ struct Run {
   double onset_time = -1;    // robot time the engine first detected the motion's onset
 };
 
+// The motion's true start: the first sample at which a hand is 0.5 mm from
+// where it was at the first sample (5x the datasets' 0.1 mm sensor noise).
+double trueStart(const Demonstration& d) {
+  for (std::size_t i = 0; i < d.reference.size(); ++i) {
+    const double l = (d.reference[i].segment<3>(kLHandX) - d.reference.front().segment<3>(kLHandX)).norm();
+    const double r = (d.reference[i].segment<3>(kRHandX) - d.reference.front().segment<3>(kRHandX)).norm();
+    if (std::max(l, r) > 5e-4) return d.time[i];
+  }
+  return d.time.back();
+}
+
 template <class Sizes>
 Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, const Demonstration& demo, const DelayModel& dm,
             bool compensation, ReplayStats* stats) {
@@ -52,8 +70,9 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   auto ctl = std::make_unique<C>();
   const typename C::Settings s = replaySettings<Sizes>(dm, compensation);
 
-  // The robot starts where the demonstration's IK started (its first posture).
-  if (ctl->init(set, s, kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : ik::homePosture()) != Status::kOk) {
+  // The robot starts where the demonstration's IK started (its first posture),
+  // the same in both runs; without a recorded posture, at home.
+  if (ctl->init(set, s, kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : demo.joints.front()) != Status::kOk) {
     throw codegen::CodegenError(demo.name + ": controller init failed");
   }
   int joint_of[kChannels];
@@ -67,6 +86,8 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   };
   std::vector<Datagram> net;
   const double T = demo.time.back();
+  const double true_start = trueStart(demo);
+  Run run;
   std::uint32_t seq = 0;
   for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) {
     link::Packet<kChannels> p;
@@ -78,12 +99,14 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     (void)link::encode(p, b.data(), b.size());
     const DatagramFate fate = drawDatagramFate(rng, dm);
     if (fate.lost) continue;
+    if (t >= true_start && (run.first_arrival_after_start < 0 || t + fate.tau < run.first_arrival_after_start))
+      run.first_arrival_after_start = t + fate.tau;
     net.push_back({t + fate.tau, b});
     if (fate.duplicated) net.push_back({t + fate.tau + fate.duplicate_extra, b});
   }
   std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival < b.arrival; });
-  Run run;
   std::size_t next = 0;
+  std::uint32_t reselections_before = 0;
   typename C::Output out;
   const int ticks = sessionTicks(demo, dm);
   std::uint32_t fallbacks_before = 0;
@@ -96,6 +119,17 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     }
     (void)ctl->tick(now_ns, out);
     run.reference.push_back(out.reference);
+    run.newest.push_back(out.newest);
+    run.q.push_back(out.q);
+    if (run.first_packet_tick < 0 && out.packets > 0) run.first_packet_tick = j;
+    run.max_jump = std::max(run.max_jump, out.jump);
+    if (ctl->prompCounters().reselections > reselections_before) {
+      reselections_before = ctl->prompCounters().reselections;
+      if (ctl->engine().motionDuration() > 0 && now + s.tau_b_s - ctl->engine().motionStart() > 0.5 * ctl->engine().motionDuration()) {
+        ++run.restarts_late;
+        run.max_jump_late = std::max(run.max_jump_late, out.jump);
+      }
+    }
     run.executed.push_back(channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of));
     if (out.ik_status != ik::Status::kOk) ++run.held;
     run.min_distance = std::min(run.min_distance, out.min_distance);
@@ -177,13 +211,30 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     r.rms_nocomp = rmsOver(demo, none.reference, o.delay.tau_b);
     r.rms_exec_comp = rmsOver(demo, comp.executed, o.delay.tau_b);
     r.rms_exec_nocomp = rmsOver(demo, none.executed, o.delay.tau_b);
-    {  // the causal floor: delayed until the robot detects the onset, then the operator's own future
+    // The causal floors: delayed until a perfect predictor can know of the
+    // motion (the instant `from`, robot time), then the operator's own future.
+    auto floorFrom = [&](double from) {
       std::vector<ChannelVector> perfect(none.reference.size());
       for (std::size_t j = 0; j < perfect.size(); ++j) {
         const double now = static_cast<double>(j) * kTick;
-        perfect[j] = comp.onset_time >= 0 && now >= comp.onset_time ? operatorAt(demo, now + o.delay.tau_b) : none.reference[j];
+        perfect[j] = from >= 0 && now >= from ? operatorAt(demo, now + o.delay.tau_b) : none.reference[j];
       }
-      r.rms_floor = rmsOver(demo, perfect, o.delay.tau_b);
+      return rmsOver(demo, perfect, o.delay.tau_b);
+    };
+    const double promp_hold = static_cast<double>(replaySettings<Sizes>(o.delay, true).receiver.hold_ns) * 1e-9;
+    const double former_hold = std::min(0.25, 2.0 * o.delay.sigma());
+    const double detect = comp.onset_time >= 0 ? comp.onset_time - promp_hold : -1;
+    r.rms_floor = floorFrom(comp.onset_time);
+    r.rms_floor_unavoidable = floorFrom(comp.first_arrival_after_start);
+    r.rms_floor_detect = floorFrom(detect);
+    r.rms_floor_hold = floorFrom(detect >= 0 ? detect + former_hold : -1);
+    r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.tau_b);
+    {  // smoothness from the first packet on
+      scoreSmoothness(r, demo, {&comp.reference, &comp.executed, &comp.q}, {&none.reference, &none.executed, &none.q},
+                      static_cast<std::size_t>(std::max(0, comp.first_packet_tick)));
+      r.max_jump = comp.max_jump;
+      r.max_jump_late = comp.max_jump_late;
+      r.restarts_late = comp.restarts_late;
     }
     r.recognised = comp.recognised;
     r.fallbacks = comp.fallbacks;
@@ -349,13 +400,68 @@ Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports) {
   return comp.cwiseQuotient(none);
 }
 
-Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports) {
-  Eigen::Vector3d floor = Eigen::Vector3d::Zero(), none = Eigen::Vector3d::Zero();
+Eigen::Vector3d handRatioOf(const std::vector<MotionReport>& reports, ChannelVector MotionReport::*member) {
+  Eigen::Vector3d num = Eigen::Vector3d::Zero(), none = Eigen::Vector3d::Zero();
   for (const auto& r : reports) {
-    floor += r.rms_floor.segment<3>(kRHandX);
+    num += (r.*member).segment<3>(kRHandX);
     none += r.rms_nocomp.segment<3>(kRHandX);
   }
-  return floor.cwiseQuotient(none);
+  return num.cwiseQuotient(none);
+}
+
+Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports) { return handRatioOf(reports, &MotionReport::rms_floor); }
+
+void scoreSmoothness(MotionReport& r, const Demonstration& demo, const RunSeries& comp, const RunSeries& none, std::size_t from) {
+  auto hand = [](const std::vector<ChannelVector>& v, int c0) {
+    std::vector<Eigen::Vector3d> x(v.size());
+    for (std::size_t j = 0; j < v.size(); ++j) x[j] = v[j].segment<3>(c0);
+    return x;
+  };
+  std::vector<ChannelVector> op(comp.reference->size());
+  for (std::size_t j = 0; j < op.size(); ++j) op[j] = operatorAt(demo, static_cast<double>(j) * kTick);
+  for (int h = 0; h < 2; ++h) {
+    const int c0 = h == 0 ? kLHandX : kRHandX;
+    r.op[h] = smoothness(hand(op, c0), from, 0.005);
+    r.cmd_comp[h] = smoothness(hand(*comp.reference, c0), from, 0.005);
+    r.cmd_none[h] = smoothness(hand(*none.reference, c0), from, 0.005);
+    r.exec_comp[h] = smoothness(hand(*comp.executed, c0), from, 0.005);
+    r.exec_none[h] = smoothness(hand(*none.executed, c0), from, 0.005);
+  }
+  auto joints = [&](const RunSeries& run, double& worst, int& violations) {
+    if (!run.q) return;
+    const auto* jt = kinematics::NancyRobot::joints();
+    const auto& q = *run.q;
+    for (std::size_t j = std::max<std::size_t>(from, 1); j < q.size(); ++j) {
+      bool over = false;
+      for (int i = 0; i < kinematics::NancyRobot::kDofs; ++i) {
+        const double ratio = std::abs(q[j][i] - q[j - 1][i]) / (jt[i].max_velocity * kTick);
+        worst = std::max(worst, ratio);
+        over = over || ratio > 1.0 + 1e-9;
+      }
+      violations += over;
+    }
+  };
+  joints(comp, r.joint_step_ratio_comp, r.joint_violations_comp);
+  joints(none, r.joint_step_ratio_none, r.joint_violations_none);
+}
+
+Smoothness smoothness(const std::vector<Eigen::Vector3d>& x, std::size_t from, double threshold) {
+  Smoothness s;
+  constexpr int h = 5;
+  const double dt = kTick, H = h * kTick;
+  const std::size_t n = x.size();
+  for (std::size_t k = from; k < n; ++k) {
+    if (k > from) {
+      const double step = (x[k] - x[k - 1]).norm();
+      s.step = std::max(s.step, step);
+      if (step > threshold) ++s.ticks_over;
+    }
+    if (k >= from + 1 && k + 1 < n) s.speed = std::max(s.speed, (x[k + 1] - x[k - 1]).norm() / (2 * dt));
+    if (k >= from + h && k + h < n) s.accel = std::max(s.accel, (x[k + h] - 2 * x[k] + x[k - h]).norm() / (H * H));
+    if (k >= from + 2 * h && k + 2 * h < n)
+      s.jerk = std::max(s.jerk, (x[k + 2 * h] - 2 * x[k + h] + 2 * x[k - h] - x[k - 2 * h]).norm() / (2 * H * H * H));
+  }
+  return s;
 }
 
 namespace {
@@ -379,6 +485,82 @@ std::string groupOf(const MotionReport& r) {
   return r.info.scenario.rfind("scenario", 0) == 0 ? r.info.scenario : r.info.dataset;
 }
 }  // namespace
+
+static double medianOf(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+static double maxOf(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
+
+// Smoothness block of one group of motions: median / worst over the motions.
+static std::string smoothnessBlock(const std::vector<const MotionReport*>& rs) {
+  std::ostringstream o;
+  char line[512];
+  o << "smoothness from the first packet (step per 10 ms tick; speed over 20 ms, acceleration and jerk over 50 ms;\n"
+       "central differences of the hand position), median / worst over motions:\n";
+  std::snprintf(line, sizeof line, "%-26s %15s %15s %17s %17s %12s\n", "series", "step [mm]", "speed [m/s]", "accel [m/s^2]", "jerk [m/s^3]",
+                "ticks > 5 mm");
+  o << line;
+  const struct {
+    const char* label;
+    Smoothness (MotionReport::*member)[2];
+  } series[] = {{"operator", &MotionReport::op},
+                {"commanded (compensation)", &MotionReport::cmd_comp},
+                {"commanded (none)", &MotionReport::cmd_none},
+                {"executed (compensation)", &MotionReport::exec_comp},
+                {"executed (none)", &MotionReport::exec_none}};
+  for (int h = 1; h >= 0; --h) {
+    for (const auto& s : series) {
+      std::vector<double> step, speed, accel, jerk;
+      int over = 0;
+      for (const auto* r : rs) {
+        const Smoothness& m = (r->*s.member)[h];
+        step.push_back(1000 * m.step);
+        speed.push_back(m.speed);
+        accel.push_back(m.accel);
+        jerk.push_back(m.jerk);
+        over += m.ticks_over;
+      }
+      std::snprintf(line, sizeof line, "%-2s %-23s %6.2f / %6.2f %6.3f / %6.3f %7.2f / %7.2f %7.1f / %7.1f %12d\n", h ? "r." : "l.",
+                    s.label, medianOf(step), maxOf(step), medianOf(speed), maxOf(speed), medianOf(accel), maxOf(accel), medianOf(jerk),
+                    maxOf(jerk), over);
+      o << line;
+    }
+  }
+  for (int comp = 1; comp >= 0; --comp) {
+    std::vector<double> ratio;
+    for (const auto* r : rs) {
+      const double op = std::max(r->op[1].accel, r->op[0].accel);
+      const auto& c = comp ? r->cmd_comp : r->cmd_none;
+      ratio.push_back(op > 0 ? std::max(c[1].accel, c[0].accel) / op : 0);
+    }
+    std::snprintf(line, sizeof line, "commanded hand peak acceleration / the operator's (%s): median %.2f, worst %.2f\n",
+                  comp ? "compensation" : "none", medianOf(ratio), maxOf(ratio));
+    o << line;
+  }
+  std::vector<double> jc, jn, jump, jump_late;
+  int vc = 0, vn = 0, late = 0;
+  for (const auto* r : rs) {
+    jc.push_back(r->joint_step_ratio_comp);
+    jn.push_back(r->joint_step_ratio_none);
+    vc += r->joint_violations_comp;
+    vn += r->joint_violations_none;
+    jump.push_back(1000 * r->max_jump);
+    jump_late.push_back(1000 * r->max_jump_late);
+    late += r->restarts_late;
+  }
+  std::snprintf(line, sizeof line,
+                "joint commands: largest step / (velocity limit x 10 ms) %.4f (compensation), %.4f (none); ticks above the limit: %d, %d\n",
+                maxOf(jc), maxOf(jn), vc, vn);
+  o << line;
+  std::snprintf(line, sizeof line,
+                "transitions: largest reference jump absorbed (hands) median %.1f mm, worst %.1f mm; (task, alpha) restarts past half "
+                "the motion: %d (largest jump %.1f mm), each blended, none sent as a step\n",
+                medianOf(jump), maxOf(jump), late, maxOf(jump_late));
+  o << line;
+  return o.str();
+}
 
 std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& dm) {
   std::ostringstream o;
@@ -409,6 +591,7 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
                     A.mean, A.std, B.mean, B.std, B.mean > 0 ? A.mean / B.mean : 0.0, EA.mean, EA.std, EB.mean, EB.std);
       o << line;
     }
+    o << smoothnessBlock(rs);
   }
   int recognised_ok = 0, fallbacks = 0;
   for (const auto& r : reports) {
@@ -422,10 +605,31 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
   std::snprintf(line, sizeof line, "right hand RMS ratio compensated / uncompensated (mean over motions): x %.3f  y %.3f  z %.3f\n",
                 ratio.x(), ratio.y(), ratio.z());
   o << line;
-  const Eigen::Vector3d floor = handFloorRatio(reports);
+  const Eigen::Vector3d newest = handRatioOf(reports, &MotionReport::rms_nocomp_newest);
   std::snprintf(line, sizeof line,
-                "causal floor of that ratio (a perfect predictor from the onset the robot detects): x %.3f  y %.3f  z %.3f\n", floor.x(),
-                floor.y(), floor.z());
+                "baselines: plain delayed teleoperation through the jitter buffer (the 'no compensation' column) vs the newest packet "
+                "(no jitter buffer): newest / jitter buffer x %.3f  y %.3f  z %.3f\n",
+                newest.x(), newest.y(), newest.z());
+  o << line;
+  const Eigen::Vector3d fu = handRatioOf(reports, &MotionReport::rms_floor_unavoidable);
+  const Eigen::Vector3d fd = handRatioOf(reports, &MotionReport::rms_floor_detect);
+  const Eigen::Vector3d fh = handRatioOf(reports, &MotionReport::rms_floor_hold);
+  const Eigen::Vector3d floor = handFloorRatio(reports);
+  o << "floors of that ratio, a perfect predictor from ...\n";
+  const struct {
+    const char* label;
+    const Eigen::Vector3d* v;
+  } floors[] = {{"the first packet after the true start arrives (unavoidable)", &fu},
+                {"+ this robot's onset detection, zero hold", &fd},
+                {"+ the former 0.2 s reorder hold", &fh},
+                {"the onset as this run's controller detected it", &floor}};
+  for (const auto& f : floors) {
+    std::snprintf(line, sizeof line, "  %-62s x %.3f  y %.3f  z %.3f\n", f.label, f.v->x(), f.v->y(), f.v->z());
+    o << line;
+  }
+  std::snprintf(line, sizeof line,
+                "compensated / floor: x %.2f y %.2f z %.2f times the detection floor, x %.2f y %.2f z %.2f times the unavoidable floor\n",
+                ratio.x() / fd.x(), ratio.y() / fd.y(), ratio.z() / fd.z(), ratio.x() / fu.x(), ratio.y() / fu.y(), ratio.z() / fu.z());
   o << line;
   return o.str();
 }
@@ -433,6 +637,9 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
 std::string reportCsv(const std::vector<MotionReport>& reports) {
   std::ostringstream o;
   o << "dataset,split,task,scenario,file,recognised,fallbacks,held_ticks,min_distance_m";
+  o << ",op_r_step_m,op_r_accel,cmd_comp_r_step_m,cmd_comp_r_speed,cmd_comp_r_accel,cmd_comp_r_jerk,cmd_comp_r_ticks_over_5mm"
+       ",cmd_none_r_step_m,cmd_none_r_accel,exec_comp_r_step_m,exec_comp_r_accel,joint_step_ratio_comp,joint_step_ratio_none"
+       ",max_jump_m,restarts_late";
   for (const ReportChannel& c : reportChannels()) {
     const std::string n = std::string(kChannelTable[c.channel].name);
     o << ",comp_" << n << ",nocomp_" << n << ",exec_comp_" << n << ",exec_nocomp_" << n;
@@ -441,6 +648,10 @@ std::string reportCsv(const std::vector<MotionReport>& reports) {
   for (const auto& r : reports) {
     o << r.info.dataset << "," << r.info.split << "," << r.info.task << "," << r.info.scenario << "," << r.info.file << ","
       << r.recognised << "," << r.fallbacks << "," << r.held_ticks << "," << r.min_distance;
+    o << "," << r.op[1].step << "," << r.op[1].accel << "," << r.cmd_comp[1].step << "," << r.cmd_comp[1].speed << ","
+      << r.cmd_comp[1].accel << "," << r.cmd_comp[1].jerk << "," << r.cmd_comp[1].ticks_over << "," << r.cmd_none[1].step << ","
+      << r.cmd_none[1].accel << "," << r.exec_comp[1].step << "," << r.exec_comp[1].accel << "," << r.joint_step_ratio_comp << ","
+      << r.joint_step_ratio_none << "," << r.max_jump << "," << r.restarts_late;
     for (const ReportChannel& c : reportChannels())
       o << "," << r.rms_comp[c.channel] << "," << r.rms_nocomp[c.channel] << "," << r.rms_exec_comp[c.channel] << ","
         << r.rms_exec_nocomp[c.channel];
@@ -471,22 +682,29 @@ std::string traceCsv(const Trace& tr) {
 
 std::string svgPlot(const Trace& tr, const std::string& title, double tau_b) {
   std::ostringstream o;
-  const int W = 900, Hp = 220, top = 40, left = 60, gap = 30;
+  const int W = 900, Hp = 200, top = 40, left = 60, gap = 30, panels = 4;
   const int channels[3] = {kRHandX, kRHandY, kRHandZ};
-  const char* labels[3] = {"right hand x [cm]", "right hand y [cm]", "right hand z [cm]"};
-  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << top + 3 * (Hp + gap) + 20
+  const char* labels[panels] = {"right hand x [cm]", "right hand y [cm]", "right hand z [cm]",
+                                "right hand speed [m/s] (over one 10 ms sample)"};
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << top + panels * (Hp + gap) + 20
     << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
   o << "<text x='" << left << "' y='20' font-size='14'>" << title << " (what the operator sees; tau_b = " << tau_b * 1000 << " ms)</text>\n";
   if (tr.t.empty()) return o.str() + "</svg>\n";
   const double t0 = tr.t.front(), t1 = tr.t.back();
-  for (int p = 0; p < 3; ++p) {
-    const int c = channels[p];
+  const std::vector<ChannelVector>* series[3] = {&tr.ideal, &tr.delayed, &tr.compensated};
+  auto value = [&](int p, const std::vector<ChannelVector>& s, std::size_t i) {
+    if (p < 3) return s[i][channels[p]] * 100;
+    if (i == 0) return 0.0;
+    return (s[i].segment<3>(kRHandX) - s[i - 1].segment<3>(kRHandX)).norm() / std::max(1e-9, tr.t[i] - tr.t[i - 1]);
+  };
+  for (int p = 0; p < panels; ++p) {
     double lo = 1e300, hi = -1e300;
     for (std::size_t i = 0; i < tr.t.size(); ++i)
-      for (const auto* s : {&tr.ideal, &tr.delayed, &tr.compensated}) {
-        lo = std::min(lo, (*s)[i][c] * 100);
-        hi = std::max(hi, (*s)[i][c] * 100);
+      for (const auto* s : series) {
+        lo = std::min(lo, value(p, *s, i));
+        hi = std::max(hi, value(p, *s, i));
       }
+    if (p == 3) lo = 0;
     if (hi - lo < 1e-6) hi = lo + 1;
     const int y0 = top + p * (Hp + gap);
     auto X = [&](double t) { return left + (W - left - 20) * (t - t0) / (t1 - t0); };
@@ -494,14 +712,13 @@ std::string svgPlot(const Trace& tr, const std::string& title, double tau_b) {
     o << "<rect x='" << left << "' y='" << y0 << "' width='" << W - left - 20 << "' height='" << Hp << "' fill='none' stroke='#999'/>\n";
     o << "<text x='" << left + 5 << "' y='" << y0 + 14 << "'>" << labels[p] << "  [" << lo << ", " << hi << "]</text>\n";
     const char* colors[3] = {"black", "#d62728", "#1f77b4"};
-    const std::vector<ChannelVector>* series[3] = {&tr.ideal, &tr.delayed, &tr.compensated};
-    for (int s = 0; s < 3; ++s) {
-      o << "<polyline fill='none' stroke='" << colors[s] << "' stroke-width='" << (s == 0 ? 2 : 1.5) << "' points='";
-      for (std::size_t i = 0; i < tr.t.size(); i += 2) o << X(tr.t[i]) << "," << Y((*series[s])[i][c] * 100) << " ";
+    for (int k = 0; k < 3; ++k) {
+      o << "<polyline fill='none' stroke='" << colors[k] << "' stroke-width='" << (k == 0 ? 2 : 1.5) << "' points='";
+      for (std::size_t i = 0; i < tr.t.size(); i += (p == 3 ? 1 : 2)) o << X(tr.t[i]) << "," << Y(value(p, *series[k], i)) << " ";
       o << "'/>\n";
     }
   }
-  const int ly = top + 3 * (Hp + gap) + 5;
+  const int ly = top + panels * (Hp + gap) + 5;
   o << "<text x='" << left << "' y='" << ly << "'><tspan fill='black'>ideal (operator)</tspan>   <tspan fill='#d62728'>delayed (no "
     << "compensation)</tspan>   <tspan fill='#1f77b4'>compensated (prescient)</tspan>   time axis " << t0 << "-" << t1 << " s</text>\n";
   return o.str() + "</svg>\n";

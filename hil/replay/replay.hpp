@@ -41,6 +41,30 @@ struct ReportChannel {
 };
 const std::vector<ReportChannel>& reportChannels();
 
+/// Smoothness of a series on the robot's 10 ms tick grid, from the first
+/// delivered packet on. Finite differences (dt = 10 ms, h = 5 ticks = 50 ms),
+/// of the 3-D vector for a hand (norms), of the value for a joint:
+///   step   |x_k - x_{k-1}|                                    [per tick]
+///   speed  |x_{k+1} - x_{k-1}| / (2 dt)
+///   accel  |x_{k+h} - 2 x_k + x_{k-h}| / (h dt)^2
+///   jerk   |x_{k+2h} - 2 x_{k+h} + 2 x_{k-h} - x_{k-2h}| / (2 (h dt)^3)
+struct Smoothness {
+  double step = 0, speed = 0, accel = 0, jerk = 0;
+  int ticks_over = 0;  // steps above the threshold (5 mm for hands)
+};
+Smoothness smoothness(const std::vector<Eigen::Vector3d>& x, std::size_t from, double threshold);
+
+struct MotionReport;
+/// A run's per-tick series (robot tick j at j x 10 ms): the commanded
+/// reference, the executed channels and the joint commands (may be null).
+struct RunSeries {
+  const std::vector<controller::ChannelVector>* reference;
+  const std::vector<controller::ChannelVector>* executed;
+  const std::vector<ik::NancyIk::JointVector>* q;
+};
+/// Fills the smoothness fields of `r` (operator, commanded, executed, joints) from tick `from` on.
+void scoreSmoothness(MotionReport& r, const Demonstration& demo, const RunSeries& comp, const RunSeries& none, std::size_t from);
+
 /// One motion through the link and the controller, with and without compensation.
 struct MotionReport {
   DemoInfo info;
@@ -49,6 +73,24 @@ struct MotionReport {
   // detects the onset (the delayed reference before: nothing can know of the
   // motion earlier). No compensation can do better than this.
   controller::ChannelVector rms_floor;
+  // The floor taken apart: a perfect predictor from the arrival of the first
+  // packet stamped at or after the motion's true start (unavoidable), from the
+  // robot's onset detection with a zero hold (+ detection), and with the
+  // former 0.2 s reorder hold on top (+ hold).
+  controller::ChannelVector rms_floor_unavoidable, rms_floor_detect, rms_floor_hold;
+  // The plain delayed baseline without the jitter buffer (the newest packet).
+  controller::ChannelVector rms_nocomp_newest;
+  // Smoothness, hands [0] left [1] right: operator, commanded (compensation /
+  // none), executed (FK of the joint commands; compensation / none).
+  Smoothness op[2], cmd_comp[2], cmd_none[2], exec_comp[2], exec_none[2];
+  // Joint commands: largest step / (v_max x 10 ms) over joints and ticks, and
+  // the ticks where some joint's step exceeds its velocity limit x 10 ms.
+  double joint_step_ratio_comp = 0, joint_step_ratio_none = 0;
+  int joint_violations_comp = 0, joint_violations_none = 0;
+  // Transitions: the largest reference jump absorbed (hands) and the (task,
+  // alpha) restarts past half of the motion, with their largest jump.
+  double max_jump = 0, max_jump_late = 0;
+  int restarts_late = 0;
   std::string recognised;  // task name, or "" if none
   int fallbacks = 0;
   int held_ticks = 0;      // IK ticks held (QP infeasible)
@@ -116,6 +158,8 @@ std::string svgHistogram(const std::vector<double>& tick_us, const std::string& 
 Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports);
 /// The same for the causal floor (perfect prediction from the detected onset) / uncompensated.
 Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports);
+/// The same for any per-motion RMS member (numerator) over uncompensated.
+Eigen::Vector3d handRatioOf(const std::vector<MotionReport>& reports, controller::ChannelVector MotionReport::*member);
 
 // ---- The replay's building blocks, public so that the real link over UDP
 // (hil/udp) streams, delays and scores a motion exactly as the replay does.

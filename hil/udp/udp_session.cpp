@@ -430,6 +430,18 @@ SessionResult runSession(const SessionOptions& o) {
     r.udp.rms_exec_nocomp = r.replay.rms_exec_nocomp;
     r.baseline = "the in-process replay of the same motion and seed";
   }
+  // Smoothness of what the UDP robot commanded and executed (from its first tick).
+  scoreSmoothness(r.udp, demo, {&r.comp.reference, &r.comp.executed, nullptr},
+                  o.udp_baseline ? RunSeries{&r.none.reference, &r.none.executed, nullptr} : RunSeries{&r.comp.reference, &r.comp.executed, nullptr},
+                  0);
+  if (!o.udp_baseline) {
+    for (int h = 0; h < 2; ++h) {
+      r.udp.cmd_none[h] = r.replay.cmd_none[h];
+      r.udp.exec_none[h] = r.replay.exec_none[h];
+    }
+    r.udp.joint_step_ratio_none = r.replay.joint_step_ratio_none;
+    r.udp.joint_violations_none = r.replay.joint_violations_none;
+  }
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return r;
 }

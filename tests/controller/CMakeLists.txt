@@ -1,3 +1,5 @@
+# Runtime-only: transitions and the jitter buffer (also on the target).
+prescient_add_test(transition_test SOURCES transition_test.cpp)
 # The controller tick on the committed Multiple Tasks tables, driven by a test
 # motion of the datasets generated at build time.
 if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)

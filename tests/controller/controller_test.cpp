@@ -184,7 +184,7 @@ TEST(Controller, ABurstOfPacketsIsObservedAtMostTheBudgetPerTickAndNothingIsLost
   const auto before = ctl->prompCounters();
   ASSERT_EQ(ctl->tick(arrival, out), controller::Status::kOk);
   EXPECT_EQ(out.packets, 32);  // kMaxPacketsPerTick drained per tick by the link
-  EXPECT_EQ(out.delayed, [&] {
+  EXPECT_EQ(out.newest, [&] {
     controller::ChannelVector y;
     for (int c = 0; c < controller::kChannels; ++c) y[c] = demo().reference[62][c];
     return y;

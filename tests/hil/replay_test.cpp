@@ -5,6 +5,7 @@
 // triggers the fall-back and the error settles back to the delayed level.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -21,6 +22,37 @@ std::vector<std::pair<DemoInfo, Demonstration>> tests(const std::string& dataset
   return loadDatasetSplit(PRESCIENT_DATASETS_DIR, dataset, "test");
 }
 
+// What a humanoid can execute (issue 10): from the first packet on, no tick
+// moves a commanded hand by more than 5 mm (0.5 m/s), the commanded hands'
+// peak acceleration is at most 2x the operator's in the median motion and 4x
+// in the worst, and no joint command steps beyond its velocity limit x 10 ms —
+// with compensation and without (the delayed reference is played out from the
+// jitter buffer, not a staircase of packets).
+void expectExecutable(const std::vector<MotionReport>& reports, const std::string& dataset) {
+  std::vector<double> ratio_comp, ratio_none;
+  for (const auto& r : reports) {
+    for (int h = 0; h < 2; ++h) {
+      EXPECT_LE(r.cmd_comp[h].step, 0.005) << dataset << " " << r.info.file << " hand " << h << " (compensation)";
+      EXPECT_LE(r.cmd_none[h].step, 0.005) << dataset << " " << r.info.file << " hand " << h << " (none)";
+      EXPECT_EQ(r.cmd_comp[h].ticks_over, 0) << dataset << " " << r.info.file;
+    }
+    const double op = std::max(r.op[0].accel, r.op[1].accel);
+    ASSERT_GT(op, 0) << r.info.file;
+    ratio_comp.push_back(std::max(r.cmd_comp[0].accel, r.cmd_comp[1].accel) / op);
+    ratio_none.push_back(std::max(r.cmd_none[0].accel, r.cmd_none[1].accel) / op);
+    EXPECT_EQ(r.joint_violations_comp, 0) << dataset << " " << r.info.file << " worst step ratio " << r.joint_step_ratio_comp;
+    EXPECT_EQ(r.joint_violations_none, 0) << dataset << " " << r.info.file << " worst step ratio " << r.joint_step_ratio_none;
+  }
+  for (auto* v : {&ratio_comp, &ratio_none}) {
+    std::sort(v->begin(), v->end());
+    const double median = (*v)[v->size() / 2], worst = v->back();
+    std::printf("[replay] %s commanded-hand peak acceleration / operator's: median %.2f, worst %.2f (%s)\n", dataset.c_str(), median,
+                worst, v == &ratio_comp ? "compensation" : "none");
+    EXPECT_LE(median, 2.0) << dataset;
+    EXPECT_LE(worst, 4.0) << dataset;
+  }
+}
+
 TEST(Replay, CompensationBeatsDelayedTeleoperationOnMultipleTasks) {
   const auto t = tests("multiple_tasks");
   ASSERT_EQ(t.size(), 41u);
@@ -34,6 +66,7 @@ TEST(Replay, CompensationBeatsDelayedTeleoperationOnMultipleTasks) {
               ratio.x(), ratio.y(), ratio.z(), floor.x(), floor.y(), floor.z());
   // Measured 0.73 / 0.70 / 0.59 (README): a regression guard with some slack.
   EXPECT_LT(ratio.maxCoeff(), 0.85);
+  expectExecutable(reports, "multiple_tasks");
   // No causal predictor beats a perfect one that starts when the robot detects
   // the onset (before it, both command the delayed reference): per motion and
   // hand coordinate, up to the interpolation between ticks.
@@ -95,6 +128,7 @@ TEST(Replay, NotSeenInTrainingObstaclesAndGoalsStillGain) {
     std::printf("[replay] %s (test motions not in training): right-hand RMS ratio %.3f %.3f %.3f\n", dataset, ratio.x(), ratio.y(),
                 ratio.z());
     EXPECT_LT(ratio.maxCoeff(), 0.95) << dataset;  // measured 0.64-0.84 (README)
+    expectExecutable(reports, dataset);
   }
 }
 

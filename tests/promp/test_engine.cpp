@@ -4,6 +4,8 @@
 // zero heap allocations per observation and per query.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
@@ -216,15 +218,15 @@ TEST_F(Fixture, DivergenceFallsBackAndNextMotionPredictsAgain) {
 // Dense batch conditioning (S19-S23 on all observations at once) of task k's
 // prior on the observations y(first .. last) of weights w: the oracle of the
 // engine's sequential, restarted and out-of-order conditioning.
-void expectBatchPosterior(const PrimitiveSet<Sizes>& set, const E& engine, int k, int first, int last,
-                          const std::function<E::Vector(int)>& obs, double var) {
+void expectBatchPosteriorOn(const PrimitiveSet<Sizes>& set, const E& engine, int k, const std::vector<int>& used,
+                            const std::function<E::Vector(int)>& obs, double var) {
   const double t0 = engine.motionStart(), d = engine.motionDuration();
-  const int count = last - first + 1;
+  const int count = static_cast<int>(used.size());
   constexpr int M = Sizes::kBasis;
   Eigen::MatrixXd phi(count, M);
   Eigen::Matrix<double, M, 1> b;
   for (int r = 0; r < count; ++r) {
-    const double tStar = (first + r) * kDt - t0;
+    const double tStar = used[static_cast<std::size_t>(r)] * kDt - t0;
     evaluateBasisDirect(tStar < 0 ? 0.0 : tStar / d, set.basisWidth, b);
     phi.row(r) = b.transpose();
   }
@@ -235,7 +237,7 @@ void expectBatchPosterior(const PrimitiveSet<Sizes>& set, const E& engine, int k
       mu(c) = set.meanWeights[k][n][c];
       for (int q = 0; q < M; ++q) sigma(c, q) = set.covWeights[k][n][c * M + q];
     }
-    for (int r = 0; r < count; ++r) y(r) = obs(first + r)(n);
+    for (int r = 0; r < count; ++r) y(r) = obs(used[static_cast<std::size_t>(r)])(n);
     const Eigen::MatrixXd s = phi * sigma * phi.transpose() + var * Eigen::MatrixXd::Identity(count, count);
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(s);
     const Eigen::MatrixXd sp = sigma * phi.transpose();
@@ -244,6 +246,13 @@ void expectBatchPosterior(const PrimitiveSet<Sizes>& set, const E& engine, int k
     EXPECT_LE((Eigen::VectorXd(engine.conditionedMeans().col(n)) - muB).cwiseAbs().maxCoeff(), 1e-9) << n;
     EXPECT_LE((Eigen::MatrixXd(engine.conditionedCovariance(n)) - sigmaB).cwiseAbs().maxCoeff(), 1e-9) << n;
   }
+}
+
+void expectBatchPosterior(const PrimitiveSet<Sizes>& set, const E& engine, int k, int first, int last,
+                          const std::function<E::Vector(int)>& obs, double var) {
+  std::vector<int> used;
+  for (int r = first; r <= last; ++r) used.push_back(r);
+  expectBatchPosteriorOn(set, engine, k, used, obs, var);
 }
 
 E::Settings extendedSettings() {
@@ -311,6 +320,63 @@ TEST_F(Fixture, EarlyPredictionIsProvisionalAndItsRestartsEqualTheBatchOracle) {
   EXPECT_EQ(provisional, trials);
   EXPECT_GE(finalCorrect, trials - 1);
   EXPECT_GT(restarts, 0) << "no re-selection happened: the restart path was not exercised";
+}
+
+TEST_F(Fixture, LateObservationsCountAsIfTheyHadComeInOrder) {
+  // Jitter reorders the observations (sigma = 3 samples = 60 ms): the newest
+  // go to observe(), those overtaken to observeLate(). Whatever the order, the
+  // posterior equals the dense batch conditioning, in time order, of every
+  // observation the engine used (all from the motion's start t0 on, but for
+  // those that came late while no motion was under way yet).
+  std::mt19937 rng(91);
+  int late_used = 0, fell_back = 0;
+  const int trials = 30;
+  for (int trial = 0; trial < trials; ++trial) {
+    const int k = trial % Sizes::kTasks;
+    const int a = int(rng() % unsigned(set->alphaCount[k]));
+    const double duration = set->alphas[k][a] * set->meanDuration[k];
+    const W w = test::sampleWeights<Sizes>(*set, k, rng);
+    E::Settings s = extendedSettings();
+    s.onsetWindowSeconds = 0.1;
+    s.catchUpPerObservation = 2;
+    s.alphaUpdateSeconds = 1.2;
+    ASSERT_EQ(engine->init(*set, s), Status::kOk);
+    const int n = int((kStill + 1.6) / kDt);
+    std::normal_distribution<double> jitter(0.0, 3.0);
+    std::vector<std::pair<double, int>> arrivals;
+    for (int i = 0; i < n; ++i) arrivals.push_back({i + std::abs(jitter(rng)), i});
+    std::sort(arrivals.begin(), arrivals.end());
+    int newest = -1;
+    std::vector<int> ignored;
+    for (const auto& [arrival, i] : arrivals) {
+      (void)arrival;
+      if (i > newest) {
+        ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+        newest = i;
+      } else if (engine->observeLate(i * kDt, at(w, i, duration)) != Status::kOk) {
+        ignored.push_back(i);
+      }
+      engine->idle();
+    }
+    // The thinned in-order stream may lead to a wrong provisional alpha and an
+    // S29 fall-back (a time-ordered decision): such a motion has no posterior to compare.
+    if (engine->counters().fallbacks > 0) {
+      ++fell_back;
+      continue;
+    }
+    ASSERT_EQ(engine->mode(), Mode::kPredicting) << "trial " << trial;
+    ASSERT_EQ(engine->backlog(), 0);
+    late_used += int(engine->counters().late);
+    const int first = int(std::lround(engine->motionStart() / kDt));
+    std::vector<int> used;
+    for (int r = first; r < n; ++r)
+      if (std::find(ignored.begin(), ignored.end(), r) == ignored.end()) used.push_back(r);
+    expectBatchPosteriorOn(*set, *engine, engine->task(), used, [&](int r) { return at(w, r, duration); },
+                           s.observationStd(0) * s.observationStd(0));
+  }
+  std::printf("[engine] %d late observations used over %d motions (%d fell back)\n", late_used, trials, fell_back);
+  EXPECT_LE(fell_back, 2);
+  EXPECT_GT(late_used, 20 * trials) << "too few late observations: the out-of-order path was not exercised";
 }
 
 TEST_F(Fixture, WithoutEarlyPredictionNothingIsPredictedBeforeTobs) {

@@ -7,8 +7,17 @@
 //   -> command = the predicted sample at operator time now + tau_b
 //      (= t* + tau_f + tau_b, S24-S26), read from the horizon of the last
 //      query so the robot keeps going through packet loss and jitter
-//   -> blending delayed -> predicted (S27-S28), and back on a fall-back (S29)
+//   -> blending delayed -> predicted (S27-S28), and back on a fall-back (S29),
+//      as jump-free transitions (transition.hpp): every change of the
+//      reference source (blend-in, blend-out, a restart on a (task, alpha)
+//      re-selection, a re-conditioned prediction, start-up, hold) is absorbed
+//      into a transient that starts at the command actually sent and decays
+//      within the channel's acceleration and speed limits
 //   -> whole-body IK with self-collision -> joint position commands.
+//
+// The delayed reference is played out from a jitter buffer (link/playout.hpp):
+// interpolated between packets at now - L, L the 95 % quantile of tau_f, so it
+// moves as the operator did instead of in a staircase of packets.
 //
 // With no packet for longer than the horizon, the command freezes and the
 // IK brings the robot to a hold (velocity feed-forward zero). Bounded work per
@@ -22,10 +31,11 @@
 #include <cmath>
 #include <cstdint>
 
-#include "prescient/blend/blend.hpp"
 #include "prescient/controller/reference_channels.hpp"
 #include "prescient/controller/stage_timer.hpp"
+#include "prescient/controller/transition.hpp"
 #include "prescient/ik/icub_nancy01.hpp"
+#include "prescient/link/playout.hpp"
 #include "prescient/link/receiver.hpp"
 #include "prescient/promp/engine.hpp"
 
@@ -88,7 +98,17 @@ class Controller {
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
-    int max_blend_ticks = 15;     // cap of the S28 blend length (0.15 s: the replay's best of 0.15-3 s; the IK bounds the joint speeds)
+    // Transitions (transition.hpp): peak transient acceleration and speed per
+    // channel kind, minimum and maximum duration. Cartesian [m/s^2, m/s]: the
+    // operators' own peak hand acceleration in the datasets is 0.5-0.9 m/s^2
+    // (replay report), so the command stays within 2x of it in the median
+    // motion; 0.3 m/s leaves the 0.5 m/s (5 mm per tick) bound room for the
+    // source's own speed. Postural [rad/s^2, rad/s]. S28's duration rule (10 ms
+    // per mm) as a further lower bound is off (0): the bounds decide (the
+    // replay measured it binding nowhere at these limits, and worse where it does).
+    TransitionLimits cartesian_transition{1.0, 0.3, 0.0, 0.1, 4.0};
+    TransitionLimits postural_transition{4.0, 1.0, 0.0, 0.1, 4.0};
+    link::PlayoutSettings playout{};
     link::ReceiverSettings receiver{};
     typename Engine::Settings promp = defaultPrompSettings();
     ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
@@ -97,7 +117,8 @@ class Controller {
   struct Output {
     JointVector q;                // joint position commands
     ChannelVector reference;      // the reference the IK tracked this tick
-    ChannelVector delayed;        // the latest delayed observation y(t - tau_f)
+    ChannelVector delayed;        // the delayed reference y(t - L), played out from the jitter buffer
+    ChannelVector newest;         // the newest delivered packet's channels (the delayed reference without a jitter buffer)
     Mode mode = Mode::kWaiting;
     int task = -1;                // recognised task, -1 if none
     double alpha = 0;             // time modulation (S18)
@@ -106,6 +127,8 @@ class Controller {
     int packets = 0;              // delivered this tick
     ik::Status ik_status = ik::Status::kOk;
     double min_distance = 0;      // closest self-collision pair [m]
+    double jump = 0;              // largest source jump absorbed this tick by the transition, over the hands [m]
+    bool transition_active = false;
     StageTimes times;
   };
 
@@ -120,13 +143,27 @@ class Controller {
     if (ik_.init(s.ik, base, q) != ik::Status::kOk) return Status::kIkInitFailed;
     receiver_ = link::Receiver<kChannels, 64>(s.receiver);
     delay_ = link::DelayEstimator<101>{};
+    playout_.reset(s.playout);
     rest_ = q;
-    // The initial reference: what the robot does now (no jump at the first packet).
+    // The initial reference: what the robot does now; the first packet's
+    // reference is reached by a transition (a ramp within the limits).
     command_ = channelsOf<kinematics::NancyRobot>(ik_.kinematics(), q, joint_of_);
     delayed_ = command_;
+    newest_ = command_;
     predicted_ = command_;
-    for (int c = 0; c < kChannels; ++c)
-      ticks_per_unit_[c] = kChannelTable[c].kind == ChannelKind::kCartesian ? 1000.0 : 1800.0 / M_PI;  // mm; 0.1 deg (S28)
+    hold_ = command_;
+    delayed_rate_.setZero();
+    predicted_rate_.setZero();
+    {
+      int group[kChannels];
+      TransitionLimits limits[kChannels];
+      for (int c = 0; c < kChannels; ++c) {
+        group[c] = c >= kLHandX && c <= kLHandZ ? 0 : (c >= kRHandX && c <= kRHandZ ? 1 : -1);
+        limits[c] = kChannelTable[c].kind == ChannelKind::kCartesian ? s.cartesian_transition : s.postural_transition;
+      }
+      transition_.init(group, limits);
+    }
+    source_ = Source::kHold;
     mode_ = Mode::kWaiting;
     has_prediction_ = false;
     pending_head_ = pending_count_ = 0;
@@ -171,17 +208,28 @@ class Controller {
     // Sample of the stored horizon at `operator_time` (linear interpolation).
     if (!has_prediction_) return false;
     const double u = (operator_time - prediction_.time) / prediction_.step;
+    if (!(u < kHorizon)) return false;  // past the horizon (or NaN): no prediction left; compared before the cast
     if (u <= 0) {
       y = prediction_.command;
       return true;
     }
     const int i = static_cast<int>(u);
-    if (i >= kHorizon) return false;  // past the horizon: no prediction left
     const double f = u - i;
     const auto a = i == 0 ? prediction_.command : ChannelVector(prediction_.horizon.col(i - 1));
     const ChannelVector b = prediction_.horizon.col(i);
     y = (1 - f) * a + f * b;
     return true;
+  }
+  /// The prediction at `operator_time` and its rate (one tick ahead, one-sided).
+  bool predictedWithRate(double operator_time, ChannelVector& y, ChannelVector& ydot) const noexcept {
+    if (!predictedAt(operator_time, y)) return false;
+    ChannelVector next;
+    ydot = predictedAt(operator_time + settings_.tick_s, next) ? ChannelVector((next - y) / settings_.tick_s) : ChannelVector::Zero();
+    return true;
+  }
+  /// L: the tau_f quantile, plus the receiver's reorder hold (a packet is delivered that much after it arrived).
+  std::int64_t playoutDelayNs() const noexcept {
+    return link::saturatingAdd(delay_.quantile(settings_.playout.quantile), settings_.receiver.hold_ns);
   }
 
   Settings settings_;
@@ -190,6 +238,10 @@ class Controller {
   JointVector rest_ = JointVector::Zero();
   link::Receiver<kChannels, 64> receiver_;
   link::DelayEstimator<101> delay_;
+  link::PlayoutBuffer<kChannels, 128> playout_;
+  enum class Source : std::uint8_t { kHold, kDelayed, kPredicted };
+  Source source_ = Source::kHold;
+  Transition<kChannels> transition_;
   link::Delivered<kChannels> delivered_[kMaxPacketsPerTick];
   struct Observation {
     std::int64_t operator_time_ns;
@@ -202,13 +254,12 @@ class Controller {
   Engine engine_;
   typename Engine::Prediction prediction_;
   bool has_prediction_ = false;
-  blend::Blender<kChannels> blender_;
   Ik ik_;
   typename Ik::ReferencesT refs_;
   typename Ik::Result ik_result_;
   ChannelVector command_ = ChannelVector::Zero(), previous_command_ = ChannelVector::Zero();
-  ChannelVector delayed_ = ChannelVector::Zero(), predicted_ = ChannelVector::Zero(), blend_from_ = ChannelVector::Zero();
-  ChannelVector ticks_per_unit_ = ChannelVector::Ones();
+  ChannelVector delayed_ = ChannelVector::Zero(), predicted_ = ChannelVector::Zero(), hold_ = ChannelVector::Zero();
+  ChannelVector delayed_rate_ = ChannelVector::Zero(), predicted_rate_ = ChannelVector::Zero(), newest_ = ChannelVector::Zero();
   Mode mode_ = Mode::kWaiting;
   std::int64_t last_arrival_ns_ = 0, tau_f_ns_ = 0;
   std::uint64_t overruns_ = 0, ticks_ = 0;
@@ -224,16 +275,17 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   const double now = static_cast<double>(now_ns) * 1e-9;
   const double dt = settings_.tick_s;
 
-  // ---- link: drain in timestamp order ----
+  // ---- link: drain in timestamp order; the jitter buffer plays the delayed reference out ----
   const int n = receiver_.drain(now_ns, delivered_, kMaxPacketsPerTick);
-  const auto t1 = Clock::now();
-
-  // ---- ProMP: one observation per delivered packet (S17-S23) ----
+  playout_.advance(now_ns, playoutDelayNs(), dt);
+  ChannelVector delayed_before = delayed_, delayed_rate_before = delayed_rate_;
+  const bool playing_before = playout_.sample(delayed_before, delayed_rate_before);
   for (int i = 0; i < n; ++i) {
     const PacketT& p = delivered_[i].packet;
     ChannelVector y;
     for (int c = 0; c < kChannels; ++c) y[c] = p.channels[c];
-    delayed_ = y;
+    newest_ = y;
+    playout_.insert(p.operator_time_ns, y);
     tau_f_ns_ = delivered_[i].tau_f_ns;  // (S8)
     delay_.add(tau_f_ns_);
     last_arrival_ns_ = delivered_[i].arrival_ns;
@@ -246,6 +298,11 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
     pending_[(pending_head_ + pending_count_) % kPending] = Observation{p.operator_time_ns, y};
     ++pending_count_;
   }
+  if (!playout_.started() && playout_.size() > 0) playout_.advance(now_ns, playoutDelayNs(), dt);  // the first packet starts it
+  const bool playing = playout_.sample(delayed_, delayed_rate_);
+  const auto t1 = Clock::now();
+
+  // ---- ProMP: one observation per delivered packet (S17-S23) ----
   const bool observed = pending_count_ > 0;
   for (int k = 0; k < settings_.max_observations_per_tick && pending_count_ > 0; ++k) {
     const Observation& o = pending_[pending_head_];
@@ -256,64 +313,73 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   if (!observed && settings_.compensation) engine_.idle();  // the engine's deferred work on a tick without packets
   const double tau_b = settings_.estimate_tau_b && delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9 : settings_.tau_b_s;
   const bool predicting = settings_.compensation && engine_.mode() == promp::Mode::kPredicting;
+  // The prediction before this tick's re-query, at the time it is sampled now.
+  ChannelVector predicted_before = predicted_, predicted_rate_before = predicted_rate_;
+  const bool had_predicted = predictedWithRate(now + tau_b, predicted_before, predicted_rate_before);
   if (predicting && (observed || !has_prediction_)) {
     // (S24-S26) the sample at t* + tau_f + tau_b = now + tau_b in operator time.
     has_prediction_ = engine_.query(now + tau_b, dt, prediction_) == promp::Status::kOk && prediction_.predicted;
   }
   if (!predicting) has_prediction_ = false;
-  bool have_predicted = predicting && predictedAt(now + tau_b, predicted_);
+  const bool have_predicted = predicting && predictedWithRate(now + tau_b, predicted_, predicted_rate_);
   const auto t2 = Clock::now();
 
-  // ---- blending and mode (S27-S29) ----
-  const bool stale = mode_ != Mode::kWaiting && now_ns - last_arrival_ns_ > static_cast<std::int64_t>(kHorizon * dt * 1e9);
+  // ---- mode and reference source (S27-S29) ----
+  const bool stale = mode_ != Mode::kWaiting && link::saturatingSub(now_ns, last_arrival_ns_) > static_cast<std::int64_t>(kHorizon * dt * 1e9);
   previous_command_ = command_;
-  switch (mode_) {
-    case Mode::kWaiting:
-      if (n > 0) mode_ = Mode::kDelayed;
-      break;
-    case Mode::kHolding:
-      if (n > 0) mode_ = Mode::kDelayed;
-      break;
-    case Mode::kDelayed:
-      if (have_predicted) {
-        (void)blender_.start(delayed_, predicted_, ticks_per_unit_, settings_.max_blend_ticks);
-        mode_ = Mode::kBlendingIn;
-      }
-      break;
-    case Mode::kBlendingIn:
-    case Mode::kPredicting:
-      if (!have_predicted) {
-        // Fall-back (S29) or end of the motion: from the last predicted sample to the delayed reference.
-        blend_from_ = command_;
-        (void)blender_.start(blend_from_, delayed_, ticks_per_unit_, settings_.max_blend_ticks);
-        mode_ = Mode::kBlendingOut;
-      } else if (mode_ == Mode::kBlendingIn && blender_.done()) {
-        mode_ = Mode::kPredicting;
-      }
-      break;
-    case Mode::kBlendingOut:
-      if (blender_.done()) mode_ = Mode::kDelayed;
-      break;
-  }
-  if (stale && mode_ != Mode::kWaiting) mode_ = Mode::kHolding;
+  const bool transiting = transition_.active();
   switch (mode_) {
     case Mode::kWaiting:
     case Mode::kHolding:
-      break;  // command frozen
+      if (n > 0 && playing) mode_ = Mode::kDelayed;
+      break;
     case Mode::kDelayed:
-      command_ = delayed_;
+      if (have_predicted) mode_ = Mode::kBlendingIn;
       break;
     case Mode::kBlendingIn:
-      (void)blender_.step(delayed_, predicted_, command_);
-      break;
     case Mode::kPredicting:
-      command_ = predicted_;
+      // Fall-back (S29) or end of the motion: back to the delayed reference.
+      if (!have_predicted) mode_ = Mode::kBlendingOut;
+      else if (mode_ == Mode::kBlendingIn && !transiting) mode_ = Mode::kPredicting;
       break;
     case Mode::kBlendingOut:
-      (void)blender_.step(blend_from_, delayed_, command_);
+      if (!transiting) mode_ = Mode::kDelayed;
       break;
   }
-  const bool frozen = mode_ == Mode::kWaiting || mode_ == Mode::kHolding;
+  if (stale && mode_ != Mode::kWaiting && mode_ != Mode::kHolding) {
+    mode_ = Mode::kHolding;
+    hold_ = command_;  // no packet for longer than the horizon: stop where the robot was told to be
+  }
+  if (!playing && (mode_ == Mode::kDelayed || mode_ == Mode::kBlendingOut)) mode_ = Mode::kHolding;  // (never: a packet started it)
+  const Source source = mode_ == Mode::kWaiting || mode_ == Mode::kHolding
+                            ? Source::kHold
+                            : (mode_ == Mode::kBlendingIn || mode_ == Mode::kPredicting ? Source::kPredicted : Source::kDelayed);
+  // The source's value now, and what the previous tick's source would give now:
+  // their difference is a jump the transition absorbs (the command stays continuous).
+  const ChannelVector& target = source == Source::kHold ? hold_ : (source == Source::kDelayed ? delayed_ : predicted_);
+  const ChannelVector target_rate =
+      source == Source::kHold ? ChannelVector::Zero() : (source == Source::kDelayed ? delayed_rate_ : predicted_rate_);
+  ChannelVector before = hold_, before_rate = ChannelVector::Zero();
+  if (source_ == Source::kDelayed && playing_before) {
+    before = delayed_before;
+    before_rate = delayed_rate_before;
+  } else if (source_ == Source::kPredicted && had_predicted) {
+    before = predicted_before;
+    before_rate = predicted_rate_before;
+  } else if (source_ != Source::kHold) {
+    before = command_ - transition_.value();  // (never: a source in use has a value)
+  }
+  const ChannelVector jump = target - before, jump_rate = target_rate - before_rate;
+  out.jump = 0;
+  if (!(jump.cwiseAbs().maxCoeff() == 0.0 && jump_rate.cwiseAbs().maxCoeff() == 0.0)) {
+    transition_.absorb(jump, jump_rate);
+    out.jump = std::max(jump.template segment<3>(kLHandX).norm(), jump.template segment<3>(kRHandX).norm());
+  }
+  source_ = source;
+  command_ = target + transition_.value();
+  out.transition_active = transition_.active();
+  transition_.advance(dt);
+  const bool frozen = (mode_ == Mode::kWaiting || mode_ == Mode::kHolding) && !out.transition_active;
   const ChannelVector rate = frozen ? ChannelVector::Zero() : ChannelVector((command_ - previous_command_) / dt);
   const auto t3 = Clock::now();
 
@@ -325,6 +391,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   out.q = ik_.q();
   out.reference = command_;
   out.delayed = delayed_;
+  out.newest = newest_;
   out.mode = mode_;
   out.task = settings_.compensation ? engine_.task() : -1;
   out.alpha = engine_.alpha();

@@ -157,12 +157,18 @@ class DelayEstimator {
   }
   bool valid() const noexcept { return count_ > 0; }
   int samples() const noexcept { return count_; }
-  std::int64_t median() const noexcept {
+  std::int64_t median() const noexcept { return quantile(0.5); }
+  /// The q-quantile (0 <= q <= 1; nearest rank) of the window.
+  std::int64_t quantile(double q) const noexcept {
     if (count_ == 0) return 0;
+    if (!(q >= 0.0)) q = 0.0;
+    if (q > 1.0) q = 1.0;
+    int k = static_cast<int>(q * count_);
+    if (k > count_ - 1) k = count_ - 1;
     std::int64_t tmp[kWindow];
     std::copy(window_, window_ + count_, tmp);
-    std::nth_element(tmp, tmp + count_ / 2, tmp + count_);
-    return tmp[count_ / 2];
+    std::nth_element(tmp, tmp + k, tmp + count_);
+    return tmp[k];
   }
 
  private:

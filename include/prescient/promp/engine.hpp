@@ -88,6 +88,8 @@ class Engine {
     std::uint32_t unrecognised = 0;  ///< motions with no task close enough (stayed delayed)
     std::uint32_t fallbacks = 0;     ///< S29 divergences
     std::uint32_t reselections = 0;  ///< provisional task or alpha^ changed (conditioning restarted)
+    std::uint32_t late = 0;          ///< late (out-of-order) observations used (S17/S18 sums, S19-S23)
+    std::uint32_t lateIgnored = 0;   ///< late observations from before the motion's start, or with no motion under way
   };
 
   /// Binds the tables (which must outlive the engine) and the settings; resets the state.
@@ -184,6 +186,39 @@ class Engine {
     lastY_ = y;
     remember(operatorTime, y);
     return Status::kOk;
+  }
+
+  /// An observation older than the newest one (overtaken by jitter). Gaussian
+  /// conditioning (S19-S23) commutes and the S17/S18 distances are sums, so
+  /// it counts as if it had come in order: stored and added to the sums while
+  /// (task, alpha) may change, conditioned on when predicting. It takes no
+  /// part in the time-ordered decisions (onset, stillness, S29 divergence).
+  /// Bounded work as observe() for one observation.
+  [[nodiscard]] Status observeLate(double operatorTime, const Vector& y) noexcept {
+    if (!initialised_) return Status::kNotInitialised;
+    if (!std::isfinite(operatorTime) || !y.allFinite()) {
+      ++counters_.rejectedNonFinite;
+      return Status::kRejectedNonFinite;
+    }
+    if (hasLast_ && operatorTime > lastTime_) return observe(operatorTime, y);  // not late after all
+    const double tStar = operatorTime - t0_;
+    if ((mode_ != Mode::kRecognising && mode_ != Mode::kPredicting) || !(tStar >= 0.0)) {
+      ++counters_.lateIgnored;
+      return Status::kIgnoredStale;
+    }
+    ++counters_.late;
+    if (mode_ == Mode::kRecognising) {
+      push(tStar, y);
+      return Status::kOk;
+    }
+    const bool updating = obsCount_ < O && (!final_ || lastTime_ - t0_ < settings_.alphaUpdateSeconds);
+    if (updating) push(tStar, y);
+    else accumulateDistance(tStar, y);
+    condition(tStar, y);  // stored after the pending backlog: not in it, conditioned now
+    return Status::kOk;
+  }
+  [[nodiscard]] Status observeLateNs(std::int64_t operatorTimeNs, const Vector& y) noexcept {
+    return observeLate(double(operatorTimeNs) * 1e-9, y);
   }
 
   /// Spare work for a tick with no observation (the caller's choice, e.g. every
