@@ -5,7 +5,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom console_bridge)
 pkg_check_modules(TINYXML REQUIRED IMPORTED_TARGET tinyxml)
 
-add_library(prescient_codegen_common STATIC common/sha256.cpp common/output.cpp common/subcommand.cpp)
+add_library(prescient_codegen_common STATIC common/sha256.cpp common/output.cpp common/subcommand.cpp common/xml_guard.cpp)
 target_include_directories(prescient_codegen_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(prescient_codegen_common PRIVATE ${PRESCIENT_WARN_FLAGS})
 

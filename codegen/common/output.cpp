@@ -1,22 +1,71 @@
 #include "common/output.hpp"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <system_error>
 
 namespace prescient::codegen {
 
-std::string formatDouble(double v) {
-  if (!std::isfinite(v)) throw CodegenError("cannot emit a non-finite number");
+std::string formatDouble(double v) { return formatDouble(v, "generated code"); }
+
+std::string formatDouble(double v, const std::string& where) {
+  if (!std::isfinite(v))
+    throw CodegenError(where + ": cannot emit a non-finite number (" + (std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf") + ")");
   if (v == 0.0) return std::signbit(v) ? "-0.0" : "0.0";
   char buf[64];
   const auto res = std::to_chars(buf, buf + sizeof(buf), v);
   std::string s(buf, res.ptr);
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
+}
+
+std::string cppStringLiteral(const std::string& s) {
+  std::string o = "\"";
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c >= 0x20 && c <= 0x7e && c != '"' && c != '\\' && c != '?') {  // '?': no "??=" trigraph warnings
+      o += ch;
+    } else {
+      o += '\\';
+      o += static_cast<char>('0' + ((c >> 6) & 7));
+      o += static_cast<char>('0' + ((c >> 3) & 7));
+      o += static_cast<char>('0' + (c & 7));
+    }
+  }
+  return o + "\"";
+}
+
+bool isPlainName(const std::string& s) {
+  for (const char ch : s) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c > 0x7e || c == '"' || c == '\\') return false;
+  }
+  return true;
+}
+
+bool isCppIdentifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (const char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  if (s.find("__") != std::string::npos) return false;
+  if (s[0] == '_' && s.size() > 1 && std::isupper(static_cast<unsigned char>(s[1]))) return false;
+  // C++20 keywords (a superset of C++17's) and the alternative tokens.
+  static const std::set<std::string> kKeywords = {
+      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case", "catch", "char",
+      "char8_t", "char16_t", "char32_t", "class", "compl", "concept", "const", "consteval", "constexpr", "constinit",
+      "const_cast", "continue", "co_await", "co_return", "co_yield", "decltype", "default", "delete", "do", "double",
+      "dynamic_cast", "else", "enum", "explicit", "export", "extern", "false", "float", "for", "friend", "goto", "if",
+      "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq", "nullptr", "operator", "or",
+      "or_eq", "private", "protected", "public", "register", "reinterpret_cast", "requires", "return", "short", "signed",
+      "sizeof", "static", "static_assert", "static_cast", "struct", "switch", "template", "this", "thread_local", "throw",
+      "true", "try", "typedef", "typeid", "typename", "union", "unsigned", "using", "virtual", "void", "volatile",
+      "wchar_t", "while", "xor", "xor_eq"};
+  return kKeywords.count(s) == 0;
 }
 
 std::string readFile(const std::string& path) {

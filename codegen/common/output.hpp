@@ -17,6 +17,24 @@ struct CodegenError : std::runtime_error {
 /// Shortest decimal that parses back to exactly `v` (std::to_chars), always a
 /// valid C++ double literal ("1.0", "-2.5e-07"). Non-finite values throw.
 std::string formatDouble(double v);
+/// The same; a non-finite value throws CodegenError("<where>: cannot emit a
+/// non-finite number (nan)"), so `where` must name the file and the element.
+std::string formatDouble(double v, const std::string& where);
+
+/// `s` as a C++ string literal with its quotes: printable ASCII other than
+/// '"', '\\' and '?' as is, everything else (quotes, backslashes, '?' against
+/// trigraph warnings, control characters, bytes >= 0x80) as a 3-digit octal escape, which cannot run on
+/// into the next character. Nothing in `s` can end the literal.
+std::string cppStringLiteral(const std::string& s);
+
+/// True when every byte of `s` is printable ASCII (0x20..0x7e) other than '"'
+/// and '\\': safe inside a string literal, a // comment and a Markdown table.
+bool isPlainName(const std::string& s);
+
+/// True when `s` is a C++ identifier that is usable as a name of our own: not
+/// empty, [A-Za-z_][A-Za-z0-9_]*, not a C++ keyword or alternative token, and
+/// not reserved (no "__" anywhere, no leading '_' + upper-case letter).
+bool isCppIdentifier(const std::string& s);
 
 /// Reads a whole file; throws CodegenError naming the path when it cannot.
 std::string readFile(const std::string& path);

@@ -3,13 +3,25 @@
 // in document order) and the asset's <unit meter>. The up_axis is not applied:
 // URDF consumers (Gazebo, RViz through urdfdom) use the raw coordinates, and the
 // URDF <collision><origin> already accounts for the Y-up authoring.
+//
+// Bounds (F7: malformed files must give an error, not a stack overflow or an
+// endless expansion): XML nesting <= kMaxXmlDepth (256) levels, checked on the
+// text before TinyXML parses it; the scene graph is walked with at most
+// kMaxNodeDepth (256) nested <node>/<instance_node> levels; an <instance_node>
+// that refers to a node on its own path (itself, an ancestor, or a mutual
+// cycle) is an error; at most kMaxNodeVisits (100,000) node visits and
+// kMaxVertices (5,000,000) output vertices (exponential <instance_node>
+// sharing otherwise multiplies the work).
 #include <tinyxml.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "common/output.hpp"
+#include "common/xml_guard.hpp"
 #include "robot/robot_gen.hpp"
 
 namespace prescient::codegen {
@@ -30,6 +42,10 @@ std::vector<double> parseNumbers(const std::string& file, const char* what, cons
   return v;
 }
 
+constexpr int kMaxNodeDepth = 256;
+constexpr long kMaxNodeVisits = 100000;
+constexpr std::size_t kMaxVertices = 5000000;
+
 std::string idOf(const std::string& url) { return !url.empty() && url[0] == '#' ? url.substr(1) : url; }
 
 const TiXmlElement* child(const TiXmlElement* e, const char* name) { return e ? e->FirstChildElement(name) : nullptr; }
@@ -39,6 +55,8 @@ struct Reader {
   std::map<std::string, const TiXmlElement*> ids;
   std::vector<Eigen::Vector3d> out;
   int instances = 0;
+  long visits = 0;
+  std::set<const TiXmlElement*> path;  // nodes being visited (the current path from the scene)
 
   void indexIds(const TiXmlElement* e) {
     for (; e; e = e->NextSiblingElement()) {
@@ -81,7 +99,21 @@ struct Reader {
     return pts;
   }
 
-  void visitNode(const TiXmlElement* node, Eigen::Affine3d T) {
+  static std::string nodeName(const TiXmlElement* node) {
+    const char* id = node->Attribute("id");
+    const char* name = node->Attribute("name");
+    return "<" + std::string(node->Value()) + (id ? " id=" + cppStringLiteral(id) : name ? " name=" + cppStringLiteral(name) : std::string()) +
+           "> (line " + std::to_string(node->Row()) + ")";
+  }
+
+  void visitNode(const TiXmlElement* node, Eigen::Affine3d T, int depth) {
+    if (depth > kMaxNodeDepth)
+      throw CodegenError(file + ": " + nodeName(node) + ": nodes nested deeper than " + std::to_string(kMaxNodeDepth) + " levels");
+    if (++visits > kMaxNodeVisits)
+      throw CodegenError(file + ": " + nodeName(node) + ": more than " + std::to_string(kMaxNodeVisits) +
+                         " node visits (<instance_node> expanding the scene too much)");
+    if (!path.insert(node).second)
+      throw CodegenError(file + ": " + nodeName(node) + ": <instance_node> cycle: the node instances itself or one of its ancestors");
     for (const TiXmlElement* e = node->FirstChildElement(); e; e = e->NextSiblingElement()) {
       const std::string tag = e->Value();
       if (tag == "matrix") {
@@ -112,20 +144,37 @@ struct Reader {
       const std::string tag = e->Value();
       if (tag == "instance_geometry") {
         const TiXmlElement* g = byId(idOf(e->Attribute("url") ? e->Attribute("url") : ""), "instance_geometry");
-        for (const auto& p : meshPositions(g)) out.push_back(T * p);
+        const std::vector<Eigen::Vector3d> pts = meshPositions(g);
+        if (pts.size() > kMaxVertices - out.size())
+          throw CodegenError(file + ": " + nodeName(e) + ": more than " + std::to_string(kMaxVertices) + " vertices in the scene");
+        for (const auto& p : pts) out.push_back(T * p);
         ++instances;
       } else if (tag == "instance_node") {
-        visitNode(byId(idOf(e->Attribute("url") ? e->Attribute("url") : ""), "instance_node"), T);
+        const std::string url = e->Attribute("url") ? e->Attribute("url") : "";
+        const TiXmlElement* target = byId(idOf(url), "instance_node");
+        if (path.count(target))
+          throw CodegenError(file + ": " + nodeName(node) + ": <instance_node url=" + cppStringLiteral(url) +
+                             "> (line " + std::to_string(e->Row()) + "): cycle: it instances " + nodeName(target) +
+                             ", which is the node itself or one of its ancestors");
+        visitNode(target, T, depth + 1);
       } else if (tag == "node") {
-        visitNode(e, T);
+        visitNode(e, T, depth + 1);
       }
     }
+    path.erase(node);
   }
 };
 
 }  // namespace
 
 std::vector<Eigen::Vector3d> readColladaVertices(const std::string& path) {
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw CodegenError(path + ": cannot open mesh file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    checkXmlNesting(path, text.str());  // before TinyXML recurses into it
+  }
   TiXmlDocument doc;
   if (!doc.LoadFile(path.c_str())) {
     if (doc.ErrorId() == TiXmlBase::TIXML_ERROR_OPENING_FILE) throw CodegenError(path + ": cannot open mesh file");
@@ -147,11 +196,15 @@ std::vector<Eigen::Vector3d> readColladaVertices(const std::string& path) {
   } else {
     scene = child(child(root, "library_visual_scenes"), "visual_scene");
   }
-  if (scene) r.visitNode(scene, Eigen::Affine3d::Identity());
+  if (scene) r.visitNode(scene, Eigen::Affine3d::Identity(), 0);
   if (r.instances == 0) {
     // No scene instancing geometry: take every geometry as is.
-    for (const TiXmlElement* g = child(child(root, "library_geometries"), "geometry"); g; g = g->NextSiblingElement("geometry"))
-      for (const auto& p : r.meshPositions(g)) r.out.push_back(p);
+    for (const TiXmlElement* g = child(child(root, "library_geometries"), "geometry"); g; g = g->NextSiblingElement("geometry")) {
+      const std::vector<Eigen::Vector3d> pts = r.meshPositions(g);
+      if (pts.size() > kMaxVertices - r.out.size())
+        throw CodegenError(path + ": <library_geometries>: more than " + std::to_string(kMaxVertices) + " vertices");
+      for (const auto& p : pts) r.out.push_back(p);
+    }
   }
   if (r.out.empty()) throw CodegenError(path + ": <library_geometries>: the mesh has no vertices");
   for (auto& p : r.out) p *= meter;

@@ -1,4 +1,5 @@
 // Emits generated/<robot>/robot.hpp and report.md from a GenRobot.
+#include <set>
 #include <sstream>
 
 #include "common/output.hpp"
@@ -7,22 +8,76 @@
 namespace prescient::codegen {
 namespace {
 
-std::string num(double v) { return formatDouble(v); }
+// Every number names where it comes from, so a non-finite one gives an error
+// naming the file and the element ("model.urdf: <link name=\"chest\">: mass: ...").
+struct Emitter {
+  std::string file;  // the URDF
 
-std::string vec3(const Eigen::Vector3d& v) { return "{" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "}"; }
+  std::string num(double v, const std::string& element, const char* what) const {
+    return formatDouble(v, file + ": " + element + ": " + what);
+  }
+  std::string vec3(const Eigen::Vector3d& v, const std::string& element, const char* what) const {
+    return "{" + num(v.x(), element, what) + ", " + num(v.y(), element, what) + ", " + num(v.z(), element, what) + "}";
+  }
+  std::string transform(const Eigen::Isometry3d& T, const std::string& element, const char* what) const {
+    std::string s = "{{";
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) s += num(T.linear()(i, j), element, what) + (i == 2 && j == 2 ? "" : ", ");
+    return s + "}, " + vec3(T.translation(), element, what) + "}";
+  }
+};
 
-std::string transform(const Eigen::Isometry3d& T) {
-  std::string s = "{{";
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) s += num(T.linear()(i, j)) + (i == 2 && j == 2 ? "" : ", ");
-  return s + "}, " + vec3(T.translation()) + "}";
+std::string element(const char* tag, const std::string& name) { return "<" + std::string(tag) + " name=" + cppStringLiteral(name) + ">"; }
+
+// kJoint + the joint name in CamelCase ("l_hip_pitch" -> "kJointLHipPitch").
+std::string jointConstant(const std::string& n) {
+  std::string c = "kJoint";
+  bool up = true;
+  for (char ch : n) {
+    if (ch == '_') { up = true; continue; }
+    c += up ? static_cast<char>(std::toupper(static_cast<unsigned char>(ch))) : ch;
+    up = false;
+  }
+  return c;
 }
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+// Names go into string literals, // comments and report.md; names of constants
+// and the namespace must be identifiers. Anything else is rejected (F9: a '"'
+// or a newline in a URDF name would otherwise inject code into robot.hpp).
+void checkNames(const GenRobot& r) {
+  const std::string& f = r.source;
+  auto plain = [&](const char* tag, const std::string& name) {
+    if (!isPlainName(name))
+      throw CodegenError(f + ": " + element(tag, name) + ": name must be printable ASCII without '\"' or '\\'");
+  };
+  plain("robot", r.name);
+  for (const GenBody& b : r.bodies) plain("link", b.name);
+  for (const GenFrame& fr : r.frames) plain("link", fr.link);
+  for (const GenCapsule& c : r.capsules) plain("link", c.link);
+  std::set<std::string> constants;
+  for (const GenJoint& j : r.joints) {
+    plain("joint", j.name);
+    const std::string c = jointConstant(j.name);
+    if (!isCppIdentifier(c) || j.name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
+      throw CodegenError(f + ": " + element("joint", j.name) + ": name must be letters, digits and '_' (it names the constant " + c + ")");
+    if (!constants.insert(c).second) throw CodegenError(f + ": " + element("joint", j.name) + ": gives the constant " + c + " of another joint");
+  }
+  for (const GenFrame& fr : r.frames) {
+    const std::string c = "kFrame" + fr.role;
+    if (!isCppIdentifier(c) || fr.role.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
+      throw CodegenError(r.frame_table + ": frame role " + cppStringLiteral(fr.role) + ": must be letters, digits and '_' (it names the constant " + c + ")");
+    if (!constants.insert(c).second) throw CodegenError(r.frame_table + ": frame role " + cppStringLiteral(fr.role) + " listed twice");
+  }
+}
 
 }  // namespace
 
 std::string emitRobotHeader(const GenRobot& r, const std::string& ns, const std::string& banner) {
+  checkNames(r);
+  if (!isCppIdentifier(ns))
+    throw CodegenError("namespace " + cppStringLiteral(ns) + " (from --out or --name) is not a usable C++ identifier (or is a keyword)");
+  const Emitter e{r.source};
+  auto quoted = [](const std::string& s) { return cppStringLiteral(s); };
   std::ostringstream o;
   const std::size_t npairs = r.pairs.size();
   o << banner << "#pragma once\n"
@@ -40,38 +95,38 @@ std::string emitRobotHeader(const GenRobot& r, const std::string& ns, const std:
   o << "// Frame indices by role.\n";
   for (std::size_t i = 0; i < r.frames.size(); ++i) o << "inline constexpr int kFrame" << r.frames[i].role << " = " << i << ";\n";
   o << "\n// Joint indices in q, in the order of the generator's joint table.\n";
-  for (std::size_t i = 0; i < r.joints.size(); ++i) {
-    std::string n = r.joints[i].name, c = "kJoint";
-    bool up = true;
-    for (char ch : n) {
-      if (ch == '_') { up = true; continue; }
-      c += up ? static_cast<char>(std::toupper(static_cast<unsigned char>(ch))) : ch;
-      up = false;
-    }
-    o << "inline constexpr int " << c << " = " << i << ";\n";
-  }
+  for (std::size_t i = 0; i < r.joints.size(); ++i) o << "inline constexpr int " << jointConstant(r.joints[i].name) << " = " << i << ";\n";
   o << "\n// Bodies in topological order (parent < child); body 0 is the floating base.\n"
     << "// {name, parent, dof, origin {R row-major, p}, axis, mass, com, inertia {xx xy xz yy yz zz}}\n"
     << "inline constexpr model::Body kBodyTable[kBodies] = {\n";
   for (const GenBody& b : r.bodies) {
     const Eigen::Matrix3d& I = b.inertia;
-    o << "    {" << quoted(b.name) << ", " << b.parent << ", " << b.dof << ",\n     " << transform(b.origin) << ",\n     "
-      << vec3(b.axis) << ", " << num(b.mass) << ", " << vec3(b.com) << ",\n     {" << num(I(0, 0)) << ", " << num(I(0, 1)) << ", "
-      << num(I(0, 2)) << ", " << num(I(1, 1)) << ", " << num(I(1, 2)) << ", " << num(I(2, 2)) << "}},\n";
+    const std::string el = element("link", b.name);
+    o << "    {" << quoted(b.name) << ", " << b.parent << ", " << b.dof << ",\n     " << e.transform(b.origin, el, "joint origin") << ",\n     "
+      << e.vec3(b.axis, el, "joint axis") << ", " << e.num(b.mass, el, "mass") << ", " << e.vec3(b.com, el, "centre of mass") << ",\n     {"
+      << e.num(I(0, 0), el, "inertia") << ", " << e.num(I(0, 1), el, "inertia") << ", " << e.num(I(0, 2), el, "inertia") << ", "
+      << e.num(I(1, 1), el, "inertia") << ", " << e.num(I(1, 2), el, "inertia") << ", " << e.num(I(2, 2), el, "inertia") << "}},\n";
   }
   o << "};\n\n// {name, body, lower, upper, max_velocity, max_effort, home}\n"
     << "inline constexpr model::Joint kJointTable[kDofs] = {\n";
-  for (const GenJoint& j : r.joints)
-    o << "    {" << quoted(j.name) << ", " << j.body << ", " << num(j.lower) << ", " << num(j.upper) << ", " << num(j.max_velocity)
-      << ", " << num(j.max_effort) << ", " << num(j.home) << "},\n";
+  for (const GenJoint& j : r.joints) {
+    const std::string el = element("joint", j.name);
+    o << "    {" << quoted(j.name) << ", " << j.body << ", " << e.num(j.lower, el, "lower limit") << ", " << e.num(j.upper, el, "upper limit")
+      << ", " << e.num(j.max_velocity, el + " (joint table)", "max velocity") << ", " << e.num(j.max_effort, el, "effort limit") << ", "
+      << e.num(j.home, el + " (joint table)", "home") << "},\n";
+  }
   o << "};\n\n// {link, body, offset in the body frame}\n"
     << "inline constexpr model::Frame kFrameTable[kFrames] = {\n";
-  for (const GenFrame& f : r.frames) o << "    {" << quoted(f.link) << ", " << f.body << ", " << transform(f.offset) << "},\n";
+  for (const GenFrame& f : r.frames)
+    o << "    {" << quoted(f.link) << ", " << f.body << ", " << e.transform(f.offset, element("link", f.link), "frame offset") << "},\n";
   o << "};\n\n// Capsules enclosing every vertex of each link's collision mesh, in body frames.\n"
     << "// {link, body, p0, p1, radius}\n"
     << "inline constexpr model::Capsule kCapsuleTable[kCapsules > 0 ? kCapsules : 1] = {\n";
-  for (const GenCapsule& c : r.capsules)
-    o << "    {" << quoted(c.link) << ", " << c.body << ", " << vec3(c.p0) << ", " << vec3(c.p1) << ", " << num(c.radius) << "},\n";
+  for (const GenCapsule& c : r.capsules) {
+    const std::string el = element("link", c.link) + "<collision> (" + c.mesh + ")";
+    o << "    {" << quoted(c.link) << ", " << c.body << ", " << e.vec3(c.p0, el, "capsule end") << ", " << e.vec3(c.p1, el, "capsule end") << ", "
+      << e.num(c.radius, el, "capsule radius") << "},\n";
+  }
   if (r.capsules.empty()) o << "    {\"\", -1, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, 0.0},\n";
   o << "};\n\n// Self-collision pairs (capsule indices).\n"
     << "inline constexpr model::CollisionPair kCollisionPairTable[kCollisionPairs > 0 ? kCollisionPairs : 1] = {\n";
@@ -100,6 +155,7 @@ std::string emitRobotHeader(const GenRobot& r, const std::string& ns, const std:
 }
 
 std::string emitRobotReport(const GenRobot& r) {
+  checkNames(r);
   std::ostringstream o;
   const PairReport& p = r.pair_report;
   o << "# Generated robot: " << r.name << "\n\n"

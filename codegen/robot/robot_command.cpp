@@ -1,8 +1,11 @@
 // `prescient-codegen robot --urdf <model.urdf> --package-root <dir> --out <dir>
 //   [--name <ns>] [--joint-table <tsv>] [--frame-table <tsv>] [--floating-base <link>]
 //   [--pair-samples N] [--seed S]`
+#include <cctype>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "common/output.hpp"
 #include "common/subcommand.hpp"
@@ -16,6 +19,14 @@ int runRobot(const std::vector<std::string>& args) {
   o.joint_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_joints.tsv";
   o.frame_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_frames.tsv";
   std::string out, name;
+  // A whole non-negative decimal number, at most `max`.
+  auto count = [](const std::string& opt, const std::string& v, long long max) -> long long {
+    long long x = -1;
+    const auto res = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (res.ec != std::errc() || res.ptr != v.data() + v.size() || x < 0 || x > max)
+      throw CodegenError("option " + opt + ": '" + v + "' is not a whole number in [0, " + std::to_string(max) + "]");
+    return x;
+  };
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() -> const std::string& {
       if (i + 1 >= args.size()) throw CodegenError("option " + args[i] + " needs a value");
@@ -29,17 +40,22 @@ int runRobot(const std::vector<std::string>& args) {
     else if (a == "--joint-table") o.joint_table = value();
     else if (a == "--frame-table") o.frame_table = value();
     else if (a == "--floating-base") o.floating_base = value();
-    else if (a == "--pair-samples") o.pair_samples = std::stoi(value());
-    else if (a == "--seed") o.seed = std::stoull(value());
+    else if (a == "--pair-samples") o.pair_samples = static_cast<int>(count(a, value(), 10000000));
+    else if (a == "--seed") o.seed = static_cast<unsigned long long>(count(a, value(), std::numeric_limits<long long>::max()));
     else throw CodegenError("unknown option '" + a + "' (see --help of prescient-codegen)");
   }
   if (o.urdf.empty() || out.empty())
     throw CodegenError("usage: prescient-codegen robot --urdf <model.urdf> --package-root <dir> --out generated/<name>/");
   if (o.package_root.empty()) o.package_root = std::filesystem::path(o.urdf).parent_path().string();
+  const bool name_given = !name.empty();
   if (name.empty()) name = std::filesystem::path(out).lexically_normal().filename().string();
   if (name.empty()) name = std::filesystem::path(out).lexically_normal().parent_path().filename().string();
   for (char& c : name)
     if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  // The namespace prescient::generated::<name> (F9): "--out gen/int" or "--out 3d" must not get through.
+  if (!isCppIdentifier(name))
+    throw CodegenError("namespace '" + name + "' (from " + (name_given ? "--name" : "--out") +
+                       ") is not a usable C++ identifier: letters, digits and '_', not starting with a digit, no '__', not a keyword");
 
   GenRobot robot = buildRobot(o);
   std::vector<InputFile> inputs;

@@ -6,6 +6,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include "common/output.hpp"
 #include "common/rng.hpp"
 #include "common/sha256.hpp"
+#include "common/xml_guard.hpp"
 #include "prescient/model/robot_model.hpp"
 #include "robot/robot_gen.hpp"
 
@@ -24,6 +26,9 @@ namespace {
 
 // Captures urdfdom's console_bridge messages so its error (which names the
 // element) becomes part of our one-line error instead of going to stderr.
+// Any error is fatal, also when urdfdom still returns a model: it drops the
+// element it could not parse (mass="nan" -> a massless link, a NaN mesh scale
+// -> no collision) and carries on (F8).
 class CaptureHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
@@ -31,9 +36,78 @@ class CaptureHandler : public console_bridge::OutputHandler {
       if (!messages.empty()) messages += "; ";
       messages += text;
     }
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors = true;
   }
   std::string messages;
+  bool errors = false;
 };
+
+// Restores console_bridge's handler however the parse ends.
+struct CaptureScope {
+  explicit CaptureScope(CaptureHandler* h) { console_bridge::useOutputHandler(h); }
+  ~CaptureScope() { console_bridge::restorePreviousOutputHandler(); }
+  CaptureScope(const CaptureScope&) = delete;
+  CaptureScope& operator=(const CaptureScope&) = delete;
+};
+
+bool finitePose(const urdf::Pose& p) {
+  const auto& t = p.position;
+  const auto& r = p.rotation;
+  return std::isfinite(t.x) && std::isfinite(t.y) && std::isfinite(t.z) && std::isfinite(r.x) && std::isfinite(r.y) &&
+         std::isfinite(r.z) && std::isfinite(r.w);
+}
+
+std::string shortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// What urdfdom accepts but the generator must not: negative or non-finite
+// masses, non-finite inertia entries, non-finite origins, axes, limits, and
+// non-finite or zero mesh scales. (Negative diagonal inertia entries are not
+// rejected: iCubGenova03's r_hip_2 has ixx = iyy = -5.4e-20, rounding noise.) Every link and joint of the file is
+// checked (not only those below the floating base), in name order.
+void checkModelValues(const std::string& file, const urdf::ModelInterface& model) {
+  for (const auto& [name, link] : model.links_) {
+    const std::string el = file + ": <link name=" + cppStringLiteral(name) + ">";
+    if (const auto& in = link->inertial) {
+      if (!std::isfinite(in->mass) || in->mass < 0)
+        throw CodegenError(el + "<inertial><mass>: mass must be finite and >= 0, got " + shortNumber(in->mass));
+      const double I[6] = {in->ixx, in->ixy, in->ixz, in->iyy, in->iyz, in->izz};
+      for (double v : I)
+        if (!std::isfinite(v)) throw CodegenError(el + "<inertial><inertia>: non-finite entry " + shortNumber(v));
+      if (!finitePose(in->origin)) throw CodegenError(el + "<inertial><origin>: non-finite origin");
+    }
+    for (const auto& col : link->collision_array) {
+      if (!col) continue;
+      if (!finitePose(col->origin)) throw CodegenError(el + "<collision><origin>: non-finite origin");
+      if (col->geometry && col->geometry->type == urdf::Geometry::MESH) {
+        const auto& m = static_cast<const urdf::Mesh&>(*col->geometry);
+        for (double v : {m.scale.x, m.scale.y, m.scale.z})
+          if (!std::isfinite(v) || v == 0)
+            throw CodegenError(el + "<collision><mesh filename=" + cppStringLiteral(m.filename) + ">: scale must be finite and non-zero, got " +
+                               shortNumber(v));
+      }
+    }
+  }
+  for (const auto& [name, joint] : model.joints_) {
+    const std::string el = file + ": <joint name=" + cppStringLiteral(name) + ">";
+    if (!finitePose(joint->parent_to_joint_origin_transform)) throw CodegenError(el + "<origin>: non-finite origin");
+    if (!std::isfinite(joint->axis.x) || !std::isfinite(joint->axis.y) || !std::isfinite(joint->axis.z))
+      throw CodegenError(el + "<axis>: non-finite axis");
+    if (const auto& l = joint->limits) {
+      for (double v : {l->lower, l->upper, l->effort, l->velocity})
+        if (!std::isfinite(v)) throw CodegenError(el + "<limit>: non-finite limit " + shortNumber(v));
+    }
+  }
+}
+
+// Names end up in string literals, comments and report.md (F9).
+void checkName(const std::string& file, const char* tag, const std::string& name) {
+  if (!isPlainName(name))
+    throw CodegenError(file + ": <" + tag + " name=" + cppStringLiteral(name) + ">: name must be printable ASCII without '\"' or '\\'");
+}
 
 Eigen::Isometry3d toIsometry(const urdf::Pose& p) {
   double x, y, z, w;
@@ -87,6 +161,9 @@ std::string relativeName(const std::string& path, const std::string& root) {
 
 using tools::Rng;
 
+// Links on a path from the floating base (iCub: 12); the tree is walked recursively.
+constexpr int kMaxTreeDepth = 1000;
+
 struct LinkPlace {
   int body;
   Eigen::Isometry3d in_body;
@@ -99,17 +176,25 @@ GenRobot buildRobot(const RobotGenOptions& o) {
   const std::string& file = o.urdf;
   if (!fs::exists(file)) throw CodegenError(file + ": URDF file not found");
   {
-    // Well-formedness first, for an error with a line number (urdfdom's has none).
+    // Nesting first (TinyXML and urdfdom recurse into elements), then
+    // well-formedness, for an error with a line number (urdfdom's has none).
+    checkXmlNesting(file, readFile(file));
     TiXmlDocument doc;
     if (!doc.LoadFile(file.c_str()))
       throw CodegenError(file + ": line " + std::to_string(doc.ErrorRow()) + ": malformed XML: " + doc.ErrorDesc());
   }
   CaptureHandler capture;
-  console_bridge::useOutputHandler(&capture);
-  urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file);
-  console_bridge::restorePreviousOutputHandler();
-  if (!model)
+  urdf::ModelInterfaceSharedPtr model;
+  {
+    CaptureScope scope(&capture);
+    model = urdf::parseURDFFile(file);
+  }
+  if (!model || capture.errors)
     throw CodegenError(file + ": malformed URDF: " + (capture.messages.empty() ? "urdfdom could not parse it" : capture.messages));
+  checkName(file, "robot", model->getName());
+  for (const auto& [name, link] : model->links_) checkName(file, "link", name);
+  for (const auto& [name, joint] : model->joints_) checkName(file, "joint", name);
+  checkModelValues(file, *model);
 
   // Joint table (order, velocity limits, home) and frame table.
   std::vector<JointSpec> specs;
@@ -136,13 +221,17 @@ GenRobot buildRobot(const RobotGenOptions& o) {
   }
 
   // Count and check the actuated joints below the base first (capacity, types).
+  // The tree is walked recursively below, so its depth is bounded (F7's kind of crash).
   int actuated = 0;
-  std::vector<urdf::LinkConstSharedPtr> stack = {base};
+  std::vector<std::pair<urdf::LinkConstSharedPtr, int>> stack = {{base, 1}};
   std::set<std::string> seen;
   while (!stack.empty()) {
-    auto l = stack.back();
+    const auto [l, depth] = stack.back();
     stack.pop_back();
     if (!seen.insert(l->name).second) throw CodegenError(file + ": <link name=\"" + l->name + "\">: kinematic loop");
+    if (depth > kMaxTreeDepth)
+      throw CodegenError(file + ": <link name=\"" + l->name + "\">: more than " + std::to_string(kMaxTreeDepth) +
+                         " links from the floating base to this one (a bound of the generator)");
     for (const auto& j : l->child_joints) {
       switch (j->type) {
         case urdf::Joint::FIXED: break;
@@ -155,7 +244,7 @@ GenRobot buildRobot(const RobotGenOptions& o) {
         }
       }
     }
-    for (const auto& c : l->child_links) stack.push_back(c);
+    for (const auto& c : l->child_links) stack.push_back({c, depth + 1});
   }
   if (actuated > model::kMaxDofs)
     throw CodegenError(file + ": <robot name=\"" + model->getName() + "\">: " + std::to_string(actuated) +
@@ -165,6 +254,8 @@ GenRobot buildRobot(const RobotGenOptions& o) {
                        " actuated joints but the joint table " + o.joint_table + " lists " + std::to_string(specs.size()));
 
   GenRobot robot;
+  robot.source = file;
+  robot.frame_table = o.frame_table;
   robot.name = model->getName();
   robot.joints.resize(specs.size());
   std::map<std::string, LinkPlace> places;

@@ -62,6 +62,8 @@ struct PairReport {
 };
 
 struct GenRobot {
+  std::string source;        // the URDF file (for messages)
+  std::string frame_table;   // the frame table (for messages)
   std::string name;          // URDF robot name
   std::vector<GenBody> bodies;   // topological order, body 0 = floating base
   std::vector<GenJoint> joints;  // in the joint table's order

@@ -3,7 +3,9 @@
 // capsules sitting where the links are, and one clear error for each bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include <sstream>
 
 #include "common/output.hpp"
+#include "common/xml_guard.hpp"
 #include "prescient/kinematics/icub_nancy01.hpp"
 #include "robot/robot_gen.hpp"
 #include "support/shared_data.hpp"
@@ -254,6 +257,303 @@ TEST(CodegenRobot, BadInputsGiveOneClearErrorAndNoOutput) {
       {"too_many", minimalUrdf(many), "", "capacity", 70},
   };
   for (const auto& c : cases) expectCleanFailure(c);
+}
+
+// ---- F8: values urdfdom drops or accepts must not silently change the model ----
+
+// Runs the generator on `urdf` (written into `dir`) against the real package
+// root; the default joint and frame tables.
+RunResult runOnUrdf(const fs::path& dir, const std::string& urdf, const std::string& root, const std::string& extra = "") {
+  std::ofstream(dir / "model.urdf") << urdf;
+  return runCodegen("robot --urdf " + (dir / "model.urdf").string() + " --package-root " + root + " --out " + (dir / "out").string() +
+                    " --pair-samples 100 " + extra);
+}
+
+void expectOneErrorLine(const RunResult& r, const fs::path& dir, const std::vector<std::string>& needles, const std::string& what) {
+  EXPECT_EQ(r.exit_code, 1) << what << ": " << r.out;
+  EXPECT_EQ(r.out.rfind("error: ", 0), 0u) << what << ": " << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << what << ": expected one line, got: " << r.out;
+  for (const auto& n : needles) EXPECT_NE(r.out.find(n), std::string::npos) << what << ": '" << n << "' not in: " << r.out;
+  EXPECT_FALSE(fs::exists(dir / "out")) << what << ": output written";
+  std::printf("[bad input] %-22s -> %s", what.c_str(), r.out.c_str());
+}
+
+TEST(CodegenRobot, CorruptedValuesInTheRealModelAreFatalAndNameTheLink) {
+  PRESCIENT_REQUIRE_SHARED(root, kRoot);
+  const std::string nancy = slurp(root + "/iCub/robots/iCubNancy01/model.urdf");
+  const std::size_t chest = nancy.find("<link name=\"chest\">");
+  ASSERT_NE(chest, std::string::npos);
+  // Each case replaces the first `from` after the chest link's start.
+  struct Case {
+    std::string name, from, to;
+    std::vector<std::string> needles;
+  };
+  const std::vector<Case> cases = {
+      {"mass_nan", "<mass value=\"4.81\" />", "<mass value=\"nan\" />", {"Link [chest]", "mass"}},
+      {"mass_negative", "<mass value=\"4.81\" />", "<mass value=\"-4.81\" />", {"<link name=\"chest\">", "mass", "-4.81"}},
+      {"ixx_nan", "ixx=\"0.07472\"", "ixx=\"nan\"", {"Link [chest]", "ixx"}},
+      {"mesh_scale_nan", "scale=\"1 1 1\" />\n            </geometry>\n        </collision>", "scale=\"nan 1 1\" />\n            </geometry>\n        </collision>",
+       {"Link [chest]", "scale"}},
+      {"mesh_scale_zero", "scale=\"1 1 1\" />\n            </geometry>\n        </collision>", "scale=\"0 1 1\" />\n            </geometry>\n        </collision>",
+       {"<link name=\"chest\">", "scale"}},
+      {"inertial_origin_inf", "<origin xyz=\"0.00222898 0.075 -1.18362e-17\"", "<origin xyz=\"1e999 0.075 0\"", {"Link [chest]"}},
+  };
+  for (const Case& c : cases) {
+    const std::size_t at = nancy.find(c.from, chest);
+    ASSERT_NE(at, std::string::npos) << c.name;
+    std::string urdf = nancy;
+    urdf.replace(at, c.from.size(), c.to);
+    const fs::path d = tmpDir("f8_" + c.name);
+    std::vector<std::string> needles = c.needles;
+    needles.push_back("model.urdf");
+    expectOneErrorLine(runOnUrdf(d, urdf, root), d, needles, c.name);
+  }
+  // The unmodified copy still generates (the cases fail for their change only).
+  const fs::path ok = tmpDir("f8_unmodified");
+  const RunResult r = runOnUrdf(ok, nancy, root);
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("28 capsules"), std::string::npos) << r.out;
+}
+
+TEST(CodegenRobot, NonFiniteJointValuesAreFatal) {
+  // Synthetic: values urdfdom rejects (an error it used to only log) in joints.
+  std::string bad_origin = minimalUrdf(revolute("j0", "root_link", "l1"));
+  bad_origin.insert(bad_origin.find("<axis"), "<origin xyz=\"0 0 nan\"/>");
+  std::string bad_limit = minimalUrdf(revolute("j0", "root_link", "l1"));
+  bad_limit.replace(bad_limit.find("upper=\"1\""), 9, "upper=\"inf\"");
+  std::string deep;  // a chain of 1,200 fixed links: more than the generator's bound of 1,000
+  for (int i = 0; i < 1200; ++i)
+    deep += "<link name=\"f" + std::to_string(i) + "\"/><joint name=\"fj" + std::to_string(i) + "\" type=\"fixed\"><parent link=\"" +
+            (i == 0 ? std::string("root_link") : "f" + std::to_string(i - 1)) + "\"/><child link=\"f" + std::to_string(i) + "\"/></joint>";
+  const std::vector<BadCase> cases = {
+      {"joint_origin_nan", bad_origin, "", "model.urdf"},
+      {"joint_limit_inf", bad_limit, "", "model.urdf"},
+      {"deep_chain", minimalUrdf(revolute("j0", "root_link", "l1") + deep), "", "more than 1000 links"},
+  };
+  for (const auto& c : cases) expectCleanFailure(c);
+}
+
+// ---- F9: names cannot inject code ------------------------------------------
+
+// An independent decoder of the C++ string literals cppStringLiteral writes
+// (plain characters and 3-digit octal escapes only).
+bool decodeLiteral(const std::string& lit, std::string& out) {
+  if (lit.size() < 2 || lit.front() != '"' || lit.back() != '"') return false;
+  out.clear();
+  for (std::size_t i = 1; i + 1 < lit.size(); ++i) {
+    const char c = lit[i];
+    if (c == '"') return false;  // an unescaped quote would end the literal
+    if (c == '\\') {
+      if (i + 3 >= lit.size()) return false;
+      int v = 0;
+      for (int k = 1; k <= 3; ++k) {
+        const char d = lit[i + static_cast<std::size_t>(k)];
+        if (d < '0' || d > '7') return false;
+        v = v * 8 + (d - '0');
+      }
+      out += static_cast<char>(v);
+      i += 3;
+    } else {
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) return false;
+      out += c;
+    }
+  }
+  return true;
+}
+
+TEST(CodegenNames, StringLiteralsRoundTripEveryByte) {
+  std::string all;
+  for (int b = 0; b < 256; ++b) all += static_cast<char>(b);
+  for (const std::string& s : {all, std::string("iCub\";\nint x = 1; //"), std::string("a?" "?=b\\"), std::string("plain_name 1")}) {
+    const std::string lit = pc::cppStringLiteral(s);
+    std::string back;
+    ASSERT_TRUE(decodeLiteral(lit, back)) << lit;
+    EXPECT_EQ(back, s);
+    EXPECT_EQ(lit.find('\n'), std::string::npos);
+    EXPECT_EQ(lit.find("??"), std::string::npos);
+  }
+  EXPECT_EQ(pc::cppStringLiteral("l_hip_pitch"), "\"l_hip_pitch\"");  // real names are unchanged (byte-identical output)
+}
+
+TEST(CodegenNames, IdentifiersExcludeKeywordsAndReservedNames) {
+  for (const char* ok : {"icub_nancy01", "putaside_box", "_x", "a1", "Robot"}) EXPECT_TRUE(pc::isCppIdentifier(ok)) << ok;
+  for (const char* bad : {"", "int", "namespace", "and", "co_await", "3d", "a-b", "a b", "a__b", "_Robot", "x\"y"})
+    EXPECT_FALSE(pc::isCppIdentifier(bad)) << bad;
+  EXPECT_TRUE(pc::isPlainName("r_upper_arm 1"));
+  for (const char* bad : {"a\"b", "a\\", "a\nb", "\x7f", "caf\xc3\xa9"}) EXPECT_FALSE(pc::isPlainName(bad)) << bad;
+}
+
+TEST(CodegenRobot, NamesThatWouldInjectCodeAreRejected) {
+  // A quote or a newline in a URDF name (XML entities) used to end the string
+  // literal or the comment and put the rest into robot.hpp as code.
+  std::string robot_name = minimalUrdf(revolute("j0", "root_link", "l1"));
+  robot_name.replace(robot_name.find("name=\"t\""), 8, "name=\"t&quot;; int injected = 1; //\"");
+  std::string robot_newline = minimalUrdf(revolute("j0", "root_link", "l1"));
+  robot_newline.replace(robot_newline.find("name=\"t\""), 8, "name=\"t&#10;int injected = 1;\"");
+  std::string link_name = minimalUrdf(revolute("j0", "root_link", "l1"));
+  for (std::size_t at; (at = link_name.find("\"l1\"")) != std::string::npos;) link_name.replace(at, 4, "\"l1&quot;, 0}}; int injected[] = {{&quot;\"");
+  const std::vector<BadCase> cases = {
+      {"robot_quote", robot_name, "", "<robot name=\"t\\042; int injected = 1; //\">"},
+      {"robot_newline", robot_newline, "", "<robot name=\"t\\012int injected = 1;\">"},
+      {"link_quote", link_name, "", "<link name=\"l1\\042, 0}}; int injected[] = {{\\042\">"},
+  };
+  for (const auto& c : cases) expectCleanFailure(c);
+
+  // A joint name that is not letters, digits and '_' would make kJoint<name> code.
+  {
+    const fs::path d = tmpDir("bad_joint_name");
+    std::ofstream(d / "model.urdf") << minimalUrdf(revolute("j=0;int", "root_link", "l1"));
+    std::ofstream(d / "joints.tsv") << "j=0;int 10 0\n";
+    std::ofstream(d / "frames.tsv") << "Root root_link\n";
+    const RunResult r = runCodegen("robot --urdf " + (d / "model.urdf").string() + " --package-root " + d.string() + " --joint-table " +
+                                   (d / "joints.tsv").string() + " --frame-table " + (d / "frames.tsv").string() + " --out " + (d / "out").string());
+    expectOneErrorLine(r, d, {"<joint name=\"j=0;int\">", "letters, digits"}, "joint_name");
+  }
+  // Namespaces from --out (or --name) must be identifiers and not keywords.
+  for (const std::string& out : {std::string("int"), std::string("3d"), std::string("namespace"), std::string("a__b")}) {
+    const fs::path d = tmpDir("bad_ns_" + out);
+    std::ofstream(d / "model.urdf") << minimalUrdf(revolute("j0", "root_link", "l1"));
+    std::ofstream(d / "joints.tsv") << "j0 10 0\n";
+    std::ofstream(d / "frames.tsv") << "Root root_link\n";
+    const RunResult r = runCodegen("robot --urdf " + (d / "model.urdf").string() + " --package-root " + d.string() + " --joint-table " +
+                                   (d / "joints.tsv").string() + " --frame-table " + (d / "frames.tsv").string() + " --out " + (d / out).string());
+    EXPECT_EQ(r.exit_code, 1) << out << ": " << r.out;
+    EXPECT_NE(r.out.find("namespace '" + out + "'"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d / out)) << out;
+  }
+  // The emitter itself refuses, whoever calls it.
+  pc::GenRobot g;
+  g.source = "x.urdf";
+  g.name = "r";
+  g.bodies.resize(1);
+  g.bodies[0].name = "base\"; int injected; //";
+  EXPECT_THROW((void)pc::emitRobotHeader(g, "r", ""), pc::CodegenError);
+  g.bodies[0].name = "base";
+  EXPECT_THROW((void)pc::emitRobotHeader(g, "int", ""), pc::CodegenError);
+  EXPECT_NO_THROW((void)pc::emitRobotHeader(g, "r", ""));
+}
+
+// ---- F10: a non-finite number names the file and the element ------------------
+
+std::string emitError(const pc::GenRobot& g) {
+  try {
+    (void)pc::emitRobotHeader(g, "r", "");
+  } catch (const pc::CodegenError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(CodegenRobot, NonFiniteNumbersNameFileAndElement) {
+  pc::GenRobot g;
+  g.source = "dir/model.urdf";
+  g.name = "r";
+  g.bodies.resize(2);
+  g.bodies[0].name = "base";
+  g.bodies[1].name = "chest";
+  g.bodies[1].parent = 0;
+  g.bodies[1].dof = 0;
+  g.joints.push_back({"j0", 1, -1, 1, 1, 1, 0});
+  pc::GenRobot a = g;
+  a.bodies[1].mass = std::nan("");
+  EXPECT_EQ(emitError(a), "dir/model.urdf: <link name=\"chest\">: mass: cannot emit a non-finite number (nan)");
+  pc::GenRobot b = g;
+  b.bodies[1].inertia(1, 2) = INFINITY;
+  EXPECT_EQ(emitError(b), "dir/model.urdf: <link name=\"chest\">: inertia: cannot emit a non-finite number (inf)");
+  pc::GenRobot c = g;
+  c.joints[0].upper = -INFINITY;
+  EXPECT_EQ(emitError(c), "dir/model.urdf: <joint name=\"j0\">: upper limit: cannot emit a non-finite number (-inf)");
+  pc::GenRobot d = g;
+  d.capsules.push_back({"chest", "meshes/chest.dae", 1, {0, 0, 0}, {0, 0, 1}, std::nan(""), 3, 0});
+  EXPECT_EQ(emitError(d), "dir/model.urdf: <link name=\"chest\"><collision> (meshes/chest.dae): capsule radius: cannot emit a non-finite number (nan)");
+  EXPECT_EQ(emitError(g), "(no error)");
+}
+
+// ---- F7: malformed COLLADA scene graphs give an error, not a stack overflow ----
+
+const char* kGeometry = R"(<library_geometries><geometry id="g"><mesh>
+  <source id="pos"><float_array id="pa" count="3">1 2 3</float_array></source>
+  <vertices id="v"><input semantic="POSITION" source="#pos"/></vertices></mesh></geometry></library_geometries>)";
+
+std::string collada(const std::string& nodes, const std::string& scene) {
+  return std::string("<?xml version=\"1.0\"?>\n<COLLADA version=\"1.4.1\">") + kGeometry + "\n<library_nodes>" + nodes +
+         "</library_nodes>\n<library_visual_scenes><visual_scene id=\"s\">" + scene +
+         "</visual_scene></library_visual_scenes><scene><instance_visual_scene url=\"#s\"/></scene></COLLADA>\n";
+}
+
+std::string colladaError(const std::string& name, const std::string& text, std::size_t* vertices = nullptr) {
+  const fs::path f = tmpDir("f7_" + name) / (name + ".dae");
+  std::ofstream(f) << text;
+  try {
+    const auto pts = pc::readColladaVertices(f.string());
+    if (vertices) *vertices = pts.size();
+  } catch (const pc::CodegenError& e) {
+    std::printf("[collada] %-16s -> %s\n", name.c_str(), e.what());
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(CodegenCollada, CyclesDeepNestingAndExpansionAreErrors) {
+  // Self reference: node n instances itself.
+  std::string e = colladaError("self", collada("", R"(<node id="n"><instance_geometry url="#g"/><instance_node url="#n"/></node>)"));
+  EXPECT_NE(e.find("self.dae"), std::string::npos) << e;
+  EXPECT_NE(e.find("cycle"), std::string::npos) << e;
+  EXPECT_NE(e.find("id=\"n\""), std::string::npos) << e;
+  // Mutual: a -> b -> a through library_nodes.
+  e = colladaError("mutual", collada(R"(<node id="a"><instance_node url="#b"/></node><node id="b"><instance_node url="#a"/></node>)",
+                                     R"(<node id="top"><instance_node url="#a"/></node>)"));
+  EXPECT_NE(e.find("mutual.dae"), std::string::npos) << e;
+  EXPECT_NE(e.find("cycle"), std::string::npos) << e;
+  EXPECT_NE(e.find("id=\"a\""), std::string::npos) << e;
+  // 20,000 nested <node>s: rejected on the text, before TinyXML recurses into them.
+  std::string deep;
+  for (int i = 0; i < 20000; ++i) deep += "<node id=\"d" + std::to_string(i) + "\">";
+  deep += "<instance_geometry url=\"#g\"/>";
+  for (int i = 0; i < 20000; ++i) deep += "</node>";
+  e = colladaError("nested", collada("", deep));
+  EXPECT_NE(e.find("nested.dae:"), std::string::npos) << e;
+  EXPECT_NE(e.find("nested deeper than 256"), std::string::npos) << e;
+  // A chain of 300 <instance_node>s (no cycle, flat XML): the scene-graph depth bound.
+  std::string chain;
+  for (int i = 0; i < 300; ++i)
+    chain += "<node id=\"c" + std::to_string(i) + "\">" + (i + 1 < 300 ? "<instance_node url=\"#c" + std::to_string(i + 1) + "\"/>" : "<instance_geometry url=\"#g\"/>") + "</node>";
+  e = colladaError("chain", collada(chain, R"(<node id="top"><instance_node url="#c0"/></node>)"));
+  EXPECT_NE(e.find("chain.dae"), std::string::npos) << e;
+  EXPECT_NE(e.find("nested deeper than 256"), std::string::npos) << e;
+  // Exponential sharing: x_i instances x_{i+1} twice, 40 levels = 2^40 visits.
+  std::string dag;
+  for (int i = 0; i < 40; ++i) {
+    const std::string next = "<instance_node url=\"#x" + std::to_string(i + 1) + "\"/>";
+    dag += "<node id=\"x" + std::to_string(i) + "\">" + next + next + "</node>";
+  }
+  dag += "<node id=\"x40\"><instance_geometry url=\"#g\"/></node>";
+  e = colladaError("expansion", collada(dag, R"(<node id="top"><instance_node url="#x0"/></node>)"));
+  EXPECT_NE(e.find("expansion.dae"), std::string::npos) << e;
+  EXPECT_NE(e.find("node visits"), std::string::npos) << e;
+  // Legitimate sharing (a node instanced twice, 10 levels: 1,024 instances) still works.
+  std::string share;
+  for (int i = 0; i < 10; ++i) {
+    const std::string next = "<instance_node url=\"#y" + std::to_string(i + 1) + "\"/>";
+    share += "<node id=\"y" + std::to_string(i) + "\">" + next + next + "</node>";
+  }
+  share += "<node id=\"y10\"><instance_geometry url=\"#g\"/></node>";
+  std::size_t n = 0;
+  EXPECT_EQ(colladaError("sharing", collada(share, R"(<node id="top"><instance_node url="#y0"/></node>)"), &n), "(no error)");
+  EXPECT_EQ(n, 1024u);
+}
+
+TEST(CodegenCollada, XmlNestingGuardSkipsCommentsAndQuotes) {
+  // '<' and '>' inside comments, CDATA and attribute values do not count as elements.
+  const std::string ok = "<?xml version=\"1.0\"?><!-- <a><a><a> --><r a=\"<x>\" b='>'><![CDATA[<b><b>]]><c/><d></d></r>";
+  EXPECT_NO_THROW(pc::checkXmlNesting("ok.xml", ok, 2));
+  EXPECT_THROW(pc::checkXmlNesting("bad.xml", "<r><a><b></b></a></r>", 2), pc::CodegenError);
+  try {
+    pc::checkXmlNesting("bad.xml", "<r>\n<a>\n<b/>\n<c>", 2);
+    ADD_FAILURE() << "no error";
+  } catch (const pc::CodegenError& e) {
+    EXPECT_EQ(std::string(e.what()), "bad.xml:4: elements nested deeper than 2 levels (a bound of the generator)");
+  }
 }
 
 }  // namespace
