@@ -41,6 +41,27 @@ int parseInt(const std::string& tok, const std::string& file, int line, const st
   return int(v);
 }
 
+// A count in [lo, hi] (F13: every numeric field is range-checked; README.md, "Ranges").
+int parseIntIn(const std::string& tok, const std::string& file, int line, const std::string& what, int lo, int hi) {
+  const int v = parseInt(tok, file, line, what);
+  if (v < lo || v > hi) fail(file, line, what + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + tok);
+  return v;
+}
+
+// A number in [lo, hi], or in (lo, hi] when loOpen.
+double parseNumberIn(const std::string& tok, const std::string& file, int line, const std::string& what, double lo, double hi,
+                     bool loOpen) {
+  const double v = parseNumber(tok, file, line, what);
+  if (v > hi || (loOpen ? !(v > lo) : !(v >= lo))) {
+    std::ostringstream r;
+    r << what << " must be in " << (loOpen ? "(" : "[") << lo << ", " << hi << "], got " << tok;
+    fail(file, line, r.str());
+  }
+  return v;
+}
+
+constexpr int kMaxTasks = 1000, kMaxTrajectories = 1000, kMaxDemos = 1000;
+
 bool isIdentifier(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
   return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
@@ -69,16 +90,20 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
     };
     if (key == "set") {
       need(1);
-      if (!isIdentifier(w[1])) fail(path, line, "set name must be a C++ identifier: '" + w[1] + "'");
+      // It names the namespace prescient::generated::<set>: not a keyword, not reserved (F13).
+      if (!codegen::isCppIdentifier(w[1]))
+        fail(path, line, "set name must be a C++ identifier that is not a keyword or reserved: '" + w[1] + "'");
       spec.name = w[1];
     } else if (key == "sample_rate_hz") {
       need(1);
       spec.sampleRateHz = parseNumber(w[1], path, line, key);
       if (spec.sampleRateHz <= 0) fail(path, line, "sample_rate_hz must be positive");
+      spec.sampleRateHz = parseNumberIn(w[1], path, line, key, 1.0, 10000.0, false);
     } else if (key == "basis") {
       need(1);
       spec.basis = parseInt(w[1], path, line, key);
       if (spec.basis < 2) fail(path, line, "basis must be at least 2");
+      spec.basis = parseIntIn(w[1], path, line, key, 2, 200);
     } else if (key == "basis_width") {
       need(1);
       if (w[1] == "default") {
@@ -86,35 +111,43 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       } else {
         spec.basisWidth = parseNumber(w[1], path, line, key);
         if (spec.basisWidth <= 0) fail(path, line, "basis_width must be positive");
+        spec.basisWidth = parseNumberIn(w[1], path, line, key, 0.0, 10.0, true);
       }
     } else if (key == "ridge") {
       need(1);
       spec.ridge = parseNumber(w[1], path, line, key);
       if (spec.ridge < 0) fail(path, line, "ridge must be >= 0");
+      spec.ridge = parseNumberIn(w[1], path, line, key, 0.0, 1e6, false);
     } else if (key == "cov_floor") {
       need(1);
       spec.covFloor = parseNumber(w[1], path, line, key);
       if (spec.covFloor <= 0) fail(path, line, "cov_floor must be positive");
+      spec.covFloor = parseNumberIn(w[1], path, line, key, 0.0, 1e6, true);
     } else if (key == "std_samples") {
       need(1);
       spec.stdSamples = parseInt(w[1], path, line, key);
       if (spec.stdSamples < 2) fail(path, line, "std_samples must be at least 2");
+      spec.stdSamples = parseIntIn(w[1], path, line, key, 2, 10001);
     } else if (key == "max_observations") {
       need(1);
       spec.maxObservations = parseInt(w[1], path, line, key);
       if (spec.maxObservations < 2) fail(path, line, "max_observations must be at least 2");
+      spec.maxObservations = parseIntIn(w[1], path, line, key, 2, 100000);
     } else if (key == "horizon") {
       need(1);
       spec.horizon = parseInt(w[1], path, line, key);
       if (spec.horizon < 1) fail(path, line, "horizon must be at least 1");
+      spec.horizon = parseIntIn(w[1], path, line, key, 1, 100000);
     } else if (key == "onset_speed") {
       need(1);
       spec.onsetSpeed = parseNumber(w[1], path, line, key);
       if (spec.onsetSpeed <= 0) fail(path, line, "onset_speed must be positive");
+      spec.onsetSpeed = parseNumberIn(w[1], path, line, key, 0.0, 1e6, true);
     } else if (key == "alpha_grid") {
       if (w.size() != 2 && w.size() != 3) fail(path, line, "alpha_grid needs <n> [<margin>]");
       spec.alphaGrid = parseInt(w[1], path, line, key);
       if (spec.alphaGrid < 2) fail(path, line, "alpha_grid needs at least 2 values");
+      spec.alphaGrid = parseIntIn(w[1], path, line, key, 2, 1000);
       if (w.size() == 3) spec.alphaMargin = parseNumber(w[2], path, line, key);
       if (!(spec.alphaMargin >= 0) || spec.alphaMargin >= 1) fail(path, line, "alpha_grid margin must be in [0, 1)");
     } else if (key == "onset_window") {
@@ -123,14 +156,15 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       if (!(spec.onsetWindow >= 0) || spec.onsetWindow > 10) fail(path, line, "onset_window must be in [0, 10] seconds");
     } else if (key == "header") {
       need(1);
-      spec.headerRows = parseInt(w[1], path, line, key);
-      if (spec.headerRows < 0) fail(path, line, "header must be >= 0");
+      spec.headerRows = parseIntIn(w[1], path, line, key, 0, 1000);
     } else if (key == "trajectory") {
       need(3);
       if (!isIdentifier(w[1])) fail(path, line, "trajectory name must be an identifier: '" + w[1] + "'");
       for (const auto& t : spec.trajectories)
         if (t.name == w[1]) fail(path, line, "duplicate trajectory '" + w[1] + "'");
-      spec.trajectories.push_back({w[1], parseInt(w[2], path, line, "column"), w[3]});
+      if (!codegen::isPlainName(w[3])) fail(path, line, "unit must be printable ASCII without '\"' or '\\': " + codegen::cppStringLiteral(w[3]));
+      if (spec.trajectories.size() >= std::size_t(kMaxTrajectories)) fail(path, line, "more than " + std::to_string(kMaxTrajectories) + " trajectories");
+      spec.trajectories.push_back({w[1], parseIntIn(w[2], path, line, "column", 0, 100000), w[3]});
     } else if (key == "hand") {
       need(3);
       hands.push_back({{w[1], w[2], w[3]}, line});
@@ -140,6 +174,8 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       if (w.size() < 4) fail(path, line, "task '" + w[1] + "' needs at least 2 demonstrations");
       for (const auto& t : spec.tasks)
         if (t.name == w[1]) fail(path, line, "duplicate task '" + w[1] + "'");
+      if (w.size() - 2 > std::size_t(kMaxDemos)) fail(path, line, "task '" + w[1] + "' has more than " + std::to_string(kMaxDemos) + " demonstrations");
+      if (spec.tasks.size() >= std::size_t(kMaxTasks)) fail(path, line, "more than " + std::to_string(kMaxTasks) + " tasks");
       spec.tasks.push_back({w[1], std::vector<std::string>(w.begin() + 2, w.end()), line});
     } else {
       fail(path, line, "unknown directive '" + key + "'");
@@ -161,8 +197,39 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
     }
   }
   if (spec.basisWidth == 0.0) spec.basisWidth = defaultBasisWidth(spec.basis);
-  if (spec.maxObservations == 0) spec.maxObservations = int(std::ceil(2.0 * spec.sampleRateHz));
+  if (spec.maxObservations == 0) spec.maxObservations = int(std::ceil(2.0 * spec.sampleRateHz));  // <= 20000 (rate <= 10 kHz)
+  // The emitted object and the engine built on it stay small (F13: "horizon 10000000" asked for 1.6 GB).
+  int maxAlphas = spec.alphaGrid;
+  for (const TaskSpec& t : spec.tasks) maxAlphas = std::max(maxAlphas, int(t.demos.size()));
+  const int K = int(spec.tasks.size()), N = int(spec.trajectories.size());
+  const double setBytes = primitiveSetBytes(K, N, spec.basis, maxAlphas, spec.stdSamples);
+  const double engine = engineBytes(K, N, spec.basis, maxAlphas, spec.maxObservations, spec.horizon);
+  auto mib = [](double b) {
+    std::ostringstream r;
+    r.precision(3);
+    r << b / (1024.0 * 1024.0) << " MiB";
+    return r.str();
+  };
+  if (setBytes > kMaxTableBytes)
+    fail(path, line, "the primitive set would take " + mib(setBytes) + " (tasks x trajectories x (basis + basis^2 + std_samples)), more than " +
+                         mib(kMaxTableBytes));
+  if (engine > kMaxTableBytes)
+    fail(path, line, "the engine would take " + mib(engine) + " (trajectories x (max_observations + horizon) + basis x horizon + ...), more than " +
+                         mib(kMaxTableBytes));
   return spec;
+}
+
+double primitiveSetBytes(int tasks, int trajectories, int basis, int maxAlphas, int stdSamples) {
+  const double K = tasks, N = trajectories, M = basis, A = maxAlphas, S = stdSamples;
+  // basisWidth, meanDuration[K], alphas[K][A], meanWeights, covWeights, phaseStd + the ints.
+  return 8.0 * (1 + K + K * A + K * N * (M + M * M + S)) + 4.0 * (1 + 6 + K);
+}
+
+double engineBytes(int tasks, int trajectories, int basis, int maxAlphas, int maxObservations, int horizon) {
+  const double K = tasks, N = trajectories, M = basis, A = maxAlphas, O = maxObservations, H = horizon;
+  // obsY_ (N x O), obsT_ (O), phiH_ (M x H), a horizon block (N x H), sigmaHat_ (N x M x M),
+  // muHat_/meansByRow_ (2 x M x N), distance tables (K x (1 + A)), recent window (32 x (N + 1)).
+  return 8.0 * (N * O + O + M * H + N * H + N * M * M + 2 * M * N + K * (1 + A) + 32 * (N + 1));
 }
 
 Demo readDemo(const std::string& path, const std::string& name, int headerRows, std::vector<std::string>* header) {
@@ -365,6 +432,7 @@ std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot)
 
 TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded) {
   TrainedSet s;
+  s.specPath = spec.path;
   s.name = spec.name;
   s.basis = spec.basis;
   s.basisWidth = spec.basisWidth;
@@ -382,26 +450,22 @@ TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded) {
       names.push_back(d.name);
     }
     s.tasks.push_back(trainTask(lt.name, ys, spec, names));
+    for (const TaskSpec& t : spec.tasks)
+      if (t.name == lt.name) s.tasks.back().line = t.line;
     s.maxAlphas = std::max(s.maxAlphas, int(s.tasks.back().alphas.size()));
   }
   return s;
 }
 
 namespace {
-std::string quoted(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
+std::string quoted(const std::string& s) { return codegen::cppStringLiteral(s); }
 
-void emitList(std::ostringstream& o, const Eigen::VectorXd& v, const std::string& indent) {
+// `where` names the file and element; entry i is reported as where[i] (F10).
+void emitList(std::ostringstream& o, const Eigen::VectorXd& v, const std::string& indent, const std::string& where) {
   o << indent << "{";
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     if (i % 4 == 0) o << "\n" << indent << "  ";
-    o << codegen::formatDouble(v(i)) << (i + 1 < v.size() ? ", " : "");
+    o << codegen::formatDouble(v(i), where + "[" + std::to_string(i) + "]") << (i + 1 < v.size() ? ", " : "");
   }
   o << "}";
 }
@@ -409,6 +473,19 @@ void emitList(std::ostringstream& o, const Eigen::VectorXd& v, const std::string
 
 std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
   const int k = int(s.tasks.size()), n = int(s.trajectories.size()), m = s.basis;
+  const std::string file = s.specPath.empty() ? "promp set '" + s.name + "'" : s.specPath;
+  // Names go into the namespace, string literals and // comments.
+  if (!codegen::isCppIdentifier(s.name)) throw CodegenError(file + ": set " + quoted(s.name) + ": not a usable C++ identifier");
+  for (const TrainedTask& t : s.tasks)
+    if (!codegen::isPlainName(t.name)) throw CodegenError(file + ": task " + quoted(t.name) + ": name must be printable ASCII without '\"' or '\\'");
+  for (const TrajectorySpec& t : s.trajectories)
+    if (!codegen::isPlainName(t.name) || !codegen::isPlainName(t.unit))
+      throw CodegenError(file + ": trajectory " + quoted(t.name) + " [" + quoted(t.unit) + "]: name and unit must be printable ASCII without '\"' or '\\'");
+  auto task = [&](int i) {
+    const TrainedTask& t = s.tasks[std::size_t(i)];
+    return (t.line > 0 && !s.specPath.empty() ? file + ":" + std::to_string(t.line) : file) + ": task '" + t.name + "'";
+  };
+  auto traj = [&](int i, int j) { return task(i) + " / trajectory '" + s.trajectories[std::size_t(j)].name + "'"; };
   std::ostringstream o;
   o << bannerText;
   o << "// ProMP primitive set '" << s.name << "': " << k << " task(s) x " << n << " trajectories x " << m
@@ -421,8 +498,8 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
   o << "inline constexpr int kStdSamples = " << s.stdSamples << ";\n";
   o << "inline constexpr int kMaxObservations = " << s.maxObservations << ";\n";
   o << "inline constexpr int kHorizon = " << s.horizon << ";\n";
-  o << "inline constexpr double kSampleRateHz = " << codegen::formatDouble(s.sampleRateHz) << ";\n";
-  o << "inline constexpr double kBasisWidth = " << codegen::formatDouble(s.basisWidth) << ";\n\n";
+  o << "inline constexpr double kSampleRateHz = " << codegen::formatDouble(s.sampleRateHz, file + ": sample_rate_hz") << ";\n";
+  o << "inline constexpr double kBasisWidth = " << codegen::formatDouble(s.basisWidth, file + ": basis_width") << ";\n\n";
   o << "using Sizes = ::prescient::promp::PrimitiveSizes<kTasks, kTrajectories, kBasis, kMaxAlphas, kStdSamples,\n"
        "                                                 kMaxObservations, kHorizon>;\n\n";
   o << "inline constexpr const char* kTaskNames[kTasks] = {";
@@ -433,18 +510,19 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
   for (int i = 0; i < n; ++i) o << (i ? ", " : "") << quoted(s.trajectories[std::size_t(i)].unit);
   o << "};\n\n";
   o << "inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {\n";
-  o << "  /* basisWidth */ " << codegen::formatDouble(s.basisWidth) << ",\n";
+  o << "  /* basisWidth */ " << codegen::formatDouble(s.basisWidth, file + ": basis_width") << ",\n";
   o << "  /* handCount */ " << s.handDims.size() / 3 << ",\n  /* handDims */ {";
   for (std::size_t i = 0; i < s.handDims.size(); ++i) o << (i ? ", " : "") << s.handDims[i];
   o << "},\n  /* meanDuration (s) */ {";
-  for (int i = 0; i < k; ++i) o << (i ? ", " : "") << codegen::formatDouble(s.tasks[std::size_t(i)].meanDuration);
+  for (int i = 0; i < k; ++i) o << (i ? ", " : "") << codegen::formatDouble(s.tasks[std::size_t(i)].meanDuration, task(i) + ": meanDuration");
   o << "},\n  /* alphaCount */ {";
   for (int i = 0; i < k; ++i) o << (i ? ", " : "") << s.tasks[std::size_t(i)].alphas.size();
   o << "},\n  /* alphas (S18) */ {";
   for (int i = 0; i < k; ++i) {
     const auto& a = s.tasks[std::size_t(i)].alphas;
     o << (i ? ",\n    " : "\n    ") << "{";
-    for (std::size_t j = 0; j < a.size(); ++j) o << (j ? ", " : "") << codegen::formatDouble(a[j]);
+    for (std::size_t j = 0; j < a.size(); ++j)
+      o << (j ? ", " : "") << codegen::formatDouble(a[j], task(i) + ": alphas[" + std::to_string(j) + "]");
     o << "}";
   }
   o << "},\n  /* meanWeights (S16) */ {";
@@ -453,7 +531,7 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
     for (int j = 0; j < n; ++j) {
       o << (j ? "," : "") << "\n    // " << s.tasks[std::size_t(i)].name << " / " << s.trajectories[std::size_t(j)].name
         << "\n";
-      emitList(o, s.tasks[std::size_t(i)].mean[std::size_t(j)], "    ");
+      emitList(o, s.tasks[std::size_t(i)].mean[std::size_t(j)], "    ", traj(i, j) + ": meanWeights");
     }
     o << "}";
   }
@@ -467,7 +545,7 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
         for (int q = 0; q < m; ++q) flat(r * m + q) = c(r, q);
       o << (j ? "," : "") << "\n    // " << s.tasks[std::size_t(i)].name << " / " << s.trajectories[std::size_t(j)].name
         << "\n";
-      emitList(o, flat, "    ");
+      emitList(o, flat, "    ", traj(i, j) + ": covWeights (row-major)");
     }
     o << "}";
   }
@@ -476,7 +554,7 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
     o << (i ? "," : "") << "\n   {";
     for (int j = 0; j < n; ++j) {
       o << (j ? "," : "") << "\n";
-      emitList(o, s.tasks[std::size_t(i)].phaseStd[std::size_t(j)], "    ");
+      emitList(o, s.tasks[std::size_t(i)].phaseStd[std::size_t(j)], "    ", traj(i, j) + ": phaseStd");
     }
     o << "}";
   }

@@ -103,6 +103,7 @@ Eigen::VectorXd ridgeWeights(const Eigen::MatrixXd& phi, const Eigen::VectorXd& 
 
 struct TrainedTask {
   std::string name;
+  int line = 0;                         // the spec's 'task' line (0: unknown), for messages
   double meanDuration = 0.0;            // s
   std::vector<double> alphas;           // per demo: duration / mean duration
   std::vector<Eigen::VectorXd> mean;    // per trajectory, m
@@ -111,6 +112,7 @@ struct TrainedTask {
 };
 
 struct TrainedSet {
+  std::string specPath;  // the spec (for messages; may be empty)
   std::string name;
   int basis = 0;
   double basisWidth = 0.0;
@@ -137,7 +139,18 @@ struct LoadedTask {
 std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot);
 TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded);
 
-/// The header generated/<set>/promp_tables.hpp, deterministic bytes.
+/// The header generated/<set>/promp_tables.hpp, deterministic bytes. Throws
+/// CodegenError naming the spec, the task, the trajectory and the table entry
+/// of a non-finite number, and for a name that could not be emitted safely.
 std::string emitHeader(const TrainedSet& set, const std::string& bannerText);
+
+/// Bounds of the spec (codegen/promp/README.md, "Ranges"): the generated
+/// kSet and the engine's size-dependent storage must each fit in this many bytes.
+inline constexpr double kMaxTableBytes = 16.0 * 1024 * 1024;
+/// Bytes of promp::PrimitiveSet<Sizes> and of the promp::Engine<Sizes> arrays
+/// whose size depends on the spec (observations, horizon, covariances); a
+/// lower bound of sizeof(Engine), which also holds a few fixed-size members.
+double primitiveSetBytes(int tasks, int trajectories, int basis, int maxAlphas, int stdSamples);
+double engineBytes(int tasks, int trajectories, int basis, int maxAlphas, int maxObservations, int horizon);
 
 }  // namespace prescient::promp::training

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "common/output.hpp"
 #include "prescient/promp/basis.hpp"
+#include "prescient/promp/primitive_set.hpp"
 #include "promp/training.hpp"
 #include "support/shared_data.hpp"
 
@@ -161,6 +163,120 @@ TEST(Spec, AlphaGridAndOnsetWindow) {
   EXPECT_DOUBLE_EQ(ok.onsetWindow, 0.1);
 }
 
+// F13: every numeric field is range-checked (codegen/promp/README.md, "Ranges"),
+// the set must be a usable identifier, and the emitted objects are bounded.
+TEST(Spec, EveryNumericFieldIsRangeChecked) {
+  const std::string head = "set s\nsample_rate_hz 60\nbasis 10\ntrajectory x 0 m\ntask a p q\n";
+  // The reported inputs: 1e300 Hz made kMaxObservations = INT_MIN, 'set int' a keyword namespace,
+  // 'horizon 10000000' a 1.6 GB object; all used to be accepted.
+  expectSpecError("set s\nsample_rate_hz 1e300\nbasis 10\ntrajectory x 0 m\ntask a p q\n", "x.spec:2: sample_rate_hz must be in [1, 10000]");
+  expectSpecError("set int\nsample_rate_hz 60\nbasis 10\ntrajectory x 0 m\ntask a p q\n", "x.spec:1: set name must be a C++ identifier that is not a keyword");
+  expectSpecError(head + "horizon 10000000\n", "x.spec:6: horizon must be in [1, 100000]");
+  // Each field: just outside its range fails on its line, the bound itself is accepted.
+  struct Field {
+    std::string directive, below, above, lowest, highest;
+  };
+  const std::vector<Field> fields = {
+      {"sample_rate_hz", "0.5", "10001", "1", "10000"},
+      {"basis", "1", "201", "2", "200"},
+      {"basis_width", "0", "10.5", "1e-9", "10"},
+      {"ridge", "-1", "2e6", "0", "1e6"},
+      {"cov_floor", "0", "2e6", "1e-12", "1e6"},
+      {"std_samples", "1", "10002", "2", "10001"},
+      {"max_observations", "1", "100001", "2", "100000"},
+      {"horizon", "0", "100001", "1", "100000"},
+      {"onset_speed", "0", "2e6", "1e-9", "1e6"},
+      {"onset_window", "-0.1", "10.5", "0", "10"},
+      {"alpha_grid", "1", "1001", "2", "1000"},
+      {"header", "-1", "1001", "0", "1000"},
+  };
+  for (const Field& f : fields) {
+    expectSpecError(head + f.directive + " " + f.below + "\n", "x.spec:6: " + f.directive);
+    expectSpecError(head + f.directive + " " + f.above + "\n", "x.spec:6: " + f.directive);
+    for (const std::string& v : {f.lowest, f.highest}) {
+      try {
+        (void)pt::parseSpecText(head + f.directive + " " + v + "\n", "x.spec");
+      } catch (const CodegenError& e) {
+        ADD_FAILURE() << f.directive << " " << v << ": " << e.what();
+      }
+    }
+  }
+  expectSpecError("set s\nsample_rate_hz 60\nbasis 10\ntrajectory x 100001 m\ntask a p q\n", "x.spec:4: column must be in [0, 100000]");
+  expectSpecError("set s\nsample_rate_hz 60\nbasis 10\ntrajectory x 0 m\"s\ntask a p q\n", "x.spec:4: unit must be printable ASCII");
+  for (const char* bad : {"namespace", "3d", "a__b", "_Big", "new"})
+    expectSpecError(std::string("set ") + bad + "\nsample_rate_hz 60\nbasis 10\ntrajectory x 0 m\ntask a p q\n", "x.spec:1: set name");
+}
+
+TEST(Spec, EmittedObjectsAreBounded) {
+  // In range field by field, too large together: the engine (trajectories x horizon, ...)
+  // and the primitive set (tasks x trajectories x basis^2) are each at most 16 MiB.
+  std::string many = "set s\nsample_rate_hz 60\nbasis 20\nhorizon 100000\n";
+  for (int i = 0; i < 20; ++i) many += "trajectory x" + std::to_string(i) + " " + std::to_string(i) + " m\n";
+  expectSpecError(many + "task a p q\n", "the engine would take");
+  std::string wide = "set s\nsample_rate_hz 60\nbasis 200\n";
+  for (int i = 0; i < 60; ++i) wide += "trajectory x" + std::to_string(i) + " " + std::to_string(i) + " m\n";
+  expectSpecError(wide + "task a p q\n", "the primitive set would take");
+  // The committed Multiple Tasks sizes are far inside: 9 tasks, 20 trajectories, 25 basis functions.
+  EXPECT_LT(pt::primitiveSetBytes(9, 20, 25, 10, 101), pt::kMaxTableBytes / 10);
+  EXPECT_LT(pt::engineBytes(9, 20, 25, 10, 200, 100), pt::kMaxTableBytes / 10);
+  // The byte count is that of the real aggregate.
+  using Sizes = prescient::promp::PrimitiveSizes<3, 4, 5, 6, 7, 8, 9>;
+  const double exact = double(sizeof(prescient::promp::PrimitiveSet<Sizes>));
+  EXPECT_NEAR(pt::primitiveSetBytes(3, 4, 5, 6, 7), exact, 8.0) << "padding at most";
+}
+
+// F10: a non-finite number names the spec, the task, the trajectory and the entry.
+TEST(Emit, NonFiniteNumbersNameFileAndElement) {
+  pt::TrainedSet s;
+  s.specPath = "specs/a.spec";
+  s.name = "a";
+  s.basis = 2;
+  s.basisWidth = 1.0;
+  s.sampleRateHz = 50;
+  s.stdSamples = 2;
+  s.maxObservations = 2;
+  s.horizon = 1;
+  s.maxAlphas = 2;
+  s.trajectories = {{"x", 0, "m"}};
+  pt::TrainedTask t;
+  t.name = "reach";
+  t.line = 7;
+  t.meanDuration = 1.0;
+  t.alphas = {0.9, 1.1};
+  t.mean = {Eigen::Vector2d(0.1, 0.2)};
+  t.cov = {Eigen::Matrix2d::Identity()};
+  t.phaseStd = {Eigen::Vector2d(0.1, 0.1)};
+  s.tasks = {t};
+  EXPECT_NO_THROW((void)pt::emitHeader(s, ""));
+  auto error = [](const pt::TrainedSet& bad) -> std::string {
+    try {
+      (void)pt::emitHeader(bad, "");
+    } catch (const CodegenError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  };
+  pt::TrainedSet a = s;
+  a.tasks[0].mean[0](1) = std::nan("");
+  EXPECT_EQ(error(a), "specs/a.spec:7: task 'reach' / trajectory 'x': meanWeights[1]: cannot emit a non-finite number (nan)");
+  pt::TrainedSet b = s;
+  b.tasks[0].cov[0](1, 0) = INFINITY;
+  EXPECT_EQ(error(b), "specs/a.spec:7: task 'reach' / trajectory 'x': covWeights (row-major)[2]: cannot emit a non-finite number (inf)");
+  pt::TrainedSet c = s;
+  c.tasks[0].alphas[1] = -INFINITY;
+  EXPECT_EQ(error(c), "specs/a.spec:7: task 'reach': alphas[1]: cannot emit a non-finite number (-inf)");
+  pt::TrainedSet d = s;
+  d.sampleRateHz = std::nan("");
+  EXPECT_EQ(error(d), "specs/a.spec: sample_rate_hz: cannot emit a non-finite number (nan)");
+  // Names that could not be emitted safely are refused by the emitter too.
+  pt::TrainedSet e = s;
+  e.trajectories[0].unit = "m\"; int injected; //";
+  EXPECT_NE(error(e).find("specs/a.spec: trajectory"), std::string::npos) << error(e);
+  pt::TrainedSet f = s;
+  f.name = "int";
+  EXPECT_NE(error(f).find("not a usable C++ identifier"), std::string::npos) << error(f);
+}
+
 TEST(Training, AlphaGridSpansTheDemosSpeedsWithTheMargin) {
   // Three demos of 2, 2.5 and 3 s: alphas 0.8, 1, 1.2; a 5-value grid with a
   // 10 % margin runs evenly from 0.72 to 1.32.
@@ -292,6 +408,16 @@ TEST_F(Cli, ColumnOutOfRange) {
   writeGood();
   write("a.spec", "set demo_set\nsample_rate_hz 50\nbasis 8\ntrajectory x 0 m\ntrajectory w 9 m\ntask reach d1.csv d2.csv\n");
   expectFailure("d1.csv:1: column 9 of trajectory 'w' is out of range (rows have 4 columns)");
+}
+
+TEST_F(Cli, OutOfRangeSpecFailsWithoutOutput) {
+  writeGood();
+  write("a.spec", "set demo_set\nsample_rate_hz 1e300\nbasis 8\ntrajectory x 0 m\ntask reach d1.csv d2.csv\n");
+  expectFailure("a.spec:2: sample_rate_hz must be in [1, 10000], got 1e300");
+  write("a.spec", "set int\nsample_rate_hz 50\nbasis 8\ntrajectory x 0 m\ntask reach d1.csv d2.csv\n");
+  expectFailure("a.spec:1: set name must be a C++ identifier that is not a keyword or reserved: 'int'");
+  write("a.spec", "set demo_set\nsample_rate_hz 50\nbasis 8\nhorizon 10000000\ntrajectory x 0 m\ntask reach d1.csv d2.csv\n");
+  expectFailure("a.spec:4: horizon must be in [1, 100000], got 10000000");
 }
 
 TEST_F(Cli, KeepsPreviousOutputOnFailure) {
