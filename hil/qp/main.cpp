@@ -3,6 +3,11 @@
 //   prescient-qp --maros-meszaros DIR [--max-n N] [--rel-tol T] [solver options]
 // The second form runs every *.QPS file of DIR with at most N variables (default 250) and
 // compares the objective with the optimum published in DIR/00README.QP.
+// Exit codes, as the other host tools: 0 solved (optimal), 1 bad input or any other error
+// (one "error: " line on stderr: a bad option value, an unreadable or malformed file, a
+// problem above the size limits of qps_reader.hpp, out of memory), 2 usage, 3 the
+// solver's status is not optimal (printed).
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +16,9 @@
 #include <string>
 #include <vector>
 #include <algorithm>
+#include <limits>
+#include <new>
+#include <stdexcept>
 
 #include "qp_host.hpp"
 #include "qps_reader.hpp"
@@ -20,12 +28,36 @@ namespace {
 using prescient::qp::host::HostResult;
 using prescient::qp::host::HostSettings;
 using prescient::qp::host::QpsError;
+using prescient::qp::host::QpsTooLarge;
 
-int usage() {
-  std::fprintf(stderr,
+constexpr int kExitNotOptimal = 3;
+
+int usage(FILE* to, int code) {
+  std::fprintf(to,
                "usage: prescient-qp FILE.QPS [--rho R] [--max-outer N] [--max-inner N] [--step-tol T]\n"
-               "       prescient-qp --maros-meszaros DIR [--max-n N] [--rel-tol T] [solver options]\n");
-  return 2;
+               "       prescient-qp --maros-meszaros DIR [--max-n N] [--rel-tol T] [solver options]\n"
+               "exit: 0 optimal, 1 bad input or error, 2 usage, 3 not optimal\n");
+  return code;
+}
+
+// Option values: the whole text must be the number and it must lie in [lo, hi].
+int intOption(const std::string& opt, const std::string& v, int lo, int hi) {
+  int x = 0;
+  const auto r = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (r.ec != std::errc() || r.ptr != v.data() + v.size() || x < lo || x > hi)
+    throw std::invalid_argument(opt + ": '" + v + "' is not a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return x;
+}
+
+double realOption(const std::string& opt, const std::string& v, double lo, double hi) {
+  char* end = nullptr;
+  const double x = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end != '\0' || !(x >= lo && x <= hi)) {
+    char range[64];
+    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    throw std::invalid_argument(opt + ": '" + v + "' is not a number in " + range);
+  }
+  return x;
 }
 
 std::string normalisedName(const std::string& file) {
@@ -49,7 +81,7 @@ int runOne(const std::string& path, const HostSettings& hs) {
               q.name.c_str(), q.n(), static_cast<long>(q.Aeq.rows()), static_cast<long>(q.A.rows()),
               prescient::qp::toString(r.status), r.objective, r.iterations, r.outer, r.rho, r.retries,
               r.primal_residual, r.stationarity, ms);
-  return r.status == prescient::qp::Status::kOptimal ? 0 : 1;
+  return r.status == prescient::qp::Status::kOptimal ? 0 : kExitNotOptimal;
 }
 
 int runSet(const std::string& dir, int max_n, double rel_tol, const HostSettings& hs) {
@@ -68,8 +100,15 @@ int runSet(const std::string& dir, int max_n, double rel_tol, const HostSettings
   int considered = 0, solved = 0;
   std::printf("%-10s %5s %5s  %-17s %20s %20s %9s %9s %6s %9s\n", "problem", "n", "rows", "status", "objective",
               "published", "rel.err", "iters", "outer", "ms");
+  prescient::qp::host::QpsLimits limits;
   for (const std::string& f : files) {
-    const prescient::qp::host::QpsProblem q = prescient::qp::host::readQps(dir + "/" + f);
+    prescient::qp::host::QpsProblem q;
+    try {
+      q = prescient::qp::host::readQps(dir + "/" + f, limits);
+    } catch (const QpsTooLarge& e) {
+      if (max_n >= limits.max_columns) std::printf("%-10s skipped: %s\n", f.substr(0, f.size() - 4).c_str(), e.what());
+      continue;  // else larger than max_n anyway
+    }
     if (q.n() > max_n) continue;
     ++considered;
     const auto it = optima.find(normalisedName(f));
@@ -100,6 +139,8 @@ int main(int argc, char** argv) {
   int max_n = 250;
   double rel_tol = 1e-6;
   std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) return usage(stderr, 2);
+  // Everything is caught here (F11: a bad_alloc used to abort the process).
   try {
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
@@ -107,27 +148,27 @@ int main(int argc, char** argv) {
         if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
         return args[++i];
       };
-      if (a == "--rho") hs.rho = std::stod(value());
-      else if (a == "--max-outer") hs.max_outer = std::stoi(value());
-      else if (a == "--max-inner") hs.max_inner = std::stoi(value());
-      else if (a == "--step-tol") hs.step_tolerance = std::stod(value());
-      else if (a == "--max-n") max_n = std::stoi(value());
-      else if (a == "--rel-tol") rel_tol = std::stod(value());
+      constexpr int kIntMax = std::numeric_limits<int>::max();
+      if (a == "--rho") hs.rho = realOption(a, value(), 0.0, 1e12);
+      else if (a == "--max-outer") hs.max_outer = intOption(a, value(), 1, kIntMax);
+      else if (a == "--max-inner") hs.max_inner = intOption(a, value(), 1, kIntMax);
+      else if (a == "--step-tol") hs.step_tolerance = realOption(a, value(), 0.0, 1.0);
+      else if (a == "--max-n") max_n = intOption(a, value(), 1, kIntMax);
+      else if (a == "--rel-tol") rel_tol = realOption(a, value(), 0.0, 1e12);
       else if (a == "--maros-meszaros") set_dir = value();
-      else if (a == "-h" || a == "--help") return usage();
+      else if (a == "-h" || a == "--help") return usage(stdout, 0);
       else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
       else if (file.empty()) file = a;
       else throw std::invalid_argument("more than one file given");
     }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "prescient-qp: %s\n", e.what());
-    return usage();
-  }
-  if (file.empty() == set_dir.empty()) return usage();
-  try {
+    if (file.empty() == set_dir.empty()) throw std::invalid_argument("give either FILE.QPS or --maros-meszaros DIR");
     return set_dir.empty() ? runOne(file, hs) : runSet(set_dir, max_n, rel_tol, hs);
-  } catch (const QpsError& e) {
-    std::fprintf(stderr, "prescient-qp: %s\n", e.what());
-    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "error: out of memory (input %s)\n", set_dir.empty() ? file.c_str() : set_dir.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "error: unknown exception\n");
   }
+  return 1;
 }

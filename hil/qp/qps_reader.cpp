@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -37,7 +38,7 @@ std::string upper(std::string s) {
 
 }  // namespace
 
-QpsProblem readQps(const std::string& path) {
+QpsProblem readQps(const std::string& path, const QpsLimits& limits) {
   std::ifstream in(path);
   if (!in) throw QpsError(path + ": cannot open");
   int line_no = 0;
@@ -72,6 +73,8 @@ QpsProblem readQps(const std::string& path) {
   std::vector<bool> lb_set;
   std::string section;
   bool ended = false;
+  int first_column_over = 0;  // line of the first column beyond limits.max_columns
+  int first_row_over = 0;
 
   auto column = [&](const std::string& name) -> int {
     const auto it = col_index.find(name);
@@ -126,6 +129,7 @@ QpsProblem readQps(const std::string& path) {
       } else if (type == "E" || type == "L" || type == "G") {
         if (row_index.count(t[1]) || t[1] == objective_row) throw fail("duplicate row '" + t[1] + "'");
         row_index.emplace(t[1], static_cast<int>(rows.size()));
+        if (static_cast<long>(rows.size()) == limits.max_rows && first_row_over == 0) first_row_over = line_no;
         Row r;
         r.type = type[0];
         rows.push_back(r);
@@ -139,6 +143,7 @@ QpsProblem readQps(const std::string& path) {
       int col = 0;
       if (it == col_index.end()) {
         col = static_cast<int>(cost.size());
+        if (col == limits.max_columns && first_column_over == 0) first_column_over = line_no;
         col_index.emplace(t[0], col);
         p.columns.push_back(t[0]);
         cost.push_back(0.0);
@@ -219,6 +224,25 @@ QpsProblem readQps(const std::string& path) {
   if (n == 0) throw QpsError(path + ": no columns");
   lb.resize(static_cast<std::size_t>(n), 0.0);
   ub.resize(static_cast<std::size_t>(n), kInf);
+  // Limits before any dense allocation.
+  {
+    const double nn = n, nr = static_cast<double>(rows.size());
+    const double bytes = 8.0 * (nn * nn + nr * nn);
+    auto gb = [](double b) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.3g GB", b / 1e9);
+      return std::string(buf);
+    };
+    if (n > limits.max_columns)
+      throw QpsTooLarge(path + ":" + std::to_string(first_column_over) + ": " + std::to_string(n) + " columns, more than the limit of " +
+                        std::to_string(limits.max_columns) + " (the dense Q alone would need " + gb(8.0 * nn * nn) + ")");
+    if (static_cast<long>(rows.size()) > limits.max_rows)
+      throw QpsTooLarge(path + ":" + std::to_string(first_row_over) + ": " + std::to_string(rows.size()) + " constraint rows, more than the limit of " +
+                        std::to_string(limits.max_rows));
+    if (bytes > limits.max_dense_bytes)
+      throw QpsTooLarge(path + ": " + std::to_string(n) + " columns x " + std::to_string(rows.size()) + " rows: the dense Q and A would need " +
+                        gb(bytes) + ", more than the limit of " + gb(limits.max_dense_bytes));
+  }
 
   p.c = Eigen::Map<const Eigen::VectorXd>(cost.data(), n);
   p.lb = Eigen::Map<const Eigen::VectorXd>(lb.data(), n);

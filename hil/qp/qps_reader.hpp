@@ -15,6 +15,22 @@ struct QpsError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The problem is valid but larger than the limits (the matrices are dense).
+struct QpsTooLarge : QpsError {
+  using QpsError::QpsError;
+};
+
+/// Size limits of the dense representation (F11: a 1 MB file with 60,000
+/// columns asked for a 28.8 GB Q). The sparse entries read first are
+/// proportional to the file's size; the dense matrices are allocated only
+/// once these hold. Defaults: at most 5,000 columns, 20,000 rows, and
+/// 8 (n^2 + rows n) bytes <= 256 MiB for Q, Aeq and A together.
+struct QpsLimits {
+  int max_columns = 5000;
+  int max_rows = 20000;
+  double max_dense_bytes = 256.0 * 1024 * 1024;
+};
+
 /// min c0 + c^T x + 1/2 x^T Q x  s.t.  Aeq x = beq, lA <= A x <= uA, lb <= x <= ub (dense).
 /// Infinite sides are +-infinity.
 struct QpsProblem {
@@ -33,8 +49,9 @@ struct QpsProblem {
   int rows() const { return static_cast<int>(Aeq.rows() + A.rows()); }
 };
 
-/// Reads a QPS file. Throws QpsError("<file>:<line>: <what>") on anything it cannot represent.
-QpsProblem readQps(const std::string& path);
+/// Reads a QPS file. Throws QpsError("<file>:<line>: <what>") on anything it cannot represent,
+/// QpsTooLarge when it exceeds `limits`.
+QpsProblem readQps(const std::string& path, const QpsLimits& limits = {});
 
 /// The optimum column of 00README.QP, keyed by upper-case problem name.
 std::map<std::string, double> readPublishedOptima(const std::string& readme_path);
