@@ -223,6 +223,44 @@ TEST(Controller, SilentLinkLeadsToAHold) {
   EXPECT_LT((b - a).cwiseAbs().maxCoeff(), 2e-5);  // < 2 mrad/s
 }
 
+// Compares a golden command stream with a fresh one: the same number of lines,
+// every line the same number of comma-separated columns, and every field equal
+// or a number within 2e-6 (last-digit rounding across builds). Returns the
+// number of differences; the first few are described in `messages`.
+int compareGolden(const std::string& golden, const std::string& now, std::vector<std::string>* messages = nullptr) {
+  int diffs = 0;
+  auto report = [&](const std::string& m) {
+    if (diffs++ < 5 && messages) messages->push_back(m);
+  };
+  auto split = [](const std::string& text, char sep) {
+    std::vector<std::string> parts;
+    std::size_t start = 0;
+    for (std::size_t at; (at = text.find(sep, start)) != std::string::npos; start = at + 1) parts.push_back(text.substr(start, at - start));
+    parts.push_back(text.substr(start));  // after the last separator ("" when the text ends with one)
+    return parts;
+  };
+  const std::vector<std::string> g = split(golden, '\n'), n = split(now, '\n');
+  if (golden.empty() || g.size() != n.size())
+    report("golden has " + std::to_string(g.size() - 1) + " lines, the run " + std::to_string(n.size() - 1));
+  for (std::size_t line = 0; line < std::min(g.size(), n.size()); ++line) {
+    if (g[line] == n[line]) continue;
+    const std::vector<std::string> ga = split(g[line], ','), na = split(n[line], ',');
+    if (ga.size() != na.size()) {
+      report("golden line " + std::to_string(line + 1) + ": " + std::to_string(ga.size()) + " columns, the run " + std::to_string(na.size()));
+      continue;
+    }
+    for (std::size_t col = 0; col < ga.size(); ++col) {
+      if (ga[col] == na[col]) continue;
+      char* e1 = nullptr;
+      char* e2 = nullptr;
+      const double x = std::strtod(ga[col].c_str(), &e1), y = std::strtod(na[col].c_str(), &e2);
+      if (ga[col].empty() || na[col].empty() || *e1 != 0 || *e2 != 0 || !(std::abs(x - y) <= 2e-6))
+        report("golden line " + std::to_string(line + 1) + " column " + std::to_string(col + 1) + ": " + ga[col] + " -> " + na[col]);
+    }
+  }
+  return diffs;
+}
+
 TEST(Controller, GoldenCommandStream) {
   // One replay's joint commands, every 10th tick, 6 decimals: a behaviour
   // change shows up as a diff. Update deliberately with PRESCIENT_UPDATE_GOLDEN=1.
@@ -247,28 +285,48 @@ TEST(Controller, GoldenCommandStream) {
   ASSERT_TRUE(in) << PRESCIENT_GOLDEN << " missing (run with PRESCIENT_UPDATE_GOLDEN=1)";
   std::stringstream golden;
   golden << in.rdbuf();
-  // Compare line by line, numbers to 2e-6 (last-digit rounding across builds).
-  std::istringstream g(golden.str()), n(now.str());
-  std::string gl, nl;
-  int line = 0, diffs = 0;
-  while (std::getline(g, gl) && std::getline(n, nl)) {
-    ++line;
-    if (gl == nl) continue;
-    std::istringstream ga(gl), na(nl);
-    std::string gf, nf;
-    int col = 0;
-    while (std::getline(ga, gf, ',') && std::getline(na, nf, ',')) {
-      ++col;
-      if (gf == nf) continue;
-      char* e1 = nullptr;
-      char* e2 = nullptr;
-      const double x = std::strtod(gf.c_str(), &e1), y = std::strtod(nf.c_str(), &e2);
-      if (*e1 != 0 || *e2 != 0 || std::abs(x - y) > 2e-6) {
-        if (diffs++ < 5) ADD_FAILURE() << "golden line " << line << " column " << col << ": " << gf << " -> " << nf;
-      }
-    }
-  }
+  std::vector<std::string> messages;
+  const int diffs = compareGolden(golden.str(), now.str(), &messages);
+  for (const std::string& m : messages) ADD_FAILURE() << m;
   EXPECT_EQ(diffs, 0) << "the command stream changed; if intended, run with PRESCIENT_UPDATE_GOLDEN=1 and commit";
+}
+
+TEST(Controller, GoldenComparisonFailsOnAnEmptyOrTruncatedGolden) {
+  // The comparison used to stop at the shorter stream, so an empty or truncated
+  // golden file (or a shorter run) passed. The committed file against itself:
+  std::ifstream in(PRESCIENT_GOLDEN);
+  ASSERT_TRUE(in) << PRESCIENT_GOLDEN;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string golden = ss.str();
+  ASSERT_GT(std::count(golden.begin(), golden.end(), '\n'), 10);
+  EXPECT_EQ(compareGolden(golden, golden), 0);
+  const std::size_t half = golden.find('\n', golden.size() / 2) + 1;
+  const std::size_t last_line = golden.rfind('\n', golden.size() - 2) + 1;
+  std::string short_row = golden;  // the last row loses its last column
+  short_row.erase(short_row.rfind(',', short_row.size() - 2), std::string::npos).append("\n");
+  std::string long_row = golden;  // ... or gains one
+  long_row.insert(long_row.size() - 1, ",0.000000");
+  std::string blank_line = golden.substr(0, half) + "\n" + golden.substr(half);
+  const std::vector<std::pair<std::string, std::string>> broken = {
+      {"empty", ""},
+      {"header only", golden.substr(0, golden.find('\n') + 1)},
+      {"truncated at half", golden.substr(0, half)},
+      {"last line dropped", golden.substr(0, last_line)},
+      {"cut mid-line", golden.substr(0, golden.size() - 5)},
+      {"short last row", short_row},
+      {"long last row", long_row},
+      {"blank line inserted", blank_line},
+  };
+  for (const auto& [what, g] : broken) {
+    EXPECT_GT(compareGolden(g, golden), 0) << what << " golden passed";
+    EXPECT_GT(compareGolden(golden, g), 0) << what << " run passed";
+  }
+  // Last-digit rounding is still tolerated.
+  std::string rounded = golden;
+  const std::size_t digit = rounded.find_last_of("0123456789", rounded.size() - 2);
+  rounded[digit] = rounded[digit] == '9' ? '8' : static_cast<char>(rounded[digit] + 1);
+  EXPECT_EQ(compareGolden(golden, rounded), 0);
 }
 
 }  // namespace
