@@ -465,7 +465,8 @@ void emitList(std::ostringstream& o, const Eigen::VectorXd& v, const std::string
   o << indent << "{";
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     if (i % 4 == 0) o << "\n" << indent << "  ";
-    o << codegen::formatDouble(v(i), where + "[" + std::to_string(i) + "]") << (i + 1 < v.size() ? ", " : "");
+    o << (std::isfinite(v(i)) ? codegen::formatDouble(v(i)) : codegen::formatDouble(v(i), where + "[" + std::to_string(i) + "]"))
+      << (i + 1 < v.size() ? ", " : "");
   }
   o << "}";
 }

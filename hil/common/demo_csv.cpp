@@ -44,14 +44,20 @@ std::string demoHeader(bool with_joints) {
   return h;
 }
 
-std::string formatDemo(const Demonstration& d) {
+std::string formatDemo(const Demonstration& d, const std::string& name) {
   const bool with_joints = !d.joints.empty();
+  const std::vector<std::string> columns = expectedColumns(with_joints);
   std::string out = demoHeader(with_joints) + "\n";
   for (std::size_t i = 0; i < d.time.size(); ++i) {
-    out += codegen::formatDouble(d.time[i]);
-    for (int c = 0; c < controller::kChannels; ++c) out += "," + codegen::formatDouble(d.reference[i][c]);
+    // The element: the line it would be written on and the channel (F10).
+    auto num = [&](double v, std::size_t col) {
+      return std::isfinite(v) ? codegen::formatDouble(v)
+                              : codegen::formatDouble(v, name + ":" + std::to_string(i + 2) + ": channel '" + columns[col] + "'");
+    };
+    out += num(d.time[i], 0);
+    for (int c = 0; c < controller::kChannels; ++c) out += "," + num(d.reference[i][c], std::size_t(1 + c));
     if (with_joints)
-      for (int j = 0; j < gen::kDofs; ++j) out += "," + codegen::formatDouble(d.joints[i][j]);
+      for (int j = 0; j < gen::kDofs; ++j) out += "," + num(d.joints[i][j], std::size_t(1 + controller::kChannels + j));
     out += "\n";
   }
   return out;

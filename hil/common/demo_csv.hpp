@@ -28,8 +28,9 @@ struct Demonstration {
 /// The header line (without newline).
 std::string demoHeader(bool with_joints);
 
-/// Writes a demonstration in the format above.
-std::string formatDemo(const Demonstration& d);
+/// Writes a demonstration in the format above. A non-finite value throws
+/// codegen::CodegenError naming `name` (the file), the line and the channel.
+std::string formatDemo(const Demonstration& d, const std::string& name = "demonstration");
 
 /// Reads and validates a demonstration. Throws codegen::CodegenError with one
 /// line naming the file, the line and the channel: missing/unknown channel in

@@ -295,10 +295,11 @@ void writeDatasets(const std::string& out, const std::vector<std::pair<DemoInfo,
   std::string manifest = "dataset,split,task,scenario,index,file,duration_s,ik_held_ticks,ik_max_hand_error_m\n";
   std::map<std::string, std::map<std::string, std::vector<std::string>>> train;  // dataset -> task -> files
   for (const auto& [info, demo] : demos) {
-    files.push_back({info.file, formatDemo(demo)});
+    files.push_back({info.file, formatDemo(demo, out + "/" + info.file)});
     manifest += info.dataset + "," + info.split + "," + info.task + "," + info.scenario + "," + std::to_string(info.index) + "," +
-                info.file + "," + codegen::formatDouble(info.duration) + "," + std::to_string(info.held_ticks) + "," +
-                codegen::formatDouble(info.max_hand_error) + "\n";
+                info.file + "," + codegen::formatDouble(info.duration, out + "/manifest.csv: " + info.file + ": duration_s") + "," +
+                std::to_string(info.held_ticks) + "," +
+                codegen::formatDouble(info.max_hand_error, out + "/manifest.csv: " + info.file + ": ik_max_hand_error_m") + "\n";
     if (info.split == "train") train[info.dataset][info.task].push_back(info.file);
   }
   files.push_back({"manifest.csv", manifest});
