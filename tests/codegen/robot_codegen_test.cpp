@@ -409,6 +409,16 @@ TEST(CodegenRobot, NamesThatWouldInjectCodeAreRejected) {
                                    (d / "joints.tsv").string() + " --frame-table " + (d / "frames.tsv").string() + " --out " + (d / "out").string());
     expectOneErrorLine(r, d, {"<joint name=\"j=0;int\">", "letters, digits"}, "joint_name");
   }
+  // A frame role names kFrame<role>.
+  {
+    const fs::path d = tmpDir("bad_frame_role");
+    std::ofstream(d / "model.urdf") << minimalUrdf(revolute("j0", "root_link", "l1"));
+    std::ofstream(d / "joints.tsv") << "j0 10 0\n";
+    std::ofstream(d / "frames.tsv") << "Root=0;int root_link\n";
+    const RunResult r = runCodegen("robot --urdf " + (d / "model.urdf").string() + " --package-root " + d.string() + " --joint-table " +
+                                   (d / "joints.tsv").string() + " --frame-table " + (d / "frames.tsv").string() + " --out " + (d / "out").string());
+    expectOneErrorLine(r, d, {"frames.tsv: frame role \"Root=0;int\"", "letters, digits"}, "frame_role");
+  }
   // Namespaces from --out (or --name) must be identifiers and not keywords.
   for (const std::string& out : {std::string("int"), std::string("3d"), std::string("namespace"), std::string("a__b")}) {
     const fs::path d = tmpDir("bad_ns_" + out);
