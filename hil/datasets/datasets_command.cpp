@@ -26,21 +26,7 @@ int runDatasets(const std::vector<std::string>& args) {
   if (out.empty()) throw codegen::CodegenError("usage: prescient-hil datasets --out <dir> [--seed S] [--xsens <PutasideBox dir>]");
   const auto demos = generateDatasets(o);
   writeDatasets(out, demos);
-  struct Stat {
-    int n = 0, held = 0;
-    double duration = 0, hand = 0;
-  };
-  std::map<std::string, Stat> stats;  // dataset/split/task
-  for (const auto& [info, d] : demos) {
-    auto& s = stats[info.dataset + " " + info.split + " " + info.task];
-    ++s.n;
-    s.duration += info.duration;
-    s.held += info.held_ticks;
-    s.hand = std::max(s.hand, info.max_hand_error);
-  }
-  std::printf("%-40s %5s %9s %10s %14s\n", "dataset split task", "demos", "mean [s]", "IK held", "max hand err");
-  for (const auto& [k, s] : stats)
-    std::printf("%-40s %5d %9.2f %10d %11.1f mm\n", k.c_str(), s.n, s.duration / s.n, s.held, 1000 * s.hand);
+  std::printf("%s", formatDatasetsReport(demos).c_str());
   std::printf("wrote %zu demonstrations to %s\n", demos.size(), out.c_str());
   return 0;
 }

@@ -4,12 +4,14 @@
 // files with the file, line and channel named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
 #include "common/output.hpp"
 #include "datasets/datasets.hpp"
+#include "prescient/ik/icub_nancy01.hpp"
 #include "support/shared_data.hpp"
 
 namespace {
@@ -83,6 +85,71 @@ TEST(Datasets, TestMotionsDifferFromTrainingAndTheIkTrackedThem) {
   }
   std::printf("[datasets] smallest max-difference between a test motion and a training motion: %.1f mm\n", 1000 * min_gap);
   EXPECT_GT(min_gap, 0.005);
+  // Measured 17.40 mm (place_floor test 02 vs train 05) before and after the
+  // posture layer: it draws from its own generator, so the right hand's
+  // references are bit-identical to what they were without it.
+  EXPECT_GE(min_gap, 0.0174);
+}
+
+// Every one of the 20 reference channels moves in every synthetic dataset:
+// over a dataset's demos, the median of the per-demo ranges (max - min) is
+// more than 5x the range that the sensor noise alone gives a demo (~6 sigma
+// for ~600 samples: measured 5-8 sigma on the channels that used to be still),
+// and no demo's range is below 5 sigma.
+TEST(Datasets, EveryChannelMovesWellAboveTheNoise) {
+  using namespace prescient::controller;
+  const DatasetRanges ranges = channelRanges(demos());
+  ASSERT_EQ(ranges.size(), 3u);
+  for (const auto& [name, rows] : ranges) {
+    ASSERT_EQ(rows.size(), static_cast<std::size_t>(kChannels));
+    for (int c = 0; c < kChannels; ++c) {
+      const ChannelRange& r = rows[static_cast<std::size_t>(c)];
+      // An independent count of the same medians from the raw references.
+      std::vector<double> own;
+      for (const auto& [i, d] : demos()) {
+        if (i.dataset != name) continue;
+        double lo = 1e300, hi = -1e300;
+        for (const auto& y : d.reference) {
+          lo = std::min(lo, y[c]);
+          hi = std::max(hi, y[c]);
+        }
+        own.push_back(hi - lo);
+      }
+      std::sort(own.begin(), own.end());
+      EXPECT_EQ(r.median_range, own[own.size() / 2]) << name << " " << kChannelTable[c].name;
+      EXPECT_EQ(r.noise, channelNoise(c));
+      std::printf("[datasets] %-15s %-15s median range %8.4f = %5.0f sigma (min %6.0f sigma)\n", name.c_str(), kChannelTable[c].name,
+                  r.median_range, r.median_range / r.noise, r.min_range / r.noise);
+      EXPECT_GT(r.median_range, 5 * 6 * r.noise) << name << " " << kChannelTable[c].name;
+      EXPECT_GT(r.min_range, 5 * r.noise) << name << " " << kChannelTable[c].name;
+    }
+  }
+}
+
+// The joint references stay inside the robot's joint limits with a margin,
+// and the IK realises them (and the hands, and CoM x): its RMS error per
+// channel is a small fraction of how much the channel moves. (CoM y is not an
+// IK task, only the support polygon bounds it; waist z is a soft task.)
+TEST(Datasets, JointReferencesInsideTheLimitsAndRealisedByTheIk) {
+  using namespace prescient::controller;
+  namespace gen = prescient::generated::icub_nancy01;
+  int joint_of[kChannels];
+  ASSERT_TRUE(postureJointMap<prescient::kinematics::NancyRobot>(joint_of));
+  constexpr double kMargin = 0.05;  // [rad]
+  for (const auto& [i, d] : demos())
+    for (const auto& y : d.reference)
+      for (int c = 0; c < kChannels; ++c) {
+        if (joint_of[c] < 0) continue;
+        const auto& J = gen::kJointTable[joint_of[c]];
+        ASSERT_GE(y[c], J.lower + kMargin) << i.file << " " << kChannelTable[c].name;
+        ASSERT_LE(y[c], J.upper - kMargin) << i.file << " " << kChannelTable[c].name;
+      }
+  for (const auto& [name, rows] : channelRanges(demos()))
+    for (int c = 0; c < kChannels; ++c) {
+      if (c == kComY || c == kWaistZ) continue;
+      const ChannelRange& r = rows[static_cast<std::size_t>(c)];
+      EXPECT_LT(r.median_ik_rms, 0.2 * r.median_range) << name << " " << kChannelTable[c].name;
+    }
 }
 
 TEST(Datasets, WrittenFilesReadBackAndSpecsListTrainingOnly) {
@@ -98,6 +165,10 @@ TEST(Datasets, WrittenFilesReadBackAndSpecsListTrainingOnly) {
   std::string text((std::istreambuf_iterator<char>(spec)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("task bottle_table multiple_tasks/train/bottle_table_00.csv"), std::string::npos) << text;
   EXPECT_EQ(text.find("/test/"), std::string::npos);
+  std::ifstream report(out / "report.txt");
+  const std::string r((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(r.find("== multiple_tasks =="), std::string::npos) << r;
+  EXPECT_NE(r.find("r_shoulder_yaw"), std::string::npos) << r;
 }
 
 void expectBadFile(const std::string& name, const std::string& contents, const std::string& must_contain) {
