@@ -380,6 +380,42 @@ std::string groupOf(const MotionReport& r) {
 }
 }  // namespace
 
+namespace {
+// The paper's Table S2 layout: the 13 channels as rows; box handling and
+// bottle reaching side by side, each with compensation / no compensation (RMS
+// of what the operator sees against their own reference, mean +- std over the
+// motions of the group). Box handling: every primitive that is not a bottle
+// reach (pick/place, PutasideBox); bottle reaching: bottle_*.
+std::string formatTableS2(const std::vector<MotionReport>& reports) {
+  std::vector<const MotionReport*> box, bottle;
+  for (const auto& r : reports) (r.info.task.rfind("bottle", 0) == 0 ? bottle : box).push_back(&r);
+  std::ostringstream o;
+  char line[512];
+  std::snprintf(line, sizeof line, "\n== Table S2 layout ==  RMS of what the operator sees, mean +- std over motions\n%-17s %-4s | %-37s | %-37s\n",
+                "", "", ("box handling (" + std::to_string(box.size()) + " motions)").c_str(),
+                ("bottle reaching (" + std::to_string(bottle.size()) + " motions)").c_str());
+  o << line;
+  std::snprintf(line, sizeof line, "%-17s %-4s | %18s %18s | %18s %18s\n", "channel", "unit", "compensation", "no compensation",
+                "compensation", "no compensation");
+  o << line;
+  auto cell = [](const std::vector<const MotionReport*>& g, const ReportChannel& c, bool comp) {
+    char b[32];
+    if (g.empty()) return std::string(18 - 1, ' ') + "-";
+    std::vector<double> v;
+    for (const auto* r : g) v.push_back((comp ? r->rms_comp : r->rms_nocomp)[c.channel] * c.scale);
+    const Agg a = agg(v);
+    std::snprintf(b, sizeof b, "%8.3f +- %6.3f", a.mean, a.std);
+    return std::string(b);
+  };
+  for (const ReportChannel& c : reportChannels()) {
+    std::snprintf(line, sizeof line, "%-17s %-4s | %s %s | %s %s\n", c.label, c.unit, cell(box, c, true).c_str(), cell(box, c, false).c_str(),
+                  cell(bottle, c, true).c_str(), cell(bottle, c, false).c_str());
+    o << line;
+  }
+  return o.str();
+}
+}  // namespace
+
 std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& dm) {
   std::ostringstream o;
   char line[512];
@@ -427,6 +463,7 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
                 "causal floor of that ratio (a perfect predictor from the onset the robot detects): x %.3f  y %.3f  z %.3f\n", floor.x(),
                 floor.y(), floor.z());
   o << line;
+  o << formatTableS2(reports);
   return o.str();
 }
 
