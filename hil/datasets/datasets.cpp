@@ -524,7 +524,7 @@ std::string formatDatasetsReport(const std::vector<std::pair<DemoInfo, Demonstra
   }
   o += "\nPer-channel motion: range = max - min over one demonstration's samples; min / median / max over the dataset's\n"
        "demonstrations (train + test); noise = the simulated sensor noise std; IK rms = median over demos of the RMS of the\n"
-       "executed channel (FK of the recorded joints) minus the reference. m for positions, rad for postures.\n";
+       "executed channel (the IK's kinematics, floating base included) minus the reference. m for positions, rad for postures.\n";
   for (const auto& [name, rows] : channelRanges(demos)) {
     std::snprintf(line, sizeof line, "\n== %s ==\n%-16s %9s %9s %9s %9s %8s %9s\n", name.c_str(), "channel", "noise", "min rng",
                   "med rng", "max rng", "min/noise", "IK rms");

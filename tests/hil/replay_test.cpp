@@ -32,7 +32,7 @@ TEST(Replay, CompensationBeatsDelayedTeleoperationOnMultipleTasks) {
   const Eigen::Vector3d floor = handFloorRatio(reports);
   std::printf("[replay] multiple_tasks right-hand RMS ratio (compensated / none): %.3f %.3f %.3f; causal floor %.3f %.3f %.3f\n",
               ratio.x(), ratio.y(), ratio.z(), floor.x(), floor.y(), floor.z());
-  // Measured 0.73 / 0.70 / 0.59 (README): a regression guard with some slack.
+  // Measured 0.74 / 0.71 / 0.62 (README; 0.73 / 0.70 / 0.59 before the posture layer): a regression guard with some slack.
   EXPECT_LT(ratio.maxCoeff(), 0.85);
   // No causal predictor beats a perfect one that starts when the robot detects
   // the onset (before it, both command the delayed reference): per motion and
@@ -94,7 +94,7 @@ TEST(Replay, NotSeenInTrainingObstaclesAndGoalsStillGain) {
     const Eigen::Vector3d ratio = handRatio(reports);
     std::printf("[replay] %s (test motions not in training): right-hand RMS ratio %.3f %.3f %.3f\n", dataset, ratio.x(), ratio.y(),
                 ratio.z());
-    EXPECT_LT(ratio.maxCoeff(), 0.95) << dataset;  // measured 0.64-0.84 (README)
+    EXPECT_LT(ratio.maxCoeff(), 0.95) << dataset;  // measured 0.65-0.86 (README)
   }
 }
 
