@@ -1,40 +1,68 @@
 #include "prescient/link/packet.hpp"
 
+#include <sodium.h>
+
 #include <cmath>
 #include <cstring>
 
 namespace prescient::link {
-namespace {
+static_assert(kMacBytes == crypto_auth_BYTES, "the packet's MAC field is crypto_auth's tag");
+static_assert(kKeyBytes == crypto_auth_KEYBYTES, "the link key is crypto_auth's key");
 
-struct CrcTable {
-  std::uint32_t v[256];
-  constexpr CrcTable() : v() {
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? (0xEDB88320u ^ (c >> 1)) : (c >> 1);
-      v[i] = c;
-    }
-  }
-};
-constexpr CrcTable kCrc{};  // computed at compile time: read-only data
+bool cryptoInit() noexcept { return sodium_init() >= 0; }  // 0: now initialised, 1: already
 
-}  // namespace
+KeyStatus Key::fromBytes(const std::uint8_t* bytes, std::size_t size, Key& out) noexcept {
+  out = Key{};
+  if (bytes == nullptr || size != kKeyBytes) return KeyStatus::kWrongSize;
+  std::uint8_t any = 0;
+  for (std::size_t i = 0; i < kKeyBytes; ++i) any = static_cast<std::uint8_t>(any | bytes[i]);
+  if (any == 0) return KeyStatus::kAllZero;  // an unset key, never a secret
+  if (!cryptoInit()) return KeyStatus::kCryptoInitFailed;
+  std::memcpy(out.k_, bytes, kKeyBytes);
+  out.valid_ = true;
+  return KeyStatus::kOk;
+}
 
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size) noexcept {
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < size; ++i) c = kCrc.v[(c ^ data[i]) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
+DecodeStatus readHeaderUnauthenticated(const std::uint8_t* in, std::size_t size, Header& out) noexcept {
+  if (in == nullptr || size < kHeaderBytes + kMacBytes) return DecodeStatus::kTruncated;
+  if (in[0] != 'P' || in[1] != 'R' || in[2] != 'S' || in[3] != 'C') return DecodeStatus::kBadMagic;
+  if (in[4] != kPacketVersion) return DecodeStatus::kWrongVersion;
+  const std::size_t n = packetBytes(in[6]);
+  if (size < n) return DecodeStatus::kTruncated;
+  if (size > n) return DecodeStatus::kTooLong;
+  Header h;
+  h.version = in[4];
+  h.type = in[5];
+  h.values = in[6];
+  h.reserved = in[7];
+  h.sequence = detail::getU32(in + 8);
+  h.time_ns = static_cast<std::int64_t>(detail::getU64(in + 12));
+  out = h;
+  return DecodeStatus::kOk;
 }
 
 const char* toString(DecodeStatus s) noexcept {
   switch (s) {
     case DecodeStatus::kOk: return "ok";
     case DecodeStatus::kTruncated: return "truncated";
+    case DecodeStatus::kTooLong: return "longer than a packet";
     case DecodeStatus::kBadMagic: return "bad magic";
     case DecodeStatus::kWrongVersion: return "wrong version";
+    case DecodeStatus::kBadMac: return "bad MAC";
+    case DecodeStatus::kBadReserved: return "reserved byte not zero";
+    case DecodeStatus::kWrongType: return "wrong packet type";
     case DecodeStatus::kWrongChannelCount: return "wrong channel count";
-    case DecodeStatus::kBadCrc: return "bad CRC";
     case DecodeStatus::kNonFinite: return "non-finite channel";
+  }
+  return "?";
+}
+
+const char* toString(KeyStatus s) noexcept {
+  switch (s) {
+    case KeyStatus::kOk: return "ok";
+    case KeyStatus::kWrongSize: return "key is not 32 bytes";
+    case KeyStatus::kAllZero: return "key is all zero (not provisioned)";
+    case KeyStatus::kCryptoInitFailed: return "sodium_init failed";
   }
   return "?";
 }
@@ -67,6 +95,14 @@ double bitsDouble(std::uint64_t b) noexcept {
   return v;
 }
 bool isFinite(double v) noexcept { return std::isfinite(v); }
+bool mac(const Key& key, const std::uint8_t* data, std::size_t size, std::uint8_t* out) noexcept {
+  if (!key.valid()) return false;
+  return crypto_auth(out, data, size, key.bytes()) == 0;
+}
+bool verify(const Key& key, const std::uint8_t* data, std::size_t size, const std::uint8_t* tag) noexcept {
+  if (!key.valid()) return false;
+  return crypto_auth_verify(tag, data, size, key.bytes()) == 0;
+}
 }  // namespace detail
 
 }  // namespace prescient::link

@@ -1,45 +1,94 @@
 #pragma once
-// Operator -> robot packet: a documented little-endian binary format.
+// Authenticated link frames: a documented little-endian binary format shared
+// by every stream of the link (operator -> robot references now, robot ->
+// operator feedback later), told apart by the type byte.
 //
 //   offset  size  field
 //   0       4     magic "PRSC"
-//   4       1     version (kPacketVersion)
-//   5       1     channel count N
-//   6       2     reserved, 0
+//   4       1     version (kPacketVersion = 2)
+//   5       1     packet type (PacketType: 1 operator reference, 2 robot feedback)
+//   6       1     value count N
+//   7       1     reserved, 0 (a packet with a non-zero reserved byte is rejected)
 //   8       4     sequence number (uint32, +1 per packet, wraps)
-//   12      8     operator timestamp [ns] (int64, operator clock)
-//   20      8N    channels (IEEE-754 binary64), in the order of the generated tables
-//   20+8N   4     CRC-32 (IEEE 802.3, reflected, poly 0xEDB88320) of bytes [0, 20+8N)
+//   12      8     sender timestamp [ns] (int64, sender clock)
+//   20      8N    values (IEEE-754 binary64), in the order of the generated tables
+//   20+8N   32    MAC = HMAC-SHA-512-256(key, bytes [0, 20+8N)): libsodium's
+//                 crypto_auth, with the 32-byte key provisioned at init()
 //
-// Sent at 50 Hz by the operator side. decode() never trusts the input: every
-// failure is a status, nothing is read past `size`.
+// Version 1 (CRC-32, no key) is no longer accepted: CRC is not
+// authentication. The MAC covers the type byte, so a packet of one stream
+// cannot be replayed into another. A datagram must be exactly one packet:
+// shorter is kTruncated, longer is kTooLong.
+//
+// decode() never trusts the input: every failure is a status, nothing is read
+// past `size`, the MAC is checked (constant time, crypto_auth_verify) before
+// any field is interpreted beyond the length, and no value of an unauthentic
+// packet is returned. Neither encode() nor decode() allocates
+// (crypto_auth keeps its HMAC state on the stack).
 #include <cstddef>
 #include <cstdint>
 
 namespace prescient::link {
 
-inline constexpr std::uint8_t kPacketVersion = 1;
+inline constexpr std::uint8_t kPacketVersion = 2;
 inline constexpr std::size_t kHeaderBytes = 20;
-inline constexpr std::size_t kCrcBytes = 4;
+inline constexpr std::size_t kMacBytes = 32;  // crypto_auth_BYTES (checked in packet.cpp)
+inline constexpr std::size_t kKeyBytes = 32;  // crypto_auth_KEYBYTES (checked in packet.cpp)
 
-constexpr std::size_t packetBytes(int channels) noexcept {
-  return kHeaderBytes + 8u * static_cast<std::size_t>(channels) + kCrcBytes;
+enum class PacketType : std::uint8_t {
+  kOperatorReference = 1,  // operator -> robot: the reference channels
+  kRobotFeedback = 2,      // robot -> operator (reserved for the feedback stream)
+};
+
+constexpr std::size_t packetBytes(int values) noexcept {
+  return kHeaderBytes + 8u * static_cast<std::size_t>(values) + kMacBytes;
 }
 
 enum class DecodeStatus {
   kOk = 0,
-  kTruncated,          // fewer bytes than the header or than N channels need
+  kTruncated,          // fewer bytes than the header or than N values need
+  kTooLong,            // more bytes than one packet of N values (F12)
   kBadMagic,
   kWrongVersion,
-  kWrongChannelCount,  // N differs from the robot's channel set
-  kBadCrc,
-  kNonFinite,          // a NaN or inf channel (never conditioned on)
+  kBadMac,             // wrong key, forged or corrupted (any bit of the packet)
+  kBadReserved,        // authentic, but the reserved byte is not 0 (F12)
+  kWrongType,          // authentic, but another stream's packet
+  kWrongChannelCount,  // authentic, but N differs from the robot's channel set
+  kNonFinite,          // authentic, but a NaN or inf value (never conditioned on)
 };
-
 const char* toString(DecodeStatus s) noexcept;
 
-/// CRC-32 (IEEE 802.3) of a byte range.
-std::uint32_t crc32(const std::uint8_t* data, std::size_t size) noexcept;
+enum class KeyStatus { kOk = 0, kWrongSize, kAllZero, kCryptoInitFailed };
+const char* toString(KeyStatus s) noexcept;
+
+/// The link's shared secret. A default-constructed key is not valid; the only
+/// way to a valid key is fromBytes(), which also initialises libsodium
+/// (sodium_init, once, at init time): holding a valid Key proves that the
+/// per-packet calls (crypto_auth, crypto_auth_verify) may be used.
+class Key {
+ public:
+  Key() noexcept = default;
+  [[nodiscard]] static KeyStatus fromBytes(const std::uint8_t* bytes, std::size_t size, Key& out) noexcept;
+  bool valid() const noexcept { return valid_; }
+  const std::uint8_t* bytes() const noexcept { return k_; }
+
+ private:
+  std::uint8_t k_[kKeyBytes] = {};
+  bool valid_ = false;
+};
+
+/// sodium_init(); true when libsodium is usable. Idempotent; init time only.
+[[nodiscard]] bool cryptoInit() noexcept;
+
+/// Header fields, read without authentication: for host tools that forward
+/// packets without the key (a relay). Never act on them on the robot.
+struct Header {
+  std::uint8_t version = 0, type = 0, values = 0, reserved = 0;
+  std::uint32_t sequence = 0;
+  std::int64_t time_ns = 0;
+};
+/// Structural checks only (size, magic, version, exact length); no MAC check.
+[[nodiscard]] DecodeStatus readHeaderUnauthenticated(const std::uint8_t* in, std::size_t size, Header& out) noexcept;
 
 template <int kChannels>
 struct Packet {
@@ -56,44 +105,67 @@ std::uint64_t getU64(const std::uint8_t* p) noexcept;
 std::uint64_t doubleBits(double v) noexcept;
 double bitsDouble(std::uint64_t v) noexcept;
 bool isFinite(double v) noexcept;
+/// crypto_auth over [data, data + size) into mac[kMacBytes]; false if the key is not valid.
+bool mac(const Key& key, const std::uint8_t* data, std::size_t size, std::uint8_t* mac) noexcept;
+/// crypto_auth_verify (constant time); false if the key is not valid or the MAC differs.
+bool verify(const Key& key, const std::uint8_t* data, std::size_t size, const std::uint8_t* mac) noexcept;
 }  // namespace detail
 
-/// Writes the packet into `out` (capacity >= packetBytes(kChannels)); returns bytes written or 0.
+/// Writes the packet into `out` (capacity >= packetBytes(kChannels)); returns
+/// bytes written, or 0 if the key is not valid or the capacity too small.
 template <int kChannels>
-std::size_t encode(const Packet<kChannels>& p, std::uint8_t* out, std::size_t capacity) noexcept {
+std::size_t encode(const Packet<kChannels>& p, const Key& key, std::uint8_t* out, std::size_t capacity,
+                   PacketType type = PacketType::kOperatorReference) noexcept {
   static_assert(kChannels > 0 && kChannels < 256, "channel count must fit the header's byte");
   const std::size_t n = packetBytes(kChannels);
-  if (capacity < n) return 0;
+  if (out == nullptr || capacity < n || !key.valid()) return 0;
   out[0] = 'P'; out[1] = 'R'; out[2] = 'S'; out[3] = 'C';
   out[4] = kPacketVersion;
-  out[5] = static_cast<std::uint8_t>(kChannels);
-  out[6] = 0; out[7] = 0;
+  out[5] = static_cast<std::uint8_t>(type);
+  out[6] = static_cast<std::uint8_t>(kChannels);
+  out[7] = 0;
   detail::putU32(out + 8, p.sequence);
   detail::putU64(out + 12, static_cast<std::uint64_t>(p.operator_time_ns));
   for (int i = 0; i < kChannels; ++i) detail::putU64(out + kHeaderBytes + 8u * static_cast<std::size_t>(i), detail::doubleBits(p.channels[i]));
-  detail::putU32(out + n - kCrcBytes, crc32(out, n - kCrcBytes));
+  if (!detail::mac(key, out, n - kMacBytes, out + n - kMacBytes)) return 0;
   return n;
 }
 
 template <int kChannels>
-[[nodiscard]] DecodeStatus decode(const std::uint8_t* in, std::size_t size, Packet<kChannels>& out) noexcept {
-  if (in == nullptr || size < kHeaderBytes + kCrcBytes) return DecodeStatus::kTruncated;
-  if (in[0] != 'P' || in[1] != 'R' || in[2] != 'S' || in[3] != 'C') return DecodeStatus::kBadMagic;
-  if (in[4] != kPacketVersion) return DecodeStatus::kWrongVersion;
-  const int n_channels = in[5];
-  const std::size_t n = packetBytes(n_channels);
-  if (size < n) return DecodeStatus::kTruncated;
-  if (detail::getU32(in + n - kCrcBytes) != crc32(in, n - kCrcBytes)) return DecodeStatus::kBadCrc;
-  if (n_channels != kChannels) return DecodeStatus::kWrongChannelCount;
+[[nodiscard]] DecodeStatus decode(const std::uint8_t* in, std::size_t size, const Key& key, Packet<kChannels>& out,
+                                  PacketType type = PacketType::kOperatorReference) noexcept {
+  Header h;
+  const DecodeStatus hs = readHeaderUnauthenticated(in, size, h);
+  if (hs != DecodeStatus::kOk) return hs;
+  const std::size_t n = packetBytes(h.values);  // == size (checked above)
+  if (!detail::verify(key, in, n - kMacBytes, in + n - kMacBytes)) return DecodeStatus::kBadMac;
+  if (h.reserved != 0) return DecodeStatus::kBadReserved;
+  if (h.type != static_cast<std::uint8_t>(type)) return DecodeStatus::kWrongType;
+  if (h.values != kChannels) return DecodeStatus::kWrongChannelCount;
   Packet<kChannels> p;
-  p.sequence = detail::getU32(in + 8);
-  p.operator_time_ns = static_cast<std::int64_t>(detail::getU64(in + 12));
+  p.sequence = h.sequence;
+  p.operator_time_ns = h.time_ns;
   for (int i = 0; i < kChannels; ++i) {
     p.channels[i] = detail::bitsDouble(detail::getU64(in + kHeaderBytes + 8u * static_cast<std::size_t>(i)));
     if (!detail::isFinite(p.channels[i])) return DecodeStatus::kNonFinite;
   }
   out = p;
   return DecodeStatus::kOk;
+}
+
+// ---- overflow-safe time arithmetic (every int64 difference of the link) ----
+
+/// a - b, saturated to [INT64_MIN, INT64_MAX] instead of overflowing.
+constexpr std::int64_t saturatingSub(std::int64_t a, std::int64_t b) noexcept {
+  std::int64_t r = 0;
+  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? INT64_MAX : INT64_MIN;
+  return r;
+}
+/// a + b, saturated.
+constexpr std::int64_t saturatingAdd(std::int64_t a, std::int64_t b) noexcept {
+  std::int64_t r = 0;
+  if (__builtin_add_overflow(a, b, &r)) return b < 0 ? INT64_MIN : INT64_MAX;
+  return r;
 }
 
 }  // namespace prescient::link
