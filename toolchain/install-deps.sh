@@ -7,6 +7,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libccd-dev libfcl-dev liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev
+  libsodium-dev
   libgtest-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev
   valgrind

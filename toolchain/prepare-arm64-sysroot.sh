@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Prepares an arm64 (aarch64) sysroot of the target libraries the runtime may
-# link: FCL and its dependencies (libccd, octomap) plus Eigen's headers.
+# link: FCL and its dependencies (libccd, octomap), libsodium (the link's MAC)
+# plus Eigen's headers.
 #
 #   toolchain/prepare-arm64-sysroot.sh [--force] <dir>
 #
@@ -47,6 +48,7 @@ PACKAGES=(
   libfcl-dev:arm64 libfcl0.7:arm64
   libccd-dev:arm64 libccd2:arm64
   liboctomap-dev:arm64 liboctomap1.9:arm64
+  libsodium-dev:arm64 libsodium23:arm64
   libeigen3-dev
 )
 # Files whose presence proves the sysroot is usable.
@@ -60,6 +62,9 @@ REQUIRED_FILES=(
   usr/lib/aarch64-linux-gnu/liboctomath.so.1.9
   usr/include/fcl/fcl.h
   usr/include/ccd/ccd.h
+  usr/include/sodium.h
+  usr/lib/aarch64-linux-gnu/libsodium.so
+  usr/lib/aarch64-linux-gnu/libsodium.so.23
   usr/share/eigen3/cmake/Eigen3Config.cmake
   usr/include/eigen3/Eigen/Core
 )

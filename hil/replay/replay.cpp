@@ -68,6 +68,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   std::vector<Datagram> net;
   const double T = demo.time.back();
   std::uint32_t seq = 0;
+  const link::Key key = link::insecureTestKey();
   for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) {
     link::Packet<kChannels> p;
     p.sequence = seq++;
@@ -75,7 +76,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     const ChannelVector y = operatorAt(demo, t);
     for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
     std::vector<std::uint8_t> b(link::packetBytes(kChannels));
-    (void)link::encode(p, b.data(), b.size());
+    (void)link::encode(p, key, b.data(), b.size());
     const DatagramFate fate = drawDatagramFate(rng, dm);
     if (fate.lost) continue;
     net.push_back({t + fate.tau, b});

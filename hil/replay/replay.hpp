@@ -18,6 +18,7 @@
 #include "common/rng.hpp"
 #include "datasets/datasets.hpp"
 #include "prescient/controller/controller.hpp"
+#include "prescient/link/test_key.hpp"
 
 namespace prescient::hil {
 
@@ -160,6 +161,7 @@ typename controller::Controller<Sizes>::Settings replaySettings(const DelayModel
   s.estimate_tau_b = dm.estimate_tau_b;
   // Hold packets up to 2 sigma after arrival to undo the jitter's reordering.
   s.receiver.hold_ns = static_cast<std::int64_t>(std::min(0.25, 2.0 * dm.sigma()) * 1e9);
+  s.receiver.key = link::insecureTestKey();  // host tool: the published test key (link/test_key.hpp)
   return s;
 }
 

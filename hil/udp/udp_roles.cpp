@@ -91,13 +91,14 @@ int operatorMain(const std::vector<std::string>& args) {
   const std::vector<double> times = packetTimes(demo);
   std::vector<std::array<std::uint8_t, kPacket>> bytes(times.size());
   std::vector<std::int64_t> stamp(times.size());
+  const link::Key key = link::insecureTestKey();
   for (std::size_t k = 0; k < times.size(); ++k) {
     link::Packet<kChannels> p;
     p.sequence = static_cast<std::uint32_t>(k);
     p.operator_time_ns = static_cast<std::int64_t>(std::llround(times[k] * 1e9));
     const ChannelVector y = operatorReferenceAt(demo, times[k]);
     for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
-    if (link::encode(p, bytes[k].data(), bytes[k].size()) != kPacket) throw Error("udp-operator: encode failed");
+    if (link::encode(p, key, bytes[k].data(), bytes[k].size()) != kPacket) throw Error("udp-operator: encode failed");
     stamp[k] = p.operator_time_ns;
   }
   std::vector<double> late_us(times.size(), 0.0);
@@ -191,9 +192,10 @@ int relayMain(const std::vector<std::string>& args) {
       long n;
       while ((n = receiveOne(fd, buf.data(), buf.size(), offset, now, arrival, truncated)) >= 0) {
         ++received;
-        link::Packet<kChannels> pk;
+        // The relay has no key (a network): it reads the sequence number without authenticating.
+        link::Header pk;
         const std::size_t size = static_cast<std::size_t>(n);
-        if (truncated || link::decode<kChannels>(buf.data(), size, pk) != link::DecodeStatus::kOk) {
+        if (truncated || link::readHeaderUnauthenticated(buf.data(), size, pk) != link::DecodeStatus::kOk) {
           // Not ours to judge: delayed by tau_f,D without a draw, so the
           // operator's packets keep the replay's RNG stream.
           ++undecodable;

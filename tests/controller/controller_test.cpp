@@ -13,6 +13,7 @@
 #include "common/output.hpp"
 #include "multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
+#include "prescient/link/test_key.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace {
@@ -21,6 +22,12 @@ using namespace prescient;
 namespace mt = generated::multiple_tasks;
 namespace gen = generated::icub_nancy01;
 using C = controller::Controller<mt::Sizes>;
+
+C::Settings keyed() {
+  C::Settings s;
+  s.receiver.key = link::insecureTestKey();
+  return s;
+}
 
 const hil::Demonstration& demo() {
   static const hil::Demonstration d = hil::readDemo(std::string(PRESCIENT_DATASETS_DIR) + "/multiple_tasks/test/bottle_table_00.csv");
@@ -46,7 +53,7 @@ std::vector<Datagram> network(const hil::Demonstration& d, unsigned seed) {
     const auto& y = d.reference[std::min(i, d.reference.size() - 1)];
     for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = y[c];
     std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
-    (void)link::encode(p, b.data(), b.size());
+    (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
     net.push_back({p.operator_time_ns + static_cast<std::int64_t>(std::max(0.0, 0.75 + jitter(rng)) * 1e9), b});
   }
   std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival_ns < b.arrival_ns; });
@@ -62,6 +69,7 @@ struct RunResult {
 RunResult run(const std::vector<Datagram>& net, int ticks, bool count_allocations, bool keep = false) {
   auto ctl = std::make_unique<C>();
   C::Settings s;
+  s.receiver.key = link::insecureTestKey();
   s.receiver.hold_ns = 200'000'000;
   EXPECT_EQ(ctl->init(mt::kSet, s, kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
   RunResult r;
@@ -128,30 +136,61 @@ TEST(Controller, RecognisesAndPredictsThenReturnsToDelayed) {
   EXPECT_EQ(r.outputs.back().mode, controller::Mode::kHolding);
 }
 
+TEST(Controller, RefusesToStartWithoutALinkKey) {
+  auto ctl = std::make_unique<C>();
+  EXPECT_EQ(ctl->init(mt::kSet, C::Settings{}, kinematics::Pose{}, ik::homePosture()), controller::Status::kLinkInitFailed);
+  C::Output out;
+  EXPECT_EQ(ctl->tick(0, out), controller::Status::kNotInitialised);
+}
+
+TEST(Controller, PacketsWithAnotherKeyNeverReachTheController) {
+  auto ctl = std::make_unique<C>();
+  ASSERT_EQ(ctl->init(mt::kSet, keyed(), kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
+  std::uint8_t other_bytes[link::kKeyBytes];
+  for (std::size_t i = 0; i < link::kKeyBytes; ++i) other_bytes[i] = static_cast<std::uint8_t>(i + 1);
+  link::Key other;
+  ASSERT_EQ(link::Key::fromBytes(other_bytes, sizeof other_bytes, other), link::KeyStatus::kOk);
+  C::Output out;
+  for (int i = 0; i < 100; ++i) {
+    link::Packet<controller::kChannels> p;
+    p.sequence = static_cast<std::uint32_t>(i);
+    p.operator_time_ns = i * 20'000'000LL;
+    for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = demo().reference[0][c] + 0.1;  // a move, if it were followed
+    std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
+    ASSERT_EQ(link::encode(p, other, b.data(), b.size()), b.size());
+    EXPECT_EQ(ctl->receive(b.data(), b.size(), p.operator_time_ns + 1'000'000), link::ReceiveStatus::kUnauthentic);
+    ASSERT_EQ(ctl->tick(p.operator_time_ns + 10'000'000, out), controller::Status::kOk);
+  }
+  EXPECT_EQ(ctl->linkCounters().bad_mac, 100u);
+  EXPECT_EQ(ctl->linkCounters().delivered, 0u);
+  EXPECT_EQ(out.mode, controller::Mode::kWaiting);
+  EXPECT_TRUE((out.q - ik::homePosture()).cwiseAbs().maxCoeff() < 1e-3);  // nothing moved
+}
+
 TEST(Controller, BadPacketsAreCountedAndHarmless) {
   auto ctl = std::make_unique<C>();
-  ASSERT_EQ(ctl->init(mt::kSet, C::Settings{}, kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
+  ASSERT_EQ(ctl->init(mt::kSet, keyed(), kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
   link::Packet<controller::kChannels> p;
   for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = demo().reference[0][c];
   std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
-  (void)link::encode(p, b.data(), b.size());
+  (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
   auto bad = b;
-  bad[25] ^= 0x01;  // CRC
+  bad[25] ^= 0x01;  // a channel byte: the MAC no longer verifies
   (void)ctl->receive(bad.data(), bad.size(), 0);
   (void)ctl->receive(b.data(), 7, 0);  // truncated
   p.sequence = 1;
   p.operator_time_ns = 60'000'000'000LL;  // from the future
-  (void)link::encode(p, b.data(), b.size());
+  (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
   (void)ctl->receive(b.data(), b.size(), 0);
   p.sequence = 2;
   p.operator_time_ns = 0;
   p.channels[3] = std::numeric_limits<double>::quiet_NaN();
-  (void)link::encode(p, b.data(), b.size());
+  (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
   (void)ctl->receive(b.data(), b.size(), 0);
   C::Output out;
   for (int j = 0; j < 50; ++j) ASSERT_EQ(ctl->tick(j * 10'000'000LL, out), controller::Status::kOk);
   const auto& c = ctl->linkCounters();
-  EXPECT_EQ(c.bad_crc, 1u);
+  EXPECT_EQ(c.bad_mac, 1u);
   EXPECT_EQ(c.truncated, 1u);
   EXPECT_EQ(c.future, 1u);
   EXPECT_EQ(c.non_finite, 1u);
@@ -167,6 +206,7 @@ TEST(Controller, ABurstOfPacketsIsObservedAtMostTheBudgetPerTickAndNothingIsLost
   // takes them in order, max_observations_per_tick per tick.
   auto ctl = std::make_unique<C>();
   C::Settings s;
+  s.receiver.key = link::insecureTestKey();
   s.receiver.hold_ns = 0;
   ASSERT_EQ(ctl->init(mt::kSet, s, kinematics::Pose{}, ik::homePosture()), controller::Status::kOk);
   const int packets = 50;
@@ -177,7 +217,7 @@ TEST(Controller, ABurstOfPacketsIsObservedAtMostTheBudgetPerTickAndNothingIsLost
     p.operator_time_ns = static_cast<std::int64_t>(i) * 20'000'000LL;
     for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = demo().reference[static_cast<std::size_t>(2 * i)][c];
     std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
-    (void)link::encode(p, b.data(), b.size());
+    (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
     ASSERT_EQ(ctl->receive(b.data(), b.size(), arrival), link::ReceiveStatus::kAccepted) << i;
   }
   C::Output out;

@@ -41,7 +41,7 @@ class ReplayTicks {
       const controller::ChannelVector y = hil::operatorReferenceAt(demo, t);
       for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = y[c];
       std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
-      (void)link::encode(p, b.data(), b.size());
+      (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
       const hil::DatagramFate fate = hil::drawDatagramFate(rng, dm_);
       if (fate.lost) continue;
       net_.push_back({t + fate.tau, b});

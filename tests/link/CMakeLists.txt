@@ -1,1 +1,7 @@
 prescient_add_test(link_test SOURCES link_test.cpp)
+if(PRESCIENT_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_link bench_link.cpp)
+  target_link_libraries(bench_link PRIVATE prescient::runtime benchmark::benchmark)
+  target_compile_options(bench_link PRIVATE ${PRESCIENT_WARN_FLAGS})
+endif()

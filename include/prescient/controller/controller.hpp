@@ -41,7 +41,7 @@ enum class Mode : std::uint8_t {
 };
 const char* toString(Mode m) noexcept;
 
-enum class Status : std::uint8_t { kOk = 0, kNotInitialised, kInvalidArgument, kIkInitFailed, kPrompInitFailed };
+enum class Status : std::uint8_t { kOk = 0, kNotInitialised, kInvalidArgument, kIkInitFailed, kPrompInitFailed, kLinkInitFailed };
 
 struct StageTimes {
   double link_us = 0, promp_us = 0, blend_us = 0, ik_us = 0, total_us = 0;
@@ -89,7 +89,7 @@ class Controller {
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
     int max_blend_ticks = 15;     // cap of the S28 blend length (0.15 s: the replay's best of 0.15-3 s; the IK bounds the joint speeds)
-    link::ReceiverSettings receiver{};
+    link::ReceiverSettings receiver{};  // its key is required: init() fails with kLinkInitFailed without one
     typename Engine::Settings promp = defaultPrompSettings();
     ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
   };
@@ -118,7 +118,7 @@ class Controller {
     if (!postureJointMap<kinematics::NancyRobot>(joint_of_)) return Status::kInvalidArgument;
     if (engine_.init(set, s.promp) != promp::Status::kOk) return Status::kPrompInitFailed;
     if (ik_.init(s.ik, base, q) != ik::Status::kOk) return Status::kIkInitFailed;
-    receiver_ = link::Receiver<kChannels, 64>(s.receiver);
+    if (receiver_.init(s.receiver) != link::InitStatus::kOk) return Status::kLinkInitFailed;
     delay_ = link::DelayEstimator<101>{};
     rest_ = q;
     // The initial reference: what the robot does now (no jump at the first packet).
