@@ -542,6 +542,17 @@ TEST(LinkF6, OneGlitchedPacketMidStreamCostsNoGenuinePacket) {
   EXPECT_EQ(o.delivered_at.count(200), 0u);
   EXPECT_TRUE(std::is_sorted(o.delivered_times.begin(), o.delivered_times.end()));
   EXPECT_EQ(o.c.resyncs, 0u);
+  // The scenario does show F6 without the suspect rule: the genuine packets
+  // stamped before the glitch's time become late (480 ms / 20 ms = 24 before
+  // this change; the regression resync now cuts that to about 200 ms / 20 ms).
+  ReceiverSettings off = keyed();
+  off.ahead_sigmas = 1e12;
+  off.ahead_min_ns = 1'000'000'000'000;
+  const Outcome bad = simulate(sc, off);
+  std::printf("[link] the same without the suspect rule: late %llu, resyncs %llu\n", static_cast<unsigned long long>(bad.c.late),
+              static_cast<unsigned long long>(bad.c.resyncs));
+  EXPECT_GE(bad.c.late, 8u);
+  EXPECT_LE(bad.c.late, 12u);
 }
 
 TEST(LinkF6, GlitchesAheadByAnyAmountInsideTheToleranceCostNoGenuinePacket) {
