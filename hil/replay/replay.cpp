@@ -89,6 +89,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   const double true_start = trueStart(demo);
   Run run;
   std::uint32_t seq = 0;
+  const link::Key key = link::insecureTestKey();
   for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) {
     link::Packet<kChannels> p;
     p.sequence = seq++;
@@ -96,7 +97,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     const ChannelVector y = operatorAt(demo, t);
     for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
     std::vector<std::uint8_t> b(link::packetBytes(kChannels));
-    (void)link::encode(p, b.data(), b.size());
+    (void)link::encode(p, key, b.data(), b.size());
     const DatagramFate fate = drawDatagramFate(rng, dm);
     if (fate.lost) continue;
     if (t >= true_start && (run.first_arrival_after_start < 0 || t + fate.tau < run.first_arrival_after_start))
@@ -152,6 +153,8 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     stats->ticks += ctl->ticks();
     stats->dropped += ctl->linkCounters().dropped();
     stats->late += ctl->linkCounters().late;
+    stats->received += ctl->linkCounters().received;
+    stats->promp_late_used += ctl->prompCounters().late;
     stats->delivered += ctl->linkCounters().delivered;
   }
   return run;

@@ -18,6 +18,7 @@
 #include "common/rng.hpp"
 #include "datasets/datasets.hpp"
 #include "prescient/controller/controller.hpp"
+#include "prescient/link/test_key.hpp"
 
 namespace prescient::hil {
 
@@ -114,6 +115,7 @@ struct ReplayStats {
   controller::StageTimer stage[5];
   std::uint64_t overruns = 0, ticks = 0;
   std::uint64_t dropped = 0, late = 0, delivered = 0;
+  std::uint64_t received = 0, promp_late_used = 0, promp_observed = 0;  // ProMP observations: all observe() calls and the late ones used
 };
 
 /// A ProMP set of one task family, filled at run time (datasets other than
@@ -202,8 +204,10 @@ typename controller::Controller<Sizes>::Settings replaySettings(const DelayModel
   s.compensation = compensation;
   s.tau_b_s = dm.tau_b;
   s.estimate_tau_b = dm.estimate_tau_b;
-  // Hold packets up to 2 sigma after arrival to undo the jitter's reordering.
-  s.receiver.hold_ns = static_cast<std::int64_t>(std::min(0.25, 2.0 * dm.sigma()) * 1e9);
+  // No reorder hold: the ProMP takes every packet at once (late ones too, their
+  // updates commute) and the jitter buffer puts the delayed reference in order.
+  s.receiver.hold_ns = 0;
+  s.receiver.key = link::insecureTestKey();  // host tool: the published test key (link/test_key.hpp)
   return s;
 }
 

@@ -106,10 +106,12 @@ int runReplay(const std::vector<std::string>& args) {
     text += line;
   }
   std::snprintf(line, sizeof line,
-                "\nlink: %llu packets delivered, %llu dropped (%llu late)\ntick (compensated runs, %llu ticks, this machine): "
+                "\nlink (compensated runs): %llu packets received, %llu delivered in order, %llu late (overtaken by jitter: to the "
+                "ProMP, not dropped), %llu dropped; ProMP used %llu late observations\ntick (compensated runs, %llu ticks, this machine): "
                 "median %.1f us, p99 %.1f us, max %.1f us; overruns (> 1 ms): %llu\n",
-                static_cast<unsigned long long>(stats.delivered), static_cast<unsigned long long>(stats.dropped),
-                static_cast<unsigned long long>(stats.late), static_cast<unsigned long long>(stats.ticks), stats.stage[4].quantile(0.5),
+                static_cast<unsigned long long>(stats.received), static_cast<unsigned long long>(stats.delivered),
+                static_cast<unsigned long long>(stats.late), static_cast<unsigned long long>(stats.dropped),
+                static_cast<unsigned long long>(stats.promp_late_used), static_cast<unsigned long long>(stats.ticks), stats.stage[4].quantile(0.5),
                 stats.stage[4].quantile(0.99), stats.stage[4].max(), static_cast<unsigned long long>(stats.overruns));
   text += line;
   const char* stage_names[4] = {"link", "promp", "blend", "ik"};

@@ -51,7 +51,7 @@ enum class Mode : std::uint8_t {
 };
 const char* toString(Mode m) noexcept;
 
-enum class Status : std::uint8_t { kOk = 0, kNotInitialised, kInvalidArgument, kIkInitFailed, kPrompInitFailed };
+enum class Status : std::uint8_t { kOk = 0, kNotInitialised, kInvalidArgument, kIkInitFailed, kPrompInitFailed, kLinkInitFailed };
 
 struct StageTimes {
   double link_us = 0, promp_us = 0, blend_us = 0, ik_us = 0, total_us = 0;
@@ -109,7 +109,7 @@ class Controller {
     TransitionLimits cartesian_transition{1.0, 0.3, 0.0, 0.1, 4.0};
     TransitionLimits postural_transition{4.0, 1.0, 0.0, 0.1, 4.0};
     link::PlayoutSettings playout{};
-    link::ReceiverSettings receiver{};
+    link::ReceiverSettings receiver{};  // its key is required: init() fails with kLinkInitFailed without one
     typename Engine::Settings promp = defaultPrompSettings();
     ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
   };
@@ -141,7 +141,7 @@ class Controller {
     if (!postureJointMap<kinematics::NancyRobot>(joint_of_)) return Status::kInvalidArgument;
     if (engine_.init(set, s.promp) != promp::Status::kOk) return Status::kPrompInitFailed;
     if (ik_.init(s.ik, base, q) != ik::Status::kOk) return Status::kIkInitFailed;
-    receiver_ = link::Receiver<kChannels, 64>(s.receiver);
+    if (receiver_.init(s.receiver) != link::InitStatus::kOk) return Status::kLinkInitFailed;
     delay_ = link::DelayEstimator<101>{};
     playout_.reset(s.playout);
     rest_ = q;
@@ -164,6 +164,7 @@ class Controller {
       transition_.init(group, limits);
     }
     source_ = Source::kHold;
+    blend_end_ns_ = 0;
     mode_ = Mode::kWaiting;
     has_prediction_ = false;
     pending_head_ = pending_count_ = 0;
@@ -242,10 +243,12 @@ class Controller {
   enum class Source : std::uint8_t { kHold, kDelayed, kPredicted };
   Source source_ = Source::kHold;
   Transition<kChannels> transition_;
+  std::int64_t blend_end_ns_ = 0;  // robot time the blend at the last change of source ends
   link::Delivered<kChannels> delivered_[kMaxPacketsPerTick];
   struct Observation {
     std::int64_t operator_time_ns;
     ChannelVector y;
+    bool late;  // overtaken by jitter: observeLate() (S17-S23 commute)
   };
   static constexpr int kPending = 2 * kMaxPacketsPerTick;
   Observation pending_[kPending];
@@ -276,37 +279,42 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   const double dt = settings_.tick_s;
 
   // ---- link: drain in timestamp order; the jitter buffer plays the delayed reference out ----
-  const int n = receiver_.drain(now_ns, delivered_, kMaxPacketsPerTick);
+  // In-order packets first, then those overtaken by jitter (late: older than
+  // one already delivered). Both condition the ProMP (its updates commute) and
+  // fill the jitter buffer where still ahead of the play-out time.
+  const int n_in_order = receiver_.drain(now_ns, delivered_, kMaxPacketsPerTick);
+  const int n = n_in_order + receiver_.drainLate(delivered_ + n_in_order, kMaxPacketsPerTick - n_in_order);
   playout_.advance(now_ns, playoutDelayNs(), dt);
   ChannelVector delayed_before = delayed_, delayed_rate_before = delayed_rate_;
   const bool playing_before = playout_.sample(delayed_before, delayed_rate_before);
   for (int i = 0; i < n; ++i) {
     const PacketT& p = delivered_[i].packet;
+    const bool late = i >= n_in_order;
     ChannelVector y;
     for (int c = 0; c < kChannels; ++c) y[c] = p.channels[c];
-    newest_ = y;
+    if (!late) newest_ = y;
     playout_.insert(p.operator_time_ns, y);
-    tau_f_ns_ = delivered_[i].tau_f_ns;  // (S8)
-    delay_.add(tau_f_ns_);
-    last_arrival_ns_ = delivered_[i].arrival_ns;
+    if (!late) tau_f_ns_ = delivered_[i].tau_f_ns;  // (S8)
+    delay_.add(delivered_[i].tau_f_ns);
+    if (delivered_[i].arrival_ns > last_arrival_ns_) last_arrival_ns_ = delivered_[i].arrival_ns;
     if (!settings_.compensation) continue;
     if (pending_count_ == kPending) {  // a burst longer than the queue: the oldest goes
       pending_head_ = (pending_head_ + 1) % kPending;
       --pending_count_;
       ++observations_dropped_;
     }
-    pending_[(pending_head_ + pending_count_) % kPending] = Observation{p.operator_time_ns, y};
+    pending_[(pending_head_ + pending_count_) % kPending] = Observation{p.operator_time_ns, y, late};
     ++pending_count_;
   }
   if (!playout_.started() && playout_.size() > 0) playout_.advance(now_ns, playoutDelayNs(), dt);  // the first packet starts it
   const bool playing = playout_.sample(delayed_, delayed_rate_);
   const auto t1 = Clock::now();
 
-  // ---- ProMP: one observation per delivered packet (S17-S23) ----
+  // ---- ProMP: one observation per delivered packet, late ones too (S17-S23) ----
   const bool observed = pending_count_ > 0;
   for (int k = 0; k < settings_.max_observations_per_tick && pending_count_ > 0; ++k) {
     const Observation& o = pending_[pending_head_];
-    (void)engine_.observeNs(o.operator_time_ns, o.y);
+    (void)(o.late ? engine_.observeLateNs(o.operator_time_ns, o.y) : engine_.observeNs(o.operator_time_ns, o.y));
     pending_head_ = (pending_head_ + 1) % kPending;
     --pending_count_;
   }
@@ -327,7 +335,9 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   // ---- mode and reference source (S27-S29) ----
   const bool stale = mode_ != Mode::kWaiting && link::saturatingSub(now_ns, last_arrival_ns_) > static_cast<std::int64_t>(kHorizon * dt * 1e9);
   previous_command_ = command_;
-  const bool transiting = transition_.active();
+  // Blending in/out lasts as long as the transition planned at the change of
+  // source (the small re-planned transients of re-conditioning do not extend it).
+  const bool transiting = now_ns < blend_end_ns_;
   switch (mode_) {
     case Mode::kWaiting:
     case Mode::kHolding:
@@ -375,6 +385,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
     transition_.absorb(jump, jump_rate);
     out.jump = std::max(jump.template segment<3>(kLHandX).norm(), jump.template segment<3>(kRHandX).norm());
   }
+  if (source != source_) blend_end_ns_ = link::saturatingAdd(now_ns, static_cast<std::int64_t>(transition_.remaining() * 1e9));
   source_ = source;
   command_ = target + transition_.value();
   out.transition_active = transition_.active();

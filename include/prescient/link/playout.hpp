@@ -22,6 +22,8 @@
 
 #include <Eigen/Core>
 
+#include "prescient/link/packet.hpp"  // saturatingSub / saturatingAdd
+
 namespace prescient::link {
 
 struct PlayoutSettings {
@@ -35,18 +37,6 @@ struct PlayoutSettings {
 struct PlayoutCounters {
   std::uint64_t inserted = 0, too_late = 0, duplicate = 0, overflow = 0, starved_ticks = 0;
 };
-
-/// Saturating a - b for int64 (no overflow for any input).
-inline std::int64_t saturatingSub(std::int64_t a, std::int64_t b) noexcept {
-  std::int64_t r;
-  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
-  return r;
-}
-inline std::int64_t saturatingAdd(std::int64_t a, std::int64_t b) noexcept {
-  std::int64_t r;
-  if (__builtin_add_overflow(a, b, &r)) return b > 0 ? std::numeric_limits<std::int64_t>::max() : std::numeric_limits<std::int64_t>::min();
-  return r;
-}
 
 template <int kChannels, int kCapacity = 128>
 class PlayoutBuffer {
