@@ -111,6 +111,8 @@ TEST(Controller, RecognisesAndPredictsThenReturnsToDelayed) {
   const RunResult r = run(net, static_cast<int>(demo().time.size()) + 700, false, true);
   bool predicted = false, back_to_delayed = false;
   int task = -1;
+  double worst_step = 0;
+  ik::NancyIk::JointVector q_before = ik::homePosture();
   for (const auto& o : r.outputs) {
     if (predicted && (o.mode == controller::Mode::kBlendingOut || o.mode == controller::Mode::kDelayed)) back_to_delayed = true;
     predicted = predicted || o.mode == controller::Mode::kPredicting;
@@ -118,8 +120,14 @@ TEST(Controller, RecognisesAndPredictsThenReturnsToDelayed) {
     for (int j = 0; j < gen::kDofs; ++j) {
       ASSERT_GE(o.q[j], gen::kJointTable[j].lower - 1e-9);
       ASSERT_LE(o.q[j], gen::kJointTable[j].upper + 1e-9);
+      // What is sent: the command step within vmax x tick (issue 13, F3).
+      const double vmax_dt = gen::kJointTable[j].max_velocity * 0.01;
+      worst_step = std::max(worst_step, std::abs(o.q[j] - q_before[j]) / vmax_dt);
+      ASSERT_LE(std::abs(o.q[j] - q_before[j]), vmax_dt + 1e-12) << gen::kJointTable[j].name;
     }
+    q_before = o.q;
   }
+  std::printf("[controller] %zu ticks: max command step / (vmax x tick) %.7f\n", r.outputs.size(), worst_step);
   EXPECT_TRUE(predicted);
   ASSERT_GE(task, 0);
   EXPECT_STREQ(mt::kTaskNames[task], "bottle_table");

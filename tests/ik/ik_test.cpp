@@ -3,9 +3,12 @@
 // prevent a collision, the hold fall-back on an infeasible QP, zero heap use.
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <memory>
 #include <random>
 
 #include "prescient/ik/icub_nancy01.hpp"
+#include "ik/reaching_motion.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace {
@@ -76,14 +79,22 @@ TEST(WholeBodyIk, UnreachableTargetGivesCompromiseWithinLimits) {
   EXPECT_LT(last, d0 - 0.05);
 }
 
+// What is sent is q: the command step q(k+1) - q(k) must stay within
+// vmax dt and q within the limits (issue 13, F3: the feet projection after the
+// QP used to add up to 0.7% of vmax dt on the hips). Also checks the QP's own
+// velocity and the feet.
 TEST(WholeBodyIk, HundredThousandRandomTicksNeverViolateLimits) {
   Fixture f;
   std::mt19937_64 rng(31);
   std::normal_distribution<double> n(0, 1);
   NancyIk::Result res;
-  double worst_pos = 0, worst_vel = 0;
-  int held = 0, ok = 0;
+  const double dt = f.ik->settings().dt;
+  double worst_pos = 0, worst_step = 0, worst_vel = 0, worst_feet = 0;
+  int held = 0, ok = 0, clamped_ticks = 0, ratio_over = 0;
+  double worst_ratio = 0;
   const auto home_refs = f.refs;
+  const auto k0 = f.now();
+  const Eigen::Vector3d sole0[2] = {k0.framePose(gen::kFrameLeftSole).p, k0.framePose(gen::kFrameRightSole).p};
   for (int t = 0; t < 100000; ++t) {
     if (t % 300 == 0) {
       f.refs = home_refs;
@@ -92,21 +103,147 @@ TEST(WholeBodyIk, HundredThousandRandomTicksNeverViolateLimits) {
       f.refs.com_x += 0.02 * n(rng);
       for (int j = 0; j < gen::kDofs; ++j) f.refs.posture[j] += 0.5 * n(rng);
     }
+    const NancyIk::JointVector q_before = f.ik->q();
     const auto st = f.ik->step(f.refs, res);
     (st == prescient::ik::Status::kOk ? ok : held)++;
+    if (res.step_clamped > 0) ++clamped_ticks;
     const auto& q = f.ik->q();
     const auto& v = f.ik->velocity();
     ASSERT_TRUE(q.allFinite() && v.allFinite()) << "tick " << t;
+    bool over = false;
     for (int j = 0; j < gen::kDofs; ++j) {
+      const double vmax = gen::kJointTable[j].max_velocity;
+      const double step = std::abs(q[j] - q_before[j]);
       worst_pos = std::max({worst_pos, gen::kJointTable[j].lower - q[j], q[j] - gen::kJointTable[j].upper});
-      worst_vel = std::max(worst_vel, std::abs(v[6 + j]) - gen::kJointTable[j].max_velocity);
+      worst_step = std::max(worst_step, step - vmax * dt);
+      worst_ratio = std::max(worst_ratio, step / (vmax * dt));
+      over = over || step > vmax * dt;
+      worst_vel = std::max(worst_vel, std::abs(v[6 + j]) - vmax);
+      ASSERT_LE(step, vmax * dt + 1e-12) << "tick " << t << " joint " << gen::kJointTable[j].name;
+    }
+    if (over) ++ratio_over;
+    if (t % 10 == 0) {
+      const auto k = f.now();
+      worst_feet = std::max({worst_feet, (k.framePose(gen::kFrameLeftSole).p - sole0[0]).norm(),
+                             (k.framePose(gen::kFrameRightSole).p - sole0[1]).norm()});
     }
   }
-  std::printf("[ik] 100000 random ticks: %d solved, %d held; worst limit excess: position %.3g rad, velocity %.3g rad/s\n", ok,
-              held, worst_pos, worst_vel);
+  std::printf("[ik] 100000 random ticks: %d solved, %d held; worst limit excess: position %.3g rad, command step %.3g rad "
+              "(max step/(vmax dt) %.7f, %d ticks above 1 at rounding level), QP velocity %.3g rad/s; %d ticks with a step "
+              "clamped after the feet projection; feet off their targets by at most %.3g m (every 10th tick)\n",
+              ok, held, worst_pos, worst_step, worst_ratio, ratio_over, worst_vel, clamped_ticks, worst_feet);
   EXPECT_LE(worst_pos, 1e-9);
+  EXPECT_LE(worst_step, 1e-12);
   EXPECT_LE(worst_vel, 1e-9);
+  // The feet projection keeps its purpose: 1.82e-5 m before the F3 fix
+  // (projection unbounded), 1.75e-5 m after (the legs' 2% margin; no clamp).
+  EXPECT_LT(worst_feet, 5e-5);
   EXPECT_GT(ok, 90000);
+}
+
+// The last-resort clamp after the feet projection: without the legs' QP
+// margin the projection exceeds vmax dt (as before the fix) and the clamp
+// must keep every command step within it.
+TEST(WholeBodyIk, StepClampHoldsTheVelocityLimitsWithoutTheLegsMargin) {
+  auto ik = std::make_unique<NancyIk>();
+  auto s = prescient::ik::icubSettings();
+  s.feet_velocity_margin = 0.0;
+  ASSERT_EQ(ik->init(s, Pose{}, prescient::ik::homePosture()), prescient::ik::Status::kOk);
+  Refs home;
+  home.hand_position[0] = ik->kinematics().framePose(gen::kFrameLeftHand).p;
+  home.hand_position[1] = ik->kinematics().framePose(gen::kFrameRightHand).p;
+  home.com_x = ik->kinematics().com().x();
+  home.waist_z = ik->kinematics().framePose(gen::kFrameRoot).p.z();
+  home.posture = prescient::ik::homePosture();
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n(0, 1);
+  Refs r = home;
+  NancyIk::Result res;
+  long clamped = 0;
+  double worst_feet = 0;
+  const Eigen::Vector3d sole0 = ik->kinematics().framePose(gen::kFrameRightSole).p;
+  for (int t = 0; t < 20000; ++t) {
+    if (t % 300 == 0) {
+      r = home;
+      for (int h = 0; h < 2; ++h) r.hand_position[h] += 0.25 * Eigen::Vector3d(n(rng), n(rng), n(rng));
+      r.waist_z += 0.05 * n(rng);
+      r.com_x += 0.02 * n(rng);
+      for (int j = 0; j < gen::kDofs; ++j) r.posture[j] += 0.5 * n(rng);
+    }
+    const NancyIk::JointVector q_before = ik->q();
+    (void)ik->step(r, res);
+    clamped += res.step_clamped;
+    for (int j = 0; j < gen::kDofs; ++j)
+      ASSERT_LE(std::abs(ik->q()[j] - q_before[j]), gen::kJointTable[j].max_velocity * s.dt + 1e-12) << "tick " << t << " " << gen::kJointTable[j].name;
+    worst_feet = std::max(worst_feet, (ik->kinematics().framePose(gen::kFrameRightSole).p - sole0).norm());
+  }
+  std::printf("[ik] 20000 random ticks without the legs' margin: %ld joint steps clamped after the feet projection; right sole off by at most %.3g m\n",
+              clamped, worst_feet);
+  EXPECT_GT(clamped, 0);  // the clamp was needed, and it held
+  EXPECT_LT(worst_feet, 5e-5);
+}
+
+// F3 on the clean reaching motion (the tick benchmark's): no command step
+// beyond vmax dt, feet on their targets.
+TEST(WholeBodyIk, ReachingMotionCommandStepsWithinVelocityLimits) {
+  prescient::test::ReachingMotion motion;
+  auto ik = std::make_unique<NancyIk>();
+  ASSERT_TRUE(motion.reset(*ik));
+  const auto k0 = ik->kinematics();
+  const Eigen::Vector3d sole0[2] = {k0.framePose(gen::kFrameLeftSole).p, k0.framePose(gen::kFrameRightSole).p};
+  NancyIk::Result res;
+  const double dt = ik->settings().dt;
+  double worst_ratio = 0, worst_feet = 0;
+  int clamped = 0;
+  for (int t = 0; t < 4 * prescient::test::ReachingMotion::kPeriodTicks; ++t) {
+    const NancyIk::JointVector q_before = ik->q();
+    ASSERT_EQ(ik->step(motion.at(t), res), prescient::ik::Status::kOk) << t;
+    clamped += res.step_clamped;
+    for (int j = 0; j < gen::kDofs; ++j) {
+      const double step = std::abs(ik->q()[j] - q_before[j]), vmax_dt = gen::kJointTable[j].max_velocity * dt;
+      worst_ratio = std::max(worst_ratio, step / vmax_dt);
+      ASSERT_LE(step, vmax_dt + 1e-12) << "tick " << t << " joint " << gen::kJointTable[j].name;
+    }
+    worst_feet = std::max({worst_feet, (ik->kinematics().framePose(gen::kFrameLeftSole).p - sole0[0]).norm(),
+                           (ik->kinematics().framePose(gen::kFrameRightSole).p - sole0[1]).norm()});
+  }
+  std::printf("[ik] reaching motion, 1600 ticks: max command step / (vmax dt) %.7f, %d clamped joint steps, feet off by at most %.3g m\n",
+              worst_ratio, clamped, worst_feet);
+  EXPECT_LT(worst_feet, 1e-6);
+}
+
+// F5: references of any finite size (1e200, DBL_MAX) keep the IK solving and
+// its QP within its usual work: every reference is saturated before the QP.
+TEST(WholeBodyIk, HugeFiniteReferencesKeepTheQpSolvingWithinItsIterationCap) {
+  const double huge[] = {1e200, -1e200, std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(), 1e12};
+  for (const double x : huge) {
+    Fixture f;
+    NancyIk::Result res;
+    for (int field = 0; field < 6; ++field) {
+      Refs r = f.refs;
+      switch (field) {
+        case 0: r.posture[gen::kJointNeckYaw] = x; break;
+        case 1: r.posture_velocity[gen::kJointNeckYaw] = x; break;
+        case 2: r.hand_position[1] = Eigen::Vector3d::Constant(x); break;
+        case 3: r.hand_velocity[0] = Eigen::Vector3d::Constant(x); break;
+        case 4: r.waist_z = x; r.waist_z_velocity = x; break;
+        case 5: r.com_x = x; r.com_x_velocity = x; break;
+      }
+      int max_iterations = 0;
+      for (int t = 0; t < 30; ++t) {
+        const NancyIk::JointVector q_before = f.ik->q();
+        EXPECT_EQ(f.ik->step(r, res), prescient::ik::Status::kOk) << "value " << x << " field " << field << " tick " << t;
+        max_iterations = std::max(max_iterations, res.qp_iterations);
+        for (int j = 0; j < gen::kDofs; ++j) {
+          ASSERT_LE(std::abs(f.ik->q()[j] - q_before[j]), gen::kJointTable[j].max_velocity * 0.01 + 1e-12);
+          ASSERT_GE(f.ik->q()[j], gen::kJointTable[j].lower);
+          ASSERT_LE(f.ik->q()[j], gen::kJointTable[j].upper);
+        }
+      }
+      EXPECT_LE(max_iterations, f.ik->settings().qp_max_iterations) << "value " << x << " field " << field;
+      EXPECT_LE(max_iterations, 60) << "value " << x << " field " << field;  // a well-scaled QP (typical: a few steps)
+    }
+  }
 }
 
 // Drives the right hand through the torso (to a point behind the chest) and

@@ -4,7 +4,8 @@
 //   min_nu  sum_i w_i |J_i nu - xdot_i|^2 + sum_j w_j (qdot_j - qdot_ref_j)^2 + eps |nu|^2
 //   s.t.    J_comx nu = comx_dot            (CoM x, 1 row)
 //           J_lsole nu = -gamma e_lsole / dt, J_rsole nu = -gamma e_rsole / dt   (6 + 6 rows)
-//           max(-vmax, (qmin - q)/dt) <= qdot <= min(vmax, (qmax - q)/dt)
+//           max(-vmax', (qmin - q)/dt) <= qdot <= min(vmax', (qmax - q)/dt)
+//             (vmax' = (1 - feet_velocity_margin) vmax on the legs: room for the feet projection)
 //           support polygon: n_e^T (c_xy + J_cxy nu dt) <= b_e - margin (one row per edge)
 //           self-collision: n^T (J_pB - J_pA) nu >= -xi (d - d_s)/(d_i - d_s)
 // nu = [v_base; w_base; qdot] (world frame, see model/robot_model.hpp). Tasks:
@@ -16,6 +17,16 @@
 // constraint on the CoM ground projection is its standard stand-in, used here.
 // If the QP is infeasible or fails, the IK holds the last safe posture
 // (nu = 0, within limits) and reports it.
+//
+// What is sent is q: after the Euler step, the base re-anchoring and the feet
+// projection, every joint's step q(k+1) - q(k) is clamped to [-vmax, vmax] dt
+// and q to [qmin, qmax] (issue 13, F3: the projection alone exceeded vmax dt
+// by up to 0.7% on the hips). The legs' QP bounds keep a margin for the
+// projection's correction, so the clamp is a rare last resort
+// (Result::step_clamped counts its joints) and the feet stay projected.
+// Bounded work for any input: every reference is saturated before it enters
+// the QP (finite references of any size give well-scaled QP data) and the QP
+// has an iteration cap (Settings::qp_max_iterations).
 #include <Eigen/Core>
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -50,6 +61,10 @@ struct Settings {
   double feet_gamma = 1.0;          // fraction of the feet pose error removed per tick
   double max_hand_speed = 0.5;      // saturation of each hand's reference velocity [m/s]
   double max_com_speed = 0.05;      // saturation of the CoM x reference velocity [m/s]
+  double max_waist_speed = 1.0;     // saturation of the waist height reference velocity [m/s]
+  double max_posture_speed_factor = 10.0;  // posture feed-forward saturated to this x the joint's vmax
+  double feet_velocity_margin = 0.02;  // fraction of vmax the legs' QP bounds leave to the feet projection
+  int qp_max_iterations = 200;      // QP add/remove steps per tick (a failing QP holds the posture)
   // Support rectangle of each sole in its sole frame [m] (x forward, y left):
   // the extent of the iCub foot collision mesh (x -4.3..11.3 cm, y -3..3.1 cm).
   double sole_x_min = -0.043, sole_x_max = 0.113, sole_y_min = -0.030, sole_y_max = 0.031;
@@ -97,6 +112,7 @@ class WholeBodyIk {
     qp::Status qp_status = qp::Status::kOptimal;
     collision::Status collision_status = collision::Status::kOk;
     int qp_iterations = 0;
+    int step_clamped = 0;      // joints whose command step was clamped onto vmax dt after the feet projection
     int collision_rows = 0;
     double min_distance = 0;   // closest self-collision pair [m]
     int min_pair = -1;
@@ -135,6 +151,7 @@ class WholeBodyIk {
     return aa.angle() * aa.axis();
   }
   void buildSupportPolygon() noexcept;
+  void anchorBase() noexcept;
   void projectFeet() noexcept;
   // Adds w |J nu - xdot|^2 to the cost. Coefficient-based products only
   // (lazyProduct): Eigen's blocked GEMM would use alloca (unbounded stack).
@@ -168,9 +185,24 @@ class WholeBodyIk {
   Eigen::Matrix<double, 12, 12> feet_JJt_;
   Eigen::LDLT<Eigen::Matrix<double, 12, 12>> feet_ldlt_;
   VelocityVector feet_d_;
+  JointVector q_previous_ = JointVector::Zero(), step_lo_ = JointVector::Zero(), step_hi_ = JointVector::Zero();
+  bool support_joint_[kDofs] = {};  // moves a body on a sole's chain (the feet projection moves it)
 };
 
 // ---------------------------------------------------------------------------
+
+template <class Robot, int R>
+void WholeBodyIk<Robot, R>::anchorBase() noexcept {
+  // The floating base is not actuated: it is where the stance foot puts it.
+  // Re-anchor it so the left sole is exactly at its target (this removes the
+  // integration drift of the base; the right sole is held by its equality).
+  kinematics::Pose identity;
+  (void)kin_.update(identity, q_);
+  const kinematics::Pose& sole = kin_.framePose(Robot::kFrameLeftSole);  // in the base frame
+  base_.R.noalias() = sole_target_[0].R * sole.R.transpose();
+  base_.p = sole_target_[0].p - base_.R * sole.p;
+  (void)kin_.update(base_, q_);
+}
 
 template <class Robot, int R>
 void WholeBodyIk<Robot, R>::projectFeet() noexcept {
@@ -254,6 +286,8 @@ template <class Robot, int R>
 Status WholeBodyIk<Robot, R>::init(const SettingsT& settings, const kinematics::Pose& base, const JointVector& q) noexcept {
   initialised_ = false;
   if (!q.allFinite() || !base.p.allFinite() || !base.R.allFinite() || !(settings.dt > 0)) return Status::kBadState;
+  if (!(settings.feet_velocity_margin >= 0 && settings.feet_velocity_margin < 1) || settings.qp_max_iterations < 1)
+    return Status::kBadState;
   for (int j = 0; j < kDofs; ++j)
     if (q[j] < Robot::joints()[j].lower - 1e-9 || q[j] > Robot::joints()[j].upper + 1e-9) return Status::kBadState;
   settings_ = settings;
@@ -268,6 +302,18 @@ Status WholeBodyIk<Robot, R>::init(const SettingsT& settings, const kinematics::
   cs.support_frames[0] = Robot::kFrameLeftSole;
   cs.support_frames[1] = Robot::kFrameRightSole;
   if (collision_.init(cs) != collision::Status::kOk) return Status::kBadState;
+  // Joints on a sole's chain: the feet projection moves exactly these.
+  bool on_chain[Robot::kBodies] = {};
+  for (int fr : {Robot::kFrameLeftSole, Robot::kFrameRightSole})
+    for (int b = Robot::frames()[fr].body, steps = 0; b > 0 && b < Robot::kBodies && steps < Robot::kBodies; ++steps) {
+      on_chain[b] = true;
+      b = Robot::bodies()[b].parent;
+    }
+  for (int j = 0; j < kDofs; ++j) {
+    const int b = Robot::joints()[j].body;
+    support_joint_[j] = b >= 0 && b < Robot::kBodies && on_chain[b];
+  }
+  qp_.settings().max_iterations = settings.qp_max_iterations;
   qp_.resetWarmStart();
   initialised_ = true;
   return Status::kOk;
@@ -295,20 +341,28 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
   const int hands[2] = {Robot::kFrameLeftHand, Robot::kFrameRightHand};
   for (int h = 0; h < 2; ++h) {
     (void)kin_.frameJacobian(hands[h], J6_);
-    Eigen::Vector3d xdot = r.hand_velocity[h] + s.k_hands * (r.hand_position[h] - kin_.framePose(hands[h]).p);
+    // Components saturated at 1e6 first: any finite reference gives a finite xdot.
+    const Eigen::Vector3d e = (r.hand_position[h] - kin_.framePose(hands[h]).p).cwiseMax(-1e6).cwiseMin(1e6);
+    Eigen::Vector3d xdot = r.hand_velocity[h].cwiseMax(-1e6).cwiseMin(1e6) + s.k_hands * e;
     const double speed = xdot.norm();
     if (speed > s.max_hand_speed) xdot *= s.max_hand_speed / speed;
     addTask<3>(J6_.template topRows<3>(), xdot, s.w_hands);
   }
   {
     (void)kin_.frameJacobian(Robot::kFrameRoot, J6_);
-    const Eigen::Matrix<double, 1, 1> zdot(r.waist_z_velocity + s.k_waist * (r.waist_z - kin_.framePose(Robot::kFrameRoot).p.z()));
+    const double z = kin_.framePose(Robot::kFrameRoot).p.z();
+    const double zdot_ref = std::clamp(r.waist_z_velocity, -1e6, 1e6) + s.k_waist * std::clamp(r.waist_z - z, -1e6, 1e6);
+    const Eigen::Matrix<double, 1, 1> zdot(std::clamp(zdot_ref, -s.max_waist_speed, s.max_waist_speed));
     addTask<1>(J6_.template middleRows<1>(2), zdot, s.w_waist);
   }
   for (int j = 0; j < kDofs; ++j) {
     const double w = s.w_posture[j];
     if (w <= 0) continue;
-    const double qdot_ref = r.posture_velocity[j] + s.k_posture * (r.posture[j] - q_[j]);
+    // A posture beyond a joint limit is reached at the limit; the feed-forward
+    // saturated at max_posture_speed_factor x vmax: bounded QP data for any input.
+    const model::Joint& J = Robot::joints()[j];
+    const double vmax = s.max_posture_speed_factor * J.max_velocity;
+    const double qdot_ref = std::clamp(r.posture_velocity[j], -vmax, vmax) + s.k_posture * (std::clamp(r.posture[j], J.lower, J.upper) - q_[j]);
     problem_.H(6 + j, 6 + j) += w;
     problem_.g[6 + j] -= w * qdot_ref;
   }
@@ -320,7 +374,7 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
   // The CoM x reference is an equality: keep it achievable. Clamp the target
   // into the support polygon's x range (less the margin) and saturate the rate.
   const double com_ref = std::clamp(r.com_x, polygon_x_min_ + s.support_margin, polygon_x_max_ - s.support_margin);
-  problem_.beq[0] = std::clamp(r.com_x_velocity + s.k_com * (com_ref - kin_.com().x()), -s.max_com_speed, s.max_com_speed);
+  problem_.beq[0] = std::clamp(std::clamp(r.com_x_velocity, -1e6, 1e6) + s.k_com * (com_ref - kin_.com().x()), -s.max_com_speed, s.max_com_speed);
   const int soles[2] = {Robot::kFrameLeftSole, Robot::kFrameRightSole};
   for (int f = 0; f < 2; ++f) {
     (void)kin_.frameJacobian(soles[f], J6_);
@@ -336,8 +390,9 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
   problem_.ub.template head<6>().setConstant(inf);
   for (int j = 0; j < kDofs; ++j) {
     const model::Joint& J = Robot::joints()[j];
-    double lo = std::max(-J.max_velocity, (J.lower - q_[j]) / dt);
-    double hi = std::min(J.max_velocity, (J.upper - q_[j]) / dt);
+    const double vmax = support_joint_[j] ? (1.0 - s.feet_velocity_margin) * J.max_velocity : J.max_velocity;
+    double lo = std::max(-vmax, (J.lower - q_[j]) / dt);
+    double hi = std::min(vmax, (J.upper - q_[j]) / dt);
     if (lo > hi) lo = hi = std::clamp(0.0, lo, hi);  // cannot happen inside the limits
     problem_.lb[6 + j] = lo;
     problem_.ub[6 + j] = hi;
@@ -381,20 +436,28 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
     out.status = Status::kHeld;
   } else {
     nu_ = solution_.x;
+    q_previous_ = q_;
+    // The command sent is q: its step stays within vmax dt and q within the
+    // limits (F3). [lo, hi] is never empty: q(k) is within the limits.
     for (int j = 0; j < kDofs; ++j) {
       const model::Joint& J = Robot::joints()[j];
-      q_[j] = std::clamp(q_[j] + dt * nu_[6 + j], J.lower, J.upper);  // clamp: rounding only
+      const double step = J.max_velocity * dt;
+      step_lo_[j] = std::max(J.lower, q_previous_[j] - step);
+      step_hi_[j] = std::min(J.upper, q_previous_[j] + step);
+      q_[j] = std::clamp(q_[j] + dt * nu_[6 + j], step_lo_[j], step_hi_[j]);  // clamp: rounding and QP tolerance only
     }
-    // The floating base is not actuated: it is where the stance foot puts it.
-    // Re-anchor it so the left sole is exactly at its target (this removes the
-    // integration drift of the base; the right sole is held by its equality).
-    kinematics::Pose identity;
-    (void)kin_.update(identity, q_);
-    const kinematics::Pose& sole = kin_.framePose(Robot::kFrameLeftSole);  // in the base frame
-    base_.R.noalias() = sole_target_[0].R * sole.R.transpose();
-    base_.p = sole_target_[0].p - base_.R * sole.p;
-    (void)kin_.update(base_, q_);
+    anchorBase();
     projectFeet();
+    // The projection moves the legs' joints only, within the QP bounds' margin
+    // normally; beyond it, the step is clamped and the soles' residual goes to
+    // the next tick's feet equalities.
+    for (int j = 0; j < kDofs; ++j) {
+      if (q_[j] < step_lo_[j] || q_[j] > step_hi_[j]) {
+        q_[j] = std::clamp(q_[j], step_lo_[j], step_hi_[j]);
+        ++out.step_clamped;
+      }
+    }
+    if (out.step_clamped > 0) anchorBase();
     out.status = Status::kOk;
   }
   const auto t5 = Clock::now();
