@@ -14,4 +14,15 @@ const char* toString(Mode m) noexcept {
   return "?";
 }
 
+const char* toString(GuardResult r) noexcept {
+  switch (r) {
+    case GuardResult::kAccepted: return "accepted";
+    case GuardResult::kClamped: return "clamped";
+    case GuardResult::kDroppedNonFinite: return "dropped-non-finite";
+    case GuardResult::kDroppedOutOfRange: return "dropped-out-of-range";
+    case GuardResult::kDroppedRate: return "dropped-rate";
+  }
+  return "?";
+}
+
 }  // namespace prescient::controller

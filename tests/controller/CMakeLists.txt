@@ -30,3 +30,10 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
     add_dependencies(controller_tick_instructions datasets)
   endif()
 endif()
+# Fault injection on the tick (issue 13): clock jumps, delay spikes, silence
+# and bursts, floods, extreme values, forged time stamps, randomised faults.
+if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
+  prescient_add_test(fault_injection_test SOURCES fault_injection_test.cpp LIBS prescient_hil_replay)
+  add_dependencies(fault_injection_test datasets)
+  target_compile_definitions(fault_injection_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
+endif()

@@ -2,6 +2,7 @@
 // The prescient controller: one call per 10 ms tick.
 //
 //   drain packets (link: reorder, tau_f per packet, S8)
+//   -> reference guard: ranges and rates of every channel (reference_guard.hpp)
 //   -> ProMP engine: onset, recognition (S17), time modulation (S18),
 //      conditioning on every new delayed observation (S19-S23)
 //   -> command = the predicted sample at operator time now + tau_b
@@ -23,7 +24,9 @@
 #include <cstdint>
 
 #include "prescient/blend/blend.hpp"
+#include "prescient/common/saturating.hpp"
 #include "prescient/controller/reference_channels.hpp"
+#include "prescient/controller/reference_guard.hpp"
 #include "prescient/controller/stage_timer.hpp"
 #include "prescient/ik/icub_nancy01.hpp"
 #include "prescient/link/receiver.hpp"
@@ -90,6 +93,7 @@ class Controller {
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
     int max_blend_ticks = 15;     // cap of the S28 blend length (0.15 s: the replay's best of 0.15-3 s; the IK bounds the joint speeds)
     link::ReceiverSettings receiver{};
+    ReferenceGuardSettings guard{};  // plausibility of every delivered packet (reference_guard.hpp)
     typename Engine::Settings promp = defaultPrompSettings();
     ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
   };
@@ -104,7 +108,10 @@ class Controller {
     double tau_f_s = 0;           // of the newest delivered packet
     double tau_b_s = 0;           // in use
     int packets = 0;              // delivered this tick
+    int packets_dropped = 0;      // of those, dropped by the reference guard (implausible)
+    int packets_clamped = 0;      // of those, accepted with a posture clamped onto its joint limit
     ik::Status ik_status = ik::Status::kOk;
+    int qp_iterations = 0;        // the IK's QP steps this tick (bounded by ik.qp_max_iterations)
     double min_distance = 0;      // closest self-collision pair [m]
     StageTimes times;
   };
@@ -113,7 +120,8 @@ class Controller {
 
   [[nodiscard]] Status init(const Set& set, const Settings& s, const kinematics::Pose& base, const JointVector& q) noexcept {
     initialised_ = false;
-    if (!(s.tick_s > 0) || !(s.tau_b_s >= 0) || s.max_observations_per_tick < 1) return Status::kInvalidArgument;
+    if (!(s.tick_s > 0 && s.tick_s <= 1.0) || !(s.tau_b_s >= 0 && s.tau_b_s <= 3600.0) || s.max_observations_per_tick < 1)
+      return Status::kInvalidArgument;
     settings_ = s;
     if (!postureJointMap<kinematics::NancyRobot>(joint_of_)) return Status::kInvalidArgument;
     if (engine_.init(set, s.promp) != promp::Status::kOk) return Status::kPrompInitFailed;
@@ -121,6 +129,7 @@ class Controller {
     receiver_ = link::Receiver<kChannels, 64>(s.receiver);
     delay_ = link::DelayEstimator<101>{};
     rest_ = q;
+    if (!guard_.init<kinematics::NancyRobot>(s.guard, ik_.kinematics(), joint_of_)) return Status::kInvalidArgument;
     // The initial reference: what the robot does now (no jump at the first packet).
     command_ = channelsOf<kinematics::NancyRobot>(ik_.kinematics(), q, joint_of_);
     delayed_ = command_;
@@ -149,6 +158,9 @@ class Controller {
   [[nodiscard]] Status tick(std::int64_t now_ns, Output& out) noexcept;
 
   const link::ReceiverCounters& linkCounters() const noexcept { return receiver_.counters(); }
+  /// Packets the reference guard clamped or dropped, by class and channel.
+  const ReferenceGuardCounters& guardCounters() const noexcept { return guard_.counters(); }
+  const ReferenceGuard& guard() const noexcept { return guard_; }
   const typename Engine::Counters& prompCounters() const noexcept { return engine_.counters(); }
   const Engine& engine() const noexcept { return engine_; }
   const Ik& ik() const noexcept { return ik_; }
@@ -170,13 +182,16 @@ class Controller {
   bool predictedAt(double operator_time, ChannelVector& y) const noexcept {
     // Sample of the stored horizon at `operator_time` (linear interpolation).
     if (!has_prediction_) return false;
+    // Compared in double before any cast: any time jump (e.g. a boot clock
+    // switched to Unix time, > 2^31 ticks) or a NaN lands in a branch, never in
+    // an out-of-range int (issue 13, F1).
     const double u = (operator_time - prediction_.time) / prediction_.step;
+    if (!(u < static_cast<double>(kHorizon))) return false;  // past the horizon (or NaN): no prediction left
     if (u <= 0) {
       y = prediction_.command;
       return true;
     }
-    const int i = static_cast<int>(u);
-    if (i >= kHorizon) return false;  // past the horizon: no prediction left
+    const int i = static_cast<int>(u);  // 0 <= i < kHorizon
     const double f = u - i;
     const auto a = i == 0 ? prediction_.command : ChannelVector(prediction_.horizon.col(i - 1));
     const ChannelVector b = prediction_.horizon.col(i);
@@ -189,6 +204,7 @@ class Controller {
   int joint_of_[kChannels] = {};
   JointVector rest_ = JointVector::Zero();
   link::Receiver<kChannels, 64> receiver_;
+  ReferenceGuard guard_;
   link::DelayEstimator<101> delay_;
   link::Delivered<kChannels> delivered_[kMaxPacketsPerTick];
   struct Observation {
@@ -229,10 +245,18 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   const auto t1 = Clock::now();
 
   // ---- ProMP: one observation per delivered packet (S17-S23) ----
+  int accepted = 0, dropped_now = 0, clamped_now = 0;
   for (int i = 0; i < n; ++i) {
     const PacketT& p = delivered_[i].packet;
     ChannelVector y;
-    for (int c = 0; c < kChannels; ++c) y[c] = p.channels[c];
+    // Plausibility (issue 13, F4/F5): a dropped packet is as if never received.
+    const GuardResult g = guard_.check(p.operator_time_ns, p.channels, y);
+    if (dropped(g)) {
+      ++dropped_now;
+      continue;
+    }
+    ++accepted;
+    if (g == GuardResult::kClamped) ++clamped_now;
     delayed_ = y;
     tau_f_ns_ = delivered_[i].tau_f_ns;  // (S8)
     delay_.add(tau_f_ns_);
@@ -265,14 +289,19 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   const auto t2 = Clock::now();
 
   // ---- blending and mode (S27-S29) ----
-  const bool stale = mode_ != Mode::kWaiting && now_ns - last_arrival_ns_ > static_cast<std::int64_t>(kHorizon * dt * 1e9);
+  // Stale: the newest accepted packet arrived longer than the horizon ago, or
+  // the robot clock went back by more than a tick since (its age is unknown).
+  // Saturating: any int64 clock values (issue 13, F1).
+  const std::int64_t age_ns = saturatingSub(now_ns, last_arrival_ns_);
+  const std::int64_t horizon_ns = static_cast<std::int64_t>(kHorizon * dt * 1e9);  // tick_s <= 1 s (init)
+  const bool stale = mode_ != Mode::kWaiting && (age_ns > horizon_ns || age_ns < -static_cast<std::int64_t>(dt * 1e9));
   previous_command_ = command_;
   switch (mode_) {
     case Mode::kWaiting:
-      if (n > 0) mode_ = Mode::kDelayed;
+      if (accepted > 0) mode_ = Mode::kDelayed;
       break;
     case Mode::kHolding:
-      if (n > 0) mode_ = Mode::kDelayed;
+      if (accepted > 0) mode_ = Mode::kDelayed;
       break;
     case Mode::kDelayed:
       if (have_predicted) {
@@ -295,7 +324,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
       if (blender_.done()) mode_ = Mode::kDelayed;
       break;
   }
-  if (stale && mode_ != Mode::kWaiting) mode_ = Mode::kHolding;
+  if ((stale || guard_.holdRequested()) && mode_ != Mode::kWaiting) mode_ = Mode::kHolding;
   switch (mode_) {
     case Mode::kWaiting:
     case Mode::kHolding:
@@ -331,7 +360,10 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   out.tau_f_s = static_cast<double>(tau_f_ns_) * 1e-9;
   out.tau_b_s = tau_b;
   out.packets = n;
+  out.packets_dropped = dropped_now;
+  out.packets_clamped = clamped_now;
   out.min_distance = ik_result_.min_distance;
+  out.qp_iterations = ik_result_.qp_iterations;
   out.times.link_us = us(t0, t1);
   out.times.promp_us = us(t1, t2);
   out.times.blend_us = us(t2, t3);
