@@ -2,6 +2,7 @@
 // The prescient controller: one call per 10 ms tick.
 //
 //   drain packets (link: reorder, tau_f per packet, S8)
+//   -> reference guard: ranges and rates of every channel (reference_guard.hpp)
 //   -> ProMP engine: onset, recognition (S17), time modulation (S18),
 //      conditioning on every new delayed observation (S19-S23)
 //   -> command = the predicted sample at operator time now + tau_b
@@ -31,7 +32,9 @@
 #include <cmath>
 #include <cstdint>
 
+#include "prescient/common/saturating.hpp"
 #include "prescient/controller/reference_channels.hpp"
+#include "prescient/controller/reference_guard.hpp"
 #include "prescient/controller/stage_timer.hpp"
 #include "prescient/controller/transition.hpp"
 #include "prescient/ik/icub_nancy01.hpp"
@@ -110,6 +113,7 @@ class Controller {
     TransitionLimits postural_transition{4.0, 1.0, 0.0, 0.1, 4.0};
     link::PlayoutSettings playout{};
     link::ReceiverSettings receiver{};  // its key is required: init() fails with kLinkInitFailed without one
+    ReferenceGuardSettings guard{};  // plausibility of every delivered packet (reference_guard.hpp)
     typename Engine::Settings promp = defaultPrompSettings();
     ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
   };
@@ -125,7 +129,10 @@ class Controller {
     double tau_f_s = 0;           // of the newest delivered packet
     double tau_b_s = 0;           // in use
     int packets = 0;              // delivered this tick
+    int packets_dropped = 0;      // of those, dropped by the reference guard (implausible)
+    int packets_clamped = 0;      // of those, accepted with a posture clamped onto its joint limit
     ik::Status ik_status = ik::Status::kOk;
+    int qp_iterations = 0;        // the IK's QP steps this tick (bounded by ik.qp_max_iterations)
     double min_distance = 0;      // closest self-collision pair [m]
     double jump = 0;              // largest source jump absorbed this tick by the transition, over the hands [m]
     bool transition_active = false;
@@ -136,7 +143,8 @@ class Controller {
 
   [[nodiscard]] Status init(const Set& set, const Settings& s, const kinematics::Pose& base, const JointVector& q) noexcept {
     initialised_ = false;
-    if (!(s.tick_s > 0) || !(s.tau_b_s >= 0) || s.max_observations_per_tick < 1) return Status::kInvalidArgument;
+    if (!(s.tick_s > 0 && s.tick_s <= 1.0) || !(s.tau_b_s >= 0 && s.tau_b_s <= 3600.0) || s.max_observations_per_tick < 1)
+      return Status::kInvalidArgument;
     settings_ = s;
     if (!postureJointMap<kinematics::NancyRobot>(joint_of_)) return Status::kInvalidArgument;
     if (engine_.init(set, s.promp) != promp::Status::kOk) return Status::kPrompInitFailed;
@@ -145,6 +153,7 @@ class Controller {
     delay_ = link::DelayEstimator<101>{};
     playout_.reset(s.playout);
     rest_ = q;
+    if (!guard_.init<kinematics::NancyRobot>(s.guard, ik_.kinematics(), joint_of_)) return Status::kInvalidArgument;
     // The initial reference: what the robot does now; the first packet's
     // reference is reached by a transition (a ramp within the limits).
     command_ = channelsOf<kinematics::NancyRobot>(ik_.kinematics(), q, joint_of_);
@@ -187,6 +196,9 @@ class Controller {
   [[nodiscard]] Status tick(std::int64_t now_ns, Output& out) noexcept;
 
   const link::ReceiverCounters& linkCounters() const noexcept { return receiver_.counters(); }
+  /// Packets the reference guard clamped or dropped, by class and channel.
+  const ReferenceGuardCounters& guardCounters() const noexcept { return guard_.counters(); }
+  const ReferenceGuard& guard() const noexcept { return guard_; }
   const typename Engine::Counters& prompCounters() const noexcept { return engine_.counters(); }
   const Engine& engine() const noexcept { return engine_; }
   const Ik& ik() const noexcept { return ik_; }
@@ -208,13 +220,16 @@ class Controller {
   bool predictedAt(double operator_time, ChannelVector& y) const noexcept {
     // Sample of the stored horizon at `operator_time` (linear interpolation).
     if (!has_prediction_) return false;
+    // Compared in double before any cast: any time jump (e.g. a boot clock
+    // switched to Unix time, > 2^31 ticks) or a NaN lands in a branch, never in
+    // an out-of-range int (issue 13, F1).
     const double u = (operator_time - prediction_.time) / prediction_.step;
-    if (!(u < kHorizon)) return false;  // past the horizon (or NaN): no prediction left; compared before the cast
+    if (!(u < static_cast<double>(kHorizon))) return false;  // past the horizon (or NaN): no prediction left
     if (u <= 0) {
       y = prediction_.command;
       return true;
     }
-    const int i = static_cast<int>(u);
+    const int i = static_cast<int>(u);  // 0 <= i < kHorizon
     const double f = u - i;
     const auto a = i == 0 ? prediction_.command : ChannelVector(prediction_.horizon.col(i - 1));
     const ChannelVector b = prediction_.horizon.col(i);
@@ -238,6 +253,7 @@ class Controller {
   int joint_of_[kChannels] = {};
   JointVector rest_ = JointVector::Zero();
   link::Receiver<kChannels, 64> receiver_;
+  ReferenceGuard guard_;
   link::DelayEstimator<101> delay_;
   link::PlayoutBuffer<kChannels, 128> playout_;
   enum class Source : std::uint8_t { kHold, kDelayed, kPredicted };
@@ -287,16 +303,24 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   playout_.advance(now_ns, playoutDelayNs(), dt);
   ChannelVector delayed_before = delayed_, delayed_rate_before = delayed_rate_;
   const bool playing_before = playout_.sample(delayed_before, delayed_rate_before);
+  int accepted = 0, dropped_now = 0, clamped_now = 0;
   for (int i = 0; i < n; ++i) {
     const PacketT& p = delivered_[i].packet;
     const bool late = i >= n_in_order;
     ChannelVector y;
-    for (int c = 0; c < kChannels; ++c) y[c] = p.channels[c];
+    // Plausibility (issue 13, F4/F5): a dropped packet is as if never received.
+    const GuardResult g = guard_.check(p.operator_time_ns, p.channels, y);
+    if (dropped(g)) {
+      ++dropped_now;
+      continue;
+    }
+    ++accepted;
+    if (g == GuardResult::kClamped) ++clamped_now;
     if (!late) newest_ = y;
     playout_.insert(p.operator_time_ns, y);
     if (!late) tau_f_ns_ = delivered_[i].tau_f_ns;  // (S8)
     delay_.add(delivered_[i].tau_f_ns);
-    if (delivered_[i].arrival_ns > last_arrival_ns_) last_arrival_ns_ = delivered_[i].arrival_ns;
+    last_arrival_ns_ = delivered_[i].arrival_ns;  // any packet that arrives shows the link alive (late ones too; robot clock steps included)
     if (!settings_.compensation) continue;
     if (pending_count_ == kPending) {  // a burst longer than the queue: the oldest goes
       pending_head_ = (pending_head_ + 1) % kPending;
@@ -333,7 +357,12 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   const auto t2 = Clock::now();
 
   // ---- mode and reference source (S27-S29) ----
-  const bool stale = mode_ != Mode::kWaiting && link::saturatingSub(now_ns, last_arrival_ns_) > static_cast<std::int64_t>(kHorizon * dt * 1e9);
+  // Stale: the newest accepted packet arrived longer than the horizon ago, or
+  // the robot clock went back by more than a tick since (its age is unknown).
+  // Saturating: any int64 clock values (issue 13, F1).
+  const std::int64_t age_ns = saturatingSub(now_ns, last_arrival_ns_);
+  const std::int64_t horizon_ns = static_cast<std::int64_t>(kHorizon * dt * 1e9);  // tick_s <= 1 s (init)
+  const bool stale = mode_ != Mode::kWaiting && (age_ns > horizon_ns || age_ns < -static_cast<std::int64_t>(dt * 1e9));
   previous_command_ = command_;
   // Blending in/out lasts as long as the transition planned at the change of
   // source (the small re-planned transients of re-conditioning do not extend it).
@@ -341,7 +370,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   switch (mode_) {
     case Mode::kWaiting:
     case Mode::kHolding:
-      if (n > 0 && playing) mode_ = Mode::kDelayed;
+      if (accepted > 0 && playing) mode_ = Mode::kDelayed;
       break;
     case Mode::kDelayed:
       if (have_predicted) mode_ = Mode::kBlendingIn;
@@ -356,7 +385,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
       if (!transiting) mode_ = Mode::kDelayed;
       break;
   }
-  if (stale && mode_ != Mode::kWaiting && mode_ != Mode::kHolding) {
+  if ((stale || guard_.holdRequested()) && mode_ != Mode::kWaiting && mode_ != Mode::kHolding) {
     mode_ = Mode::kHolding;
     hold_ = command_;  // no packet for longer than the horizon: stop where the robot was told to be
   }
@@ -409,7 +438,10 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   out.tau_f_s = static_cast<double>(tau_f_ns_) * 1e-9;
   out.tau_b_s = tau_b;
   out.packets = n;
+  out.packets_dropped = dropped_now;
+  out.packets_clamped = clamped_now;
   out.min_distance = ik_result_.min_distance;
+  out.qp_iterations = ik_result_.qp_iterations;
   out.times.link_us = us(t0, t1);
   out.times.promp_us = us(t1, t2);
   out.times.blend_us = us(t2, t3);

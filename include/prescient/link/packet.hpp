@@ -28,6 +28,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "prescient/common/saturating.hpp"
+
 namespace prescient::link {
 
 inline constexpr std::uint8_t kPacketVersion = 2;
@@ -155,17 +157,8 @@ template <int kChannels>
 
 // ---- overflow-safe time arithmetic (every int64 difference of the link) ----
 
-/// a - b, saturated to [INT64_MIN, INT64_MAX] instead of overflowing.
-constexpr std::int64_t saturatingSub(std::int64_t a, std::int64_t b) noexcept {
-  std::int64_t r = 0;
-  if (__builtin_sub_overflow(a, b, &r)) return b < 0 ? INT64_MAX : INT64_MIN;
-  return r;
-}
-/// a + b, saturated.
-constexpr std::int64_t saturatingAdd(std::int64_t a, std::int64_t b) noexcept {
-  std::int64_t r = 0;
-  if (__builtin_add_overflow(a, b, &r)) return b < 0 ? INT64_MIN : INT64_MAX;
-  return r;
-}
+// One implementation for the whole runtime (common/saturating.hpp).
+using prescient::saturatingAdd;
+using prescient::saturatingSub;
 
 }  // namespace prescient::link
