@@ -140,7 +140,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
       fallbacks_before = ctl->prompCounters().fallbacks;
       if (run.fallback_time < 0) run.fallback_time = now;
     }
-    if (run.fallback_time >= 0 && run.settled_time < 0 && out.mode == Mode::kDelayed) run.settled_time = now;
+    if (run.fallback_time >= 0 && run.settled_time < 0 && out.mode == Mode::kDelayed && !out.transition_active) run.settled_time = now;
     if (stats && compensation) {
       stats->tick_us.push_back(out.times.total_us);
       const double st[5] = {out.times.link_us, out.times.promp_us, out.times.blend_us, out.times.ik_us, out.times.total_us};
@@ -155,7 +155,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     stats->late += ctl->linkCounters().late;
     stats->received += ctl->linkCounters().received;
     stats->promp_late_used += ctl->prompCounters().late;
-    stats->delivered += ctl->linkCounters().delivered;
+    stats->delivered += ctl->linkCounters().delivered + ctl->linkCounters().late_delivered;  // in order and late: all reach the controller
   }
   return run;
 }

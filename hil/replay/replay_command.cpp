@@ -106,7 +106,7 @@ int runReplay(const std::vector<std::string>& args) {
     text += line;
   }
   std::snprintf(line, sizeof line,
-                "\nlink (compensated runs): %llu packets received, %llu delivered in order, %llu late (overtaken by jitter: to the "
+                "\nlink (compensated runs): %llu packets received, %llu delivered (in order or late), %llu of them late (overtaken by jitter: to the "
                 "ProMP, not dropped), %llu dropped; ProMP used %llu late observations\ntick (compensated runs, %llu ticks, this machine): "
                 "median %.1f us, p99 %.1f us, max %.1f us; overruns (> 1 ms): %llu\n",
                 static_cast<unsigned long long>(stats.received), static_cast<unsigned long long>(stats.delivered),

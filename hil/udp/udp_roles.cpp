@@ -373,7 +373,7 @@ int robotMain(const std::vector<std::string>& args) {
   std::vector<std::pair<std::string, std::string>> kv = {
       {"ticks", fmt(ticks)},
       {"received", fmt(static_cast<std::uint64_t>(received))},
-      {"delivered", fmt(static_cast<std::uint64_t>(lc.delivered))},
+      {"delivered", fmt(static_cast<std::uint64_t>(lc.delivered + lc.late_delivered))},
       {"dropped", fmt(static_cast<std::uint64_t>(lc.dropped()))},
       {"late", fmt(static_cast<std::uint64_t>(lc.late))},
       {"duplicate", fmt(static_cast<std::uint64_t>(lc.duplicate))},

@@ -109,7 +109,7 @@ class Controller {
     // source's own speed. Postural [rad/s^2, rad/s]. S28's duration rule (10 ms
     // per mm) as a further lower bound is off (0): the bounds decide (the
     // replay measured it binding nowhere at these limits, and worse where it does).
-    TransitionLimits cartesian_transition{1.0, 0.3, 0.0, 0.1, 4.0};
+    TransitionLimits cartesian_transition{0.9, 0.3, 0.0, 0.1, 4.0};
     TransitionLimits postural_transition{4.0, 1.0, 0.0, 0.1, 4.0};
     link::PlayoutSettings playout{};
     link::ReceiverSettings receiver{};  // its key is required: init() fails with kLinkInitFailed without one
