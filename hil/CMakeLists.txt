@@ -11,7 +11,7 @@ add_executable(prescient-hil main.cpp)
 target_link_libraries(prescient-hil PRIVATE prescient_hil_common prescient_codegen_common prescient::runtime)
 target_compile_options(prescient-hil PRIVATE ${PRESCIENT_WARN_FLAGS})
 
-foreach(part summary qp promp datasets replay udp)
+foreach(part summary qp promp datasets replay udp plant)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt AND NOT part IN_LIST PRESCIENT_SKIP_MODULES)
     add_subdirectory(${part})
   endif()

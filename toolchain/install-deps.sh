@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev
   valgrind
+  libmujoco-dev
   qemu-user g++-aarch64-linux-gnu
 )
 

@@ -43,11 +43,14 @@ struct Run {
   double fallback_time = -1;
   double settled_time = -1;  // robot time the blend back after the first fall-back ended
   double onset_time = -1;    // robot time the engine first detected the motion's onset
+  std::vector<ChannelVector> simulated;  // with a plant: FK of its posture, per robot tick
+  PlantMetrics plant;
+  std::vector<PlantSample> samples;
 };
 
 template <class Sizes>
 Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, const Demonstration& demo, const DelayModel& dm,
-            bool compensation, ReplayStats* stats) {
+            bool compensation, ReplayStats* stats, Plant* plant = nullptr, bool record = false) {
   using C = Controller<Sizes>;
   auto ctl = std::make_unique<C>();
   const typename C::Settings s = replaySettings<Sizes>(dm, compensation);
@@ -78,11 +81,18 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     (void)link::encode(p, b.data(), b.size());
     const DatagramFate fate = drawDatagramFate(rng, dm);
     if (fate.lost) continue;
-    net.push_back({t + fate.tau, b});
-    if (fate.duplicated) net.push_back({t + fate.tau + fate.duplicate_extra, b});
+    auto arrival = [&dm](double a) { return dm.freeze_s > 0 && a >= dm.freeze_at && a < dm.freeze_at + dm.freeze_s ? dm.freeze_at + dm.freeze_s : a; };
+    net.push_back({arrival(t + fate.tau), b});
+    if (fate.duplicated) net.push_back({arrival(t + fate.tau + fate.duplicate_extra), b});
   }
   std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival < b.arrival; });
   Run run;
+  std::unique_ptr<kinematics::NancyKinematics> plant_kin;
+  if (plant) {
+    plant->record = record;
+    plant->reset(kinematics::Pose{}, ik::homePosture());
+    plant_kin = std::make_unique<kinematics::NancyKinematics>();
+  }
   std::size_t next = 0;
   typename C::Output out;
   const int ticks = sessionTicks(demo, dm);
@@ -97,6 +107,11 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     (void)ctl->tick(now_ns, out);
     run.reference.push_back(out.reference);
     run.executed.push_back(channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of));
+    if (plant) {  // the commands are the plant's set points; its posture is the executed one
+      plant->step(out.q);
+      (void)plant_kin->update(plant->base(), plant->q());
+      run.simulated.push_back(channelsOf<kinematics::NancyRobot>(*plant_kin, plant->q(), joint_of));
+    }
     if (out.ik_status != ik::Status::kOk) ++run.held;
     run.min_distance = std::min(run.min_distance, out.min_distance);
     if (out.task >= 0 && run.recognised.empty() && ctl->engine().taskFinal()) run.recognised = names[out.task];
@@ -113,6 +128,10 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     }
   }
   run.fallbacks = static_cast<int>(ctl->prompCounters().fallbacks);
+  if (plant) {
+    run.plant = plant->metrics();
+    run.samples = plant->samples();
+  }
   if (stats && compensation) {
     stats->overruns += ctl->overruns();
     stats->ticks += ctl->ticks();
@@ -169,8 +188,9 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
   int k = 0;
   for (const auto& [info, demo] : tests) {
     if (o.progress) std::fprintf(stderr, "\r[replay %d/%zu] %-48s", k + 1, tests.size(), info.file.c_str());
-    const Run comp = runOnce(set, names, demo, o.delay, true, &stats);
-    const Run none = runOnce(set, names, demo, o.delay, false, nullptr);
+    const bool traced = trace && k == o.trace_index;
+    const Run comp = runOnce(set, names, demo, o.delay, true, &stats, o.plant, traced);
+    const Run none = runOnce(set, names, demo, o.delay, false, nullptr, o.plant);
     MotionReport r;
     r.info = info;
     r.rms_comp = rmsOver(demo, comp.reference, o.delay.tau_b);
@@ -184,6 +204,13 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
         perfect[j] = comp.onset_time >= 0 && now >= comp.onset_time ? operatorAt(demo, now + o.delay.tau_b) : none.reference[j];
       }
       r.rms_floor = rmsOver(demo, perfect, o.delay.tau_b);
+    }
+    if (o.plant) {
+      r.has_plant = true;
+      r.rms_sim_comp = rmsOver(demo, comp.simulated, o.delay.tau_b);
+      r.rms_sim_nocomp = rmsOver(demo, none.simulated, o.delay.tau_b);
+      r.plant_comp = comp.plant;
+      r.plant_nocomp = none.plant;
     }
     r.recognised = comp.recognised;
     r.fallbacks = comp.fallbacks;
@@ -203,7 +230,7 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
         r.settled_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.tau_b, settled));
       }
     }
-    if (trace && k == o.trace_index) {
+    if (traced) {
       for (std::size_t i = 0; i < demo.time.size(); ++i) {
         const double t = demo.time[i];
         trace->t.push_back(t);
@@ -211,7 +238,9 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
         trace->delayed.push_back(seen(none.reference, t, o.delay.tau_b));
         trace->compensated.push_back(seen(comp.reference, t, o.delay.tau_b));
         trace->executed.push_back(seen(comp.executed, t, o.delay.tau_b));
+        if (o.plant) trace->simulated.push_back(seen(comp.simulated, t, o.delay.tau_b));
       }
+      trace->plant = comp.samples;
     }
     reports.push_back(r);
     ++k;
@@ -379,6 +408,8 @@ std::string groupOf(const MotionReport& r) {
   return r.info.scenario.rfind("scenario", 0) == 0 ? r.info.scenario : r.info.dataset;
 }
 }  // namespace
+
+std::string reportGroup(const MotionReport& r) { return groupOf(r); }
 
 std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& dm) {
   std::ostringstream o;

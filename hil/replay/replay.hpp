@@ -17,6 +17,7 @@
 
 #include "common/rng.hpp"
 #include "datasets/datasets.hpp"
+#include "plant/plant.hpp"
 #include "prescient/controller/controller.hpp"
 
 namespace prescient::hil {
@@ -29,6 +30,9 @@ struct DelayModel {
   double loss = 0;          // packet loss probability
   double duplicate = 0;     // packet duplication probability
   unsigned long long seed = 1;
+  // Link freeze (adversarial case): packets that would arrive in robot time
+  // [freeze_at, freeze_at + freeze_s) all arrive at its end, in one burst. 0: none.
+  double freeze_at = 0, freeze_s = 0;
   double sigma() const { return jitter < 0 ? 2.0 / 15.0 * tau_f : jitter; }
 };
 
@@ -59,12 +63,19 @@ struct MotionReport {
   // Settled: from when the blend back to the delayed reference has ended (robot time) + tau_b to the end.
   double settled_time = -1;
   double settled_hand_rms_comp = 0, settled_hand_rms_nocomp = 0;
+  // With a plant (--plant): the executed posture simulated by it (rms_exec_*
+  // stay the IK's own state), and what happened to the plant in each run.
+  bool has_plant = false;
+  controller::ChannelVector rms_sim_comp = controller::ChannelVector::Zero(), rms_sim_nocomp = controller::ChannelVector::Zero();
+  PlantMetrics plant_comp, plant_nocomp;
 };
 
 /// Time series of one motion for the plots (operator time grid).
 struct Trace {
   std::vector<double> t;
   std::vector<controller::ChannelVector> ideal, delayed, compensated, executed;
+  std::vector<controller::ChannelVector> simulated;  // with a plant: its executed posture (compensated run)
+  std::vector<PlantSample> plant;                     // with a plant: its per-tick samples (compensated run, robot time)
 };
 
 struct ReplayStats {
@@ -92,6 +103,7 @@ struct ReplayOptions {
   DelayModel delay;
   bool progress = true;
   int trace_index = 0;  // motion whose time series are kept for the plots (-1: none)
+  Plant* plant = nullptr;  // when set: it plays the robot (reset per run, stepped after every tick)
 };
 
 /// Replays every demo of `tests` through Controller<Sizes> bound to `set`.
@@ -107,6 +119,8 @@ std::pair<DemoInfo, Demonstration> changeOfMind(const std::pair<DemoInfo, Demons
 /// Table S2-style text report and CSV; plots as SVG into `out_dir`.
 std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& delay);
 std::string reportCsv(const std::vector<MotionReport>& reports);
+/// The report group of a motion ("bottle (free)", "box handling", "scenario1", ...).
+std::string reportGroup(const MotionReport& r);
 std::string svgPlot(const Trace& trace, const std::string& title, double tau_b);
 /// The plotted time series as CSV: t, then ideal/delayed/compensated/executed of every channel (SI units).
 std::string traceCsv(const Trace& trace);

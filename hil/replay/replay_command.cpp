@@ -1,9 +1,12 @@
 // `prescient-hil replay --dataset multiple_tasks --tau-f 750ms --tau-b 750ms
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b]
-//    [--data <datasets dir>] [--out <report dir>] [--limit N] [--trace index]`
+//    [--data <datasets dir>] [--out <report dir>] [--limit N] [--trace index]
+//    [--plant mujoco [--urdf <model.urdf>]]`
 // Runs every test motion of the dataset through the simulated network into the
 // real runtime controller (compensation and plain delayed teleoperation) and
-// prints the Table S2-style report; writes CSV tables and SVG plots.
+// prints the Table S2-style report; writes CSV tables and SVG plots. With
+// --plant mujoco a simulated iCub (hil/plant) plays the robot: its posture is
+// the executed one, and the report adds the physics (plant_report.hpp).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +16,8 @@
 #include "common/output.hpp"
 #include "common/subcommand.hpp"
 #include "multiple_tasks/promp_tables.hpp"
+#include "plant/mujoco_plant.hpp"
+#include "plant/plant_report.hpp"
 #include "replay/replay.hpp"
 
 namespace prescient::hil {
@@ -37,10 +42,34 @@ void writeFile(const fs::path& p, const std::string& text) {
   if (!o) throw codegen::CodegenError(p.string() + ": cannot write");
 }
 
+// The adversarial cases of the physics replay, on one test motion: a 20 cm
+// step of the hand reference, a 1 s link freeze followed by the burst, and a
+// reference out of the arm's reach.
+template <class Sizes>
+std::vector<MotionReport> runAdversarial(const promp::PrimitiveSet<Sizes>& set, const char* const* names,
+                                         const std::pair<DemoInfo, Demonstration>& demo, const ReplayOptions& o) {
+  std::vector<MotionReport> out;
+  ReplayStats ignore;
+  for (const auto& d : {handStep(demo, 0.5), outsideWorkspace(demo, 0.5)}) {
+    auto r = replay(set, names, {d}, o, ignore, nullptr);
+    out.insert(out.end(), r.begin(), r.end());
+  }
+  ReplayOptions f = o;
+  f.delay.freeze_at = 0.5 * demo.second.time.back() + o.delay.tau_f;  // mid-motion, robot time
+  f.delay.freeze_s = 1.0;
+  auto frozen = demo;
+  frozen.first.scenario = "adv_freeze";
+  frozen.first.file += " (1 s link freeze mid-motion, then the burst)";
+  auto r = replay(set, names, {frozen}, f, ignore, nullptr);
+  out.insert(out.end(), r.begin(), r.end());
+  return out;
+}
+
 int runReplay(const std::vector<std::string>& args) {
   ReplayOptions o;
   std::string dataset = "multiple_tasks", dir = PRESCIENT_DATASETS_DIR, out_dir;
   int limit = 0;
+  std::string plant_name, urdf = PRESCIENT_NANCY_URDF;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() -> const std::string& {
       if (i + 1 >= args.size()) throw codegen::CodegenError("option " + args[i] + " needs a value");
@@ -60,16 +89,24 @@ int runReplay(const std::vector<std::string>& args) {
     else if (a == "--limit") limit = std::stoi(value());
     else if (a == "--trace") o.trace_index = std::stoi(value());
     else if (a == "--quiet") o.progress = false;
+    else if (a == "--plant") plant_name = value();
+    else if (a == "--urdf") urdf = value();
     else throw codegen::CodegenError("unknown option '" + a + "'");
   }
   if (!(o.delay.loss >= 0 && o.delay.loss < 1) || !(o.delay.duplicate >= 0 && o.delay.duplicate < 1))
     throw codegen::CodegenError("--loss and --duplicate are probabilities in [0, 1)");
   if (out_dir.empty()) out_dir = "replay-" + dataset;
+  if (!plant_name.empty() && plant_name != "mujoco") throw codegen::CodegenError("unknown plant '" + plant_name + "' (known: mujoco)");
+  std::unique_ptr<MujocoPlant> plant;
+  if (!plant_name.empty()) {
+    plant = std::make_unique<MujocoPlant>(plant::buildMjcf(nancyMjcfOptions(urdf)));
+    o.plant = plant.get();
+  }
   auto tests = loadDatasetSplit(dir, dataset, "test");
   if (limit > 0 && static_cast<int>(tests.size()) > limit) tests.resize(static_cast<std::size_t>(limit));
   ReplayStats stats;
   Trace trace;
-  std::vector<MotionReport> reports, mind;
+  std::vector<MotionReport> reports, mind, adversarial;
   std::vector<std::string> small_names;
   std::vector<const char*> small_cnames;
   std::unique_ptr<promp::PrimitiveSet<SmallSizes>> small;
@@ -83,12 +120,18 @@ int runReplay(const std::vector<std::string>& args) {
         q.trace_index = -1;
         ReplayStats ignore;
         mind = replay(mt::kSet, mt::kTaskNames, {changeOfMind(t, 0.45)}, q, ignore, nullptr);
+        if (plant) adversarial = runAdversarial(mt::kSet, mt::kTaskNames, t, q);
         break;
       }
   } else {
     small = trainOneTaskSet(dir, dataset, small_names);
     for (const auto& n : small_names) small_cnames.push_back(n.c_str());
     reports = replay(*small, small_cnames.data(), tests, o, stats, &trace);
+    if (plant) {
+      ReplayOptions q = o;
+      q.trace_index = -1;
+      adversarial = runAdversarial(*small, small_cnames.data(), tests.front(), q);
+    }
   }
   const std::string title = "prescient HIL replay, dataset " + dataset;
   std::string text = formatReport(title, reports, o.delay);
@@ -118,6 +161,11 @@ int runReplay(const std::vector<std::string>& args) {
                   stats.stage[i].quantile(0.99), stats.stage[i].max());
     text += line;
   }
+  bool plant_ok = true;
+  if (plant) {
+    text += formatPlantReport(reports, PlantAcceptance{}, &plant_ok);
+    text += formatAdversarial(adversarial);
+  }
   std::printf("%s", text.c_str());
   fs::create_directories(out_dir);
   writeFile(fs::path(out_dir) / "report.txt", text);
@@ -128,6 +176,18 @@ int runReplay(const std::vector<std::string>& args) {
   writeFile(fs::path(out_dir) / "trace.csv", traceCsv(trace));
   writeFile(fs::path(out_dir) / "tick_histogram.svg", svgHistogram(stats.tick_us, "per-tick time of the controller [us]"));
   std::printf("wrote %s/{report.txt, motions.csv, hand_xyz.svg, trace.csv, tick_histogram.svg}\n", out_dir.c_str());
+  if (plant) {
+    std::vector<MotionReport> with_adv = reports;
+    with_adv.insert(with_adv.end(), adversarial.begin(), adversarial.end());
+    const std::string first = tests.empty() ? "" : tests[static_cast<std::size_t>(std::max(0, o.trace_index)) % tests.size()].first.file;
+    writeFile(fs::path(out_dir) / "plant.csv", plantCsv(with_adv));
+    writeFile(fs::path(out_dir) / "plant_trace.csv", plantTraceCsv(trace));
+    writeFile(fs::path(out_dir) / "root_height.svg", svgRootHeight(trace, first));
+    writeFile(fs::path(out_dir) / "cop.svg", svgCop(trace, first));
+    writeFile(fs::path(out_dir) / "filmstrip.svg", svgFilmstrip(trace, first));
+    std::printf("wrote %s/{plant.csv, plant_trace.csv, root_height.svg, cop.svg, filmstrip.svg}; physics acceptance: %s\n", out_dir.c_str(),
+                plant_ok ? "PASS" : "FAIL");
+  }
   return 0;
 }
 
