@@ -50,6 +50,9 @@ struct Run {
   double fallback_time = -1;
   double settled_time = -1;  // robot time the blend back after the first fall-back ended
   double onset_time = -1;    // robot time the engine first detected the motion's onset
+  std::vector<ChannelVector> simulated;  // with a plant: FK of its posture, per robot tick
+  PlantMetrics plant;
+  std::vector<PlantSample> samples;
 };
 
 // The motion's true start: the first sample at which a hand is 0.5 mm from
@@ -65,7 +68,7 @@ double trueStart(const Demonstration& d) {
 
 template <class Sizes>
 Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, const Demonstration& demo, const DelayModel& dm,
-            bool compensation, ReplayStats* stats) {
+            bool compensation, ReplayStats* stats, Plant* plant = nullptr, bool record = false) {
   using C = Controller<Sizes>;
   auto ctl = std::make_unique<C>();
   const typename C::Settings s = replaySettings<Sizes>(dm, compensation);
@@ -102,10 +105,17 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     if (fate.lost) continue;
     if (t >= true_start && (run.first_arrival_after_start < 0 || t + fate.tau < run.first_arrival_after_start))
       run.first_arrival_after_start = t + fate.tau;
-    net.push_back({t + fate.tau, b});
-    if (fate.duplicated) net.push_back({t + fate.tau + fate.duplicate_extra, b});
+    auto arrival = [&dm](double a) { return dm.freeze_s > 0 && a >= dm.freeze_at && a < dm.freeze_at + dm.freeze_s ? dm.freeze_at + dm.freeze_s : a; };
+    net.push_back({arrival(t + fate.tau), b});
+    if (fate.duplicated) net.push_back({arrival(t + fate.tau + fate.duplicate_extra), b});
   }
   std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival < b.arrival; });
+  std::unique_ptr<kinematics::NancyKinematics> plant_kin;
+  if (plant) {
+    plant->record = record;
+    plant->reset(kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : demo.joints.front());  // where the controller starts
+    plant_kin = std::make_unique<kinematics::NancyKinematics>();
+  }
   std::size_t next = 0;
   std::uint32_t reselections_before = 0;
   typename C::Output out;
@@ -132,6 +142,11 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
       }
     }
     run.executed.push_back(channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of));
+    if (plant) {  // the commands are the plant's set points; its posture is the executed one
+      plant->step(out.q);
+      (void)plant_kin->update(plant->base(), plant->q());
+      run.simulated.push_back(channelsOf<kinematics::NancyRobot>(*plant_kin, plant->q(), joint_of));
+    }
     if (out.ik_status != ik::Status::kOk) ++run.held;
     run.min_distance = std::min(run.min_distance, out.min_distance);
     if (out.task >= 0 && run.recognised.empty() && ctl->engine().taskFinal()) run.recognised = names[out.task];
@@ -148,6 +163,10 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     }
   }
   run.fallbacks = static_cast<int>(ctl->prompCounters().fallbacks);
+  if (plant) {
+    run.plant = plant->metrics();
+    run.samples = plant->samples();
+  }
   if (stats && compensation) {
     stats->overruns += ctl->overruns();
     stats->ticks += ctl->ticks();
@@ -206,8 +225,9 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
   int k = 0;
   for (const auto& [info, demo] : tests) {
     if (o.progress) std::fprintf(stderr, "\r[replay %d/%zu] %-48s", k + 1, tests.size(), info.file.c_str());
-    const Run comp = runOnce(set, names, demo, o.delay, true, &stats);
-    const Run none = runOnce(set, names, demo, o.delay, false, nullptr);
+    const bool traced = trace && k == o.trace_index;
+    const Run comp = runOnce(set, names, demo, o.delay, true, &stats, o.plant, traced);
+    const Run none = runOnce(set, names, demo, o.delay, false, nullptr, o.plant);
     MotionReport r;
     r.info = info;
     r.rms_comp = rmsOver(demo, comp.reference, o.delay.tau_b);
@@ -239,6 +259,13 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
       r.max_jump_late = comp.max_jump_late;
       r.restarts_late = comp.restarts_late;
     }
+    if (o.plant) {
+      r.has_plant = true;
+      r.rms_sim_comp = rmsOver(demo, comp.simulated, o.delay.tau_b);
+      r.rms_sim_nocomp = rmsOver(demo, none.simulated, o.delay.tau_b);
+      r.plant_comp = comp.plant;
+      r.plant_nocomp = none.plant;
+    }
     r.recognised = comp.recognised;
     r.fallbacks = comp.fallbacks;
     r.held_ticks = comp.held;
@@ -257,7 +284,7 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
         r.settled_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.tau_b, settled));
       }
     }
-    if (trace && k == o.trace_index) {
+    if (traced) {
       for (std::size_t i = 0; i < demo.time.size(); ++i) {
         const double t = demo.time[i];
         trace->t.push_back(t);
@@ -265,7 +292,9 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
         trace->delayed.push_back(seen(none.reference, t, o.delay.tau_b));
         trace->compensated.push_back(seen(comp.reference, t, o.delay.tau_b));
         trace->executed.push_back(seen(comp.executed, t, o.delay.tau_b));
+        if (o.plant) trace->simulated.push_back(seen(comp.simulated, t, o.delay.tau_b));
       }
+      trace->plant = comp.samples;
     }
     reports.push_back(r);
     ++k;
@@ -599,6 +628,7 @@ std::string formatTableS2(const std::vector<MotionReport>& reports) {
   return o.str();
 }
 }  // namespace
+std::string reportGroup(const MotionReport& r) { return groupOf(r); }
 
 std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& dm) {
   std::ostringstream o;

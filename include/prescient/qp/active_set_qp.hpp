@@ -765,6 +765,10 @@ class ActiveSetQp {
         commitAppend(c, slot, eq ? 0 : sigma, b, mv, lam_c);
         return Status::kOptimal;
       }
+      if (iter >= settings_.max_iterations) {  // checked before the step: never more than max_iterations steps
+        free_slots_(free_count_++) = slot;
+        return Status::kIterationLimit;
+      }
       // Linearly dependent: move along lambda_W -= sigma t y, lambda_c += sigma t (x fixed).
       double t_min = 0.0;
       int blocking = -1;
@@ -801,10 +805,7 @@ class ActiveSetQp {
       lam_c += sigma * t_min;
       lam_(blocking) = 0.0;
       removeAt(blocking);
-      if (++iter >= settings_.max_iterations) {
-        free_slots_(free_count_++) = slot;
-        return Status::kIterationLimit;
-      }
+      ++iter;
     }
   }
 
