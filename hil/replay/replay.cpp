@@ -50,6 +50,10 @@ struct Run {
   double fallback_time = -1;
   double settled_time = -1;  // robot time the blend back after the first fall-back ended
   double onset_time = -1;    // robot time the engine first detected the motion's onset
+  std::vector<double> tau_b_s;       // per tick: the tau_b in use (compensated run)
+  std::vector<char> tau_b_measured;  // per tick: it is the feedback channel's measurement
+  link::TauBCounters tau_b_counters;
+  double tau_b_ntp_s = 0;            // the NTP-style estimate at the end (RTT / 2)
 };
 
 // The motion's true start: the first sample at which a hand is 0.5 mm from
@@ -78,47 +82,72 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   int joint_of[kChannels];
   (void)postureJointMap<kinematics::NancyRobot>(joint_of);
   // Packets of this motion with their arrival times (same seed for both runs:
-  // compensation and none see the same network).
+  // compensation and none see the same network). The operator's packets are
+  // made when sent (operator time t), so that they echo the newest feedback
+  // packet that had reached the operator by then; the forward fates are drawn
+  // in packet order from `rng`, the feedback stream's from its own generator
+  // (the forward network is the same with and without the feedback stream).
   Rng rng{motionSeed(dm, demo.name)};
-  struct Datagram {
-    double arrival;
-    std::vector<std::uint8_t> bytes;
-  };
-  std::vector<Datagram> net;
+  Rng rng_b{motionSeed(dm, demo.name) ^ 0x9e3779b97f4a7c15ull};
+  std::multimap<double, std::vector<std::uint8_t>> net, back;  // in flight by arrival (equal arrivals: in send order)
   const double T = demo.time.back();
   const double true_start = trueStart(demo);
   Run run;
   std::uint32_t seq = 0;
   const link::Key key = link::insecureTestKey();
-  for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) {
-    link::Packet<kChannels> p;
-    p.sequence = seq++;
-    p.operator_time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    const ChannelVector y = operatorAt(demo, t);
-    for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
-    std::vector<std::uint8_t> b(link::packetBytes(kChannels));
-    (void)link::encode(p, key, b.data(), b.size());
-    const DatagramFate fate = drawDatagramFate(rng, dm);
-    if (fate.lost) continue;
-    if (t >= true_start && (run.first_arrival_after_start < 0 || t + fate.tau < run.first_arrival_after_start))
-      run.first_arrival_after_start = t + fate.tau;
-    net.push_back({t + fate.tau, b});
-    if (fate.duplicated) net.push_back({t + fate.tau + fate.duplicate_extra, b});
+  link::FeedbackReceiver operator_side;
+  {
+    link::FeedbackReceiverSettings fs;
+    fs.key = key;
+    if (operator_side.init(fs) != link::InitStatus::kOk) throw codegen::CodegenError("feedback receiver init failed");
   }
-  std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival < b.arrival; });
-  std::size_t next = 0;
+  double t_next = 0;  // operator time of the next packet
+  const double t_last = T + kTailStill + 1e-9;
   std::uint32_t reselections_before = 0;
   typename C::Output out;
   const int ticks = sessionTicks(demo, dm);
   std::uint32_t fallbacks_before = 0;
+  std::vector<std::uint8_t> fb(link::kFeedbackPacketBytes);
   for (int j = 0; j <= ticks; ++j) {
     const double now = j * kTick;
     const std::int64_t now_ns = static_cast<std::int64_t>(j) * (kNs / 100);
-    while (next < net.size() && net[next].arrival <= now) {
-      (void)ctl->receive(net[next].bytes.data(), net[next].bytes.size(), static_cast<std::int64_t>(std::llround(net[next].arrival * 1e9)));
-      ++next;
+    // ---- the operator: feedback that has arrived, then the packets sent by now ----
+    for (; t_next <= t_last && t_next <= now; t_next += kPacketPeriod) {
+      const double t = t_next;
+      while (!back.empty() && back.begin()->first <= t) {
+        (void)operator_side.receive(back.begin()->second.data(), back.begin()->second.size(),
+                                    static_cast<std::int64_t>(std::llround(back.begin()->first * 1e9)));
+        back.erase(back.begin());
+      }
+      link::Packet<kChannels> p;
+      p.sequence = seq++;
+      p.operator_time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+      const ChannelVector y = operatorAt(demo, t);
+      for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
+      p.echo = operator_side.echo();
+      std::vector<std::uint8_t> b(link::packetBytes(kChannels));
+      (void)link::encode(p, key, b.data(), b.size());
+      const DatagramFate fate = drawDatagramFate(rng, dm);
+      if (fate.lost) continue;
+      if (t >= true_start && (run.first_arrival_after_start < 0 || t + fate.tau < run.first_arrival_after_start))
+        run.first_arrival_after_start = t + fate.tau;
+      net.emplace(t + fate.tau, b);
+      if (fate.duplicated) net.emplace(t + fate.tau + fate.duplicate_extra, b);
+    }
+    while (!net.empty() && net.begin()->first <= now) {
+      (void)ctl->receive(net.begin()->second.data(), net.begin()->second.size(), static_cast<std::int64_t>(std::llround(net.begin()->first * 1e9)));
+      net.erase(net.begin());
     }
     (void)ctl->tick(now_ns, out);
+    // ---- the robot's feedback, through the return path's own delay model ----
+    if (ctl->feedback(now_ns, fb.data(), fb.size()) == fb.size()) {
+      const double tau = std::max(0.0, dm.trueTauB() + dm.tau_b_link_std * rng_b.normal());
+      if (!(rng_b.uniform() < dm.loss)) back.emplace(now + tau, fb);
+    }
+    if (compensation) {
+      run.tau_b_s.push_back(out.tau_b_s);
+      run.tau_b_measured.push_back(out.tau_b_measured);
+    }
     run.reference.push_back(out.reference);
     run.newest.push_back(out.newest);
     run.q.push_back(out.q);
@@ -148,6 +177,8 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     }
   }
   run.fallbacks = static_cast<int>(ctl->prompCounters().fallbacks);
+  run.tau_b_counters = ctl->tauBEstimator().counters();
+  run.tau_b_ntp_s = static_cast<double>(ctl->tauBEstimator().ntpEstimateNs()) * 1e-9;
   if (stats && compensation) {
     stats->overruns += ctl->overruns();
     stats->ticks += ctl->ticks();
@@ -210,19 +241,27 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     const Run none = runOnce(set, names, demo, o.delay, false, nullptr);
     MotionReport r;
     r.info = info;
-    r.rms_comp = rmsOver(demo, comp.reference, o.delay.tau_b);
-    r.rms_nocomp = rmsOver(demo, none.reference, o.delay.tau_b);
-    r.rms_exec_comp = rmsOver(demo, comp.executed, o.delay.tau_b);
-    r.rms_exec_nocomp = rmsOver(demo, none.executed, o.delay.tau_b);
+    for (std::size_t j = 0; j < comp.tau_b_s.size(); ++j) {
+      if (comp.tau_b_measured[j] && r.tau_b_measured_from < 0) r.tau_b_measured_from = static_cast<double>(j) * kTick;
+      if (static_cast<double>(j) * kTick >= 2.0) r.tau_b_max_err_after_2s = std::max(r.tau_b_max_err_after_2s, std::abs(comp.tau_b_s[j] - o.delay.trueTauB()));
+    }
+    r.tau_b_final = comp.tau_b_s.empty() ? 0 : comp.tau_b_s.back();
+    r.tau_b_ntp = comp.tau_b_ntp_s;
+    r.echoes_accepted = comp.tau_b_counters.accepted;
+    r.echoes_dropped = comp.tau_b_counters.dropped();
+    r.rms_comp = rmsOver(demo, comp.reference, o.delay.trueTauB());
+    r.rms_nocomp = rmsOver(demo, none.reference, o.delay.trueTauB());
+    r.rms_exec_comp = rmsOver(demo, comp.executed, o.delay.trueTauB());
+    r.rms_exec_nocomp = rmsOver(demo, none.executed, o.delay.trueTauB());
     // The causal floors: delayed until a perfect predictor can know of the
     // motion (the instant `from`, robot time), then the operator's own future.
     auto floorFrom = [&](double from) {
       std::vector<ChannelVector> perfect(none.reference.size());
       for (std::size_t j = 0; j < perfect.size(); ++j) {
         const double now = static_cast<double>(j) * kTick;
-        perfect[j] = from >= 0 && now >= from ? operatorAt(demo, now + o.delay.tau_b) : none.reference[j];
+        perfect[j] = from >= 0 && now >= from ? operatorAt(demo, now + o.delay.trueTauB()) : none.reference[j];
       }
-      return rmsOver(demo, perfect, o.delay.tau_b);
+      return rmsOver(demo, perfect, o.delay.trueTauB());
     };
     const double promp_hold = static_cast<double>(replaySettings<Sizes>(o.delay, true).receiver.hold_ns) * 1e-9;
     const double former_hold = std::min(0.25, 2.0 * o.delay.sigma());
@@ -231,7 +270,7 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     r.rms_floor_unavoidable = floorFrom(comp.first_arrival_after_start);
     r.rms_floor_detect = floorFrom(detect);
     r.rms_floor_hold = floorFrom(detect >= 0 ? detect + former_hold : -1);
-    r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.tau_b);
+    r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.trueTauB());
     {  // smoothness from the first packet on
       scoreSmoothness(r, demo, {&comp.reference, &comp.executed, &comp.q}, {&none.reference, &none.executed, &none.q},
                       static_cast<std::size_t>(std::max(0, comp.first_packet_tick)));
@@ -247,14 +286,14 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     if (comp.fallback_time >= 0) {
       // From when the operator sees the fall-back (robot time f,
       // seen tau_b later) to the end: blend back and settling included.
-      const double from = comp.fallback_time + o.delay.tau_b;
-      r.tail_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.tau_b, from));
-      r.tail_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.tau_b, from));
+      const double from = comp.fallback_time + o.delay.trueTauB();
+      r.tail_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.trueTauB(), from));
+      r.tail_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.trueTauB(), from));
       r.settled_time = comp.settled_time;
       if (comp.settled_time >= 0) {
-        const double settled = comp.settled_time + o.delay.tau_b;
-        r.settled_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.tau_b, settled));
-        r.settled_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.tau_b, settled));
+        const double settled = comp.settled_time + o.delay.trueTauB();
+        r.settled_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.trueTauB(), settled));
+        r.settled_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.trueTauB(), settled));
       }
     }
     if (trace && k == o.trace_index) {
@@ -262,9 +301,9 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
         const double t = demo.time[i];
         trace->t.push_back(t);
         trace->ideal.push_back(demo.reference[i]);
-        trace->delayed.push_back(seen(none.reference, t, o.delay.tau_b));
-        trace->compensated.push_back(seen(comp.reference, t, o.delay.tau_b));
-        trace->executed.push_back(seen(comp.executed, t, o.delay.tau_b));
+        trace->delayed.push_back(seen(none.reference, t, o.delay.trueTauB()));
+        trace->compensated.push_back(seen(comp.reference, t, o.delay.trueTauB()));
+        trace->executed.push_back(seen(comp.executed, t, o.delay.trueTauB()));
       }
     }
     reports.push_back(r);
@@ -384,7 +423,7 @@ DatagramFate drawDatagramFate(Rng& rng, const DelayModel& dm) {
   return f;
 }
 
-double sessionEnd(const Demonstration& d, const DelayModel& dm) { return d.time.back() + kTailStill + dm.tau_f + dm.tau_b + 0.5; }
+double sessionEnd(const Demonstration& d, const DelayModel& dm) { return d.time.back() + kTailStill + dm.tau_f + std::max(dm.tau_b, dm.trueTauB()) + 0.5; }
 
 int sessionTicks(const Demonstration& d, const DelayModel& dm) { return static_cast<int>(std::ceil(sessionEnd(d, dm) / kTick)); }
 
@@ -606,6 +645,31 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
   std::snprintf(line, sizeof line, "%s: %zu test motions, tau_f,D = %.0f ms, sigma = %.0f ms, tau_b = %.0f ms\n", title.c_str(),
                 reports.size(), dm.tau_f * 1000, dm.sigma() * 1000, dm.tau_b * 1000);
   o << line;
+  if (dm.tau_b_link >= 0 || dm.measure_tau_b) {
+    double first = 0, err = 0, fin_lo = 1e9, fin_hi = -1e9, ntp_lo = 1e9, ntp_hi = -1e9;
+    std::uint64_t acc = 0, drop = 0;
+    int never = 0;
+    for (const auto& r : reports) {
+      if (r.tau_b_measured_from < 0) ++never;
+      first = std::max(first, r.tau_b_measured_from);
+      err = std::max(err, r.tau_b_max_err_after_2s);
+      fin_lo = std::min(fin_lo, r.tau_b_final);
+      fin_hi = std::max(fin_hi, r.tau_b_final);
+      ntp_lo = std::min(ntp_lo, r.tau_b_ntp);
+      ntp_hi = std::max(ntp_hi, r.tau_b_ntp);
+      acc += r.echoes_accepted;
+      drop += r.echoes_dropped;
+    }
+    std::snprintf(line, sizeof line,
+                  "tau_b: true return delay %.0f ms (std %.0f ms), robot configured %.0f ms, %s; in use at the end %.1f-%.1f ms, "
+                  "max |tau_b in use - true| from 2 s on %.1f ms, measurement in use from %.2f s at the latest (%d motions never); "
+                  "NTP-style RTT/2 %.1f-%.1f ms; echoes accepted %llu, dropped %llu\n",
+                  dm.trueTauB() * 1000, dm.tau_b_link_std * 1000, dm.tau_b * 1000,
+                  dm.measure_tau_b ? "measured over the feedback channel" : (dm.estimate_tau_b ? "median of tau_f" : "configured"),
+                  fin_lo * 1000, fin_hi * 1000, err * 1000, first, never, ntp_lo * 1000, ntp_hi * 1000,
+                  static_cast<unsigned long long>(acc), static_cast<unsigned long long>(drop));
+    o << line;
+  }
   std::map<std::string, std::vector<const MotionReport*>> groups;
   for (const auto& r : reports) groups[groupOf(r)].push_back(&r);
   groups["all"] = {};

@@ -27,6 +27,13 @@ struct DelayModel {
   double jitter = -1;       // sigma [s]; < 0: (2/15) tau_f,D
   double tau_b = 0.75;      // backward delay + video jitter buffer [s]
   bool estimate_tau_b = false;
+  bool measure_tau_b = false;  // the robot measures tau_b over the feedback channel (link/feedback.hpp)
+  // The true return delay of the feedback stream (robot -> operator), drawn
+  // per feedback packet as N(mean, std) clipped at 0; mean < 0: = tau_b (what
+  // the robot is configured with). What the operator sees is scored at its mean.
+  double tau_b_link = -1;
+  double tau_b_link_std = 0;
+  double trueTauB() const { return tau_b_link < 0 ? tau_b : tau_b_link; }
   double loss = 0;          // packet loss probability
   double duplicate = 0;     // packet duplication probability
   unsigned long long seed = 1;
@@ -102,6 +109,12 @@ struct MotionReport {
   // Settled: from when the blend back to the delayed reference has ended (robot time) + tau_b to the end.
   double settled_time = -1;
   double settled_hand_rms_comp = 0, settled_hand_rms_nocomp = 0;
+  // tau_b in use in the compensated run (measure_tau_b: over the feedback
+  // channel): the first robot time it was the measurement (-1: never), its
+  // largest |error| against the true mean (DelayModel::trueTauB) from 2 s on
+  // (whatever is in use then), the value at the end, the NTP-style RTT / 2.
+  double tau_b_measured_from = -1, tau_b_max_err_after_2s = 0, tau_b_final = 0, tau_b_ntp = 0;
+  std::uint64_t echoes_accepted = 0, echoes_dropped = 0;
 };
 
 /// Time series of one motion for the plots (operator time grid).
@@ -204,6 +217,7 @@ typename controller::Controller<Sizes>::Settings replaySettings(const DelayModel
   s.compensation = compensation;
   s.tau_b_s = dm.tau_b;
   s.estimate_tau_b = dm.estimate_tau_b;
+  s.measure_tau_b = dm.measure_tau_b;
   // No reorder hold: the ProMP takes every packet at once (late ones too, their
   // updates commute) and the jitter buffer puts the delayed reference in order.
   s.receiver.hold_ns = 0;

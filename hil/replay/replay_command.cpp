@@ -1,5 +1,9 @@
 // `prescient-hil replay --dataset multiple_tasks --tau-f 750ms --tau-b 750ms
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b]
+//    [--tau-b-link MEAN[,STD]] [--measure-tau-b]
+//   --tau-b-link: the true return delay of the feedback stream (default: = --tau-b);
+//     the operator is scored at its mean. --measure-tau-b: the robot measures
+//     tau_b over the feedback channel (until enough echoes: --tau-b).
 //    [--data <datasets dir>] [--out <report dir>] [--limit N] [--trace index]`
 // Runs every test motion of the dataset through the simulated network into the
 // real runtime controller (compensation and plain delayed teleoperation) and
@@ -55,6 +59,13 @@ int runReplay(const std::vector<std::string>& args) {
     else if (a == "--duplicate") o.delay.duplicate = std::stod(value());
     else if (a == "--seed") o.delay.seed = std::stoull(value());
     else if (a == "--estimate-tau-b") o.delay.estimate_tau_b = true;
+    else if (a == "--measure-tau-b") o.delay.measure_tau_b = true;
+    else if (a == "--tau-b-link") {
+      const std::string v = value();
+      const std::size_t comma = v.find(',');
+      o.delay.tau_b_link = parseDuration(v.substr(0, comma));
+      o.delay.tau_b_link_std = comma == std::string::npos ? 0.0 : parseDuration(v.substr(comma + 1));
+    }
     else if (a == "--data") dir = value();
     else if (a == "--out") out_dir = value();
     else if (a == "--limit") limit = std::stoi(value());

@@ -27,7 +27,7 @@ DecodeStatus readHeaderUnauthenticated(const std::uint8_t* in, std::size_t size,
   if (in == nullptr || size < kHeaderBytes + kMacBytes) return DecodeStatus::kTruncated;
   if (in[0] != 'P' || in[1] != 'R' || in[2] != 'S' || in[3] != 'C') return DecodeStatus::kBadMagic;
   if (in[4] != kPacketVersion) return DecodeStatus::kWrongVersion;
-  const std::size_t n = packetBytes(in[6]);
+  const std::size_t n = kHeaderBytes + 8u * in[6] + trailerBytes(in[5]) + kMacBytes;
   if (size < n) return DecodeStatus::kTruncated;
   if (size > n) return DecodeStatus::kTooLong;
   Header h;
@@ -53,6 +53,7 @@ const char* toString(DecodeStatus s) noexcept {
     case DecodeStatus::kWrongType: return "wrong packet type";
     case DecodeStatus::kWrongChannelCount: return "wrong channel count";
     case DecodeStatus::kNonFinite: return "non-finite channel";
+    case DecodeStatus::kBadTrailer: return "malformed echo/feedback trailer";
   }
   return "?";
 }
@@ -95,6 +96,28 @@ double bitsDouble(std::uint64_t b) noexcept {
   return v;
 }
 bool isFinite(double v) noexcept { return std::isfinite(v); }
+void putEcho(std::uint8_t* p, const Echo& e) noexcept {
+  if (!e.present) {
+    std::memset(p, 0, kEchoBytes);
+    return;
+  }
+  putU32(p, 1u);
+  putU32(p + 4, e.sequence);
+  putU64(p + 8, static_cast<std::uint64_t>(e.robot_time_ns));
+  putU64(p + 16, static_cast<std::uint64_t>(e.arrival_ns));
+}
+bool getEcho(const std::uint8_t* p, Echo& e) noexcept {
+  const std::uint32_t flags = getU32(p);
+  if (flags > 1u) return false;  // unknown flag bits
+  Echo x;
+  x.present = flags == 1u;
+  x.sequence = getU32(p + 4);
+  x.robot_time_ns = static_cast<std::int64_t>(getU64(p + 8));
+  x.arrival_ns = static_cast<std::int64_t>(getU64(p + 16));
+  if (!x.present && (x.sequence != 0 || x.robot_time_ns != 0 || x.arrival_ns != 0)) return false;  // no echo: all zero
+  e = x;
+  return true;
+}
 bool mac(const Key& key, const std::uint8_t* data, std::size_t size, std::uint8_t* out) noexcept {
   if (!key.valid()) return false;
   return crypto_auth(out, data, size, key.bytes()) == 0;

@@ -15,6 +15,7 @@
 #include <random>
 #include <vector>
 
+#include "prescient/link/feedback.hpp"
 #include "prescient/link/receiver.hpp"
 #include "prescient/link/test_key.hpp"
 #include "support/alloc_counter.hpp"
@@ -96,13 +97,30 @@ TEST(Link, EncodedBytesMatchTheIndependentOracle) {
   std::copy(v, v + kN, p.channels);
   const auto b = bytes(p);
   EXPECT_EQ(hex(b.data(), b.size()),
-            "5052534302010600070000008720f279b78fffff000000000000e03f000000000000f4bf00000000000000400000000000000080d2e81978d63007"
-            "000000000000000e40aa979339fef5887c1c14a514a749198ae3151d0e3ca18e55089abb51ea8762d3");
+            "5052534303010600070000008720f279b78fffff000000000000e03f000000000000f4bf00000000000000400000000000000080d2e81978d63007"
+            "000000000000000e40000000000000000000000000000000000000000000000000572d706f14e7682913474ef295b513fbba1bb9e44f67274592d9e2"
+            "fbc74889c9");
   P q;
   ASSERT_EQ(decode<kN>(b.data(), b.size(), key(), q), DecodeStatus::kOk);
   EXPECT_EQ(q.sequence, 7u);
   EXPECT_EQ(q.operator_time_ns, -123456789012345);
   for (int i = 0; i < kN; ++i) EXPECT_EQ(detail::doubleBits(q.channels[i]), detail::doubleBits(p.channels[i]));
+  EXPECT_FALSE(q.echo.present);
+  // With an echo (issue 11): flags 1, feedback sequence, robot time, operator arrival.
+  p.echo.present = true;
+  p.echo.sequence = 0xfffffffeu;
+  p.echo.robot_time_ns = -5;
+  p.echo.arrival_ns = 1234567890123;
+  const auto e = bytes(p);
+  EXPECT_EQ(hex(e.data(), e.size()),
+            "5052534303010600070000008720f279b78fffff000000000000e03f000000000000f4bf00000000000000400000000000000080d2e81978d63007"
+            "000000000000000e4001000000fefffffffbffffffffffffffcb04fb711f010000d2753594aac090902e5e8e9623b174d0856fc6dd1afc75be6a"
+            "39c32ffa69999a");
+  ASSERT_EQ(decode<kN>(e.data(), e.size(), key(), q), DecodeStatus::kOk);
+  EXPECT_TRUE(q.echo.present);
+  EXPECT_EQ(q.echo.sequence, 0xfffffffeu);
+  EXPECT_EQ(q.echo.robot_time_ns, -5);
+  EXPECT_EQ(q.echo.arrival_ns, 1234567890123);
 }
 
 TEST(Link, KeysAreValidatedAndNoKeyEncodesNothing) {
@@ -137,8 +155,9 @@ TEST(Link, EverySingleBitFlipIsRejected) {
     }
   }
   EXPECT_EQ(rejected, total);
-  // Magic (32 bits), version (8) and count (8) are framing; every other bit is the MAC's.
-  EXPECT_EQ(bad_mac, total - 48);
+  // Magic (32 bits), version (8), type (8: it sets the trailer's length) and
+  // count (8) are framing; every other bit is the MAC's.
+  EXPECT_EQ(bad_mac, total - 56);
 }
 
 TEST(Link, AnotherKeyIsBadMac) {
@@ -174,9 +193,21 @@ TEST(Link, MalformedPacketsNameWhatIsWrong) {
   resign(r);
   EXPECT_EQ(decode<kN>(r.data(), r.size(), key(), q), DecodeStatus::kBadReserved);
   // Another stream's packet (the feedback type), correctly signed.
-  const auto fb = bytes(makePacket(1, 5), key(), PacketType::kRobotFeedback);
-  EXPECT_EQ(decode<kN>(fb.data(), fb.size(), key(), q), DecodeStatus::kWrongType);
-  EXPECT_EQ(decode<kN>(fb.data(), fb.size(), key(), q, PacketType::kRobotFeedback), DecodeStatus::kOk);
+  std::uint8_t fb[kFeedbackPacketBytes];
+  ASSERT_EQ(encodeFeedback(Feedback{}, key(), fb, sizeof fb), sizeof fb);
+  EXPECT_EQ(decode<kN>(fb, sizeof fb, key(), q), DecodeStatus::kWrongType);
+  // The operator layout stamped with the feedback type: the type sets the length.
+  const auto wrong = bytes(makePacket(1, 5), key(), PacketType::kRobotFeedback);
+  EXPECT_EQ(decode<kN>(wrong.data(), wrong.size(), key(), q), DecodeStatus::kTooLong);
+  // A malformed echo, correctly signed: unknown flag bits, or "no echo" with non-zero fields.
+  auto flags = good;
+  flags[kHeaderBytes + 8 * kN] = 2;
+  resign(flags);
+  EXPECT_EQ(decode<kN>(flags.data(), flags.size(), key(), q), DecodeStatus::kBadTrailer);
+  auto residue = good;
+  residue[kHeaderBytes + 8 * kN + 12] = 1;
+  resign(residue);
+  EXPECT_EQ(decode<kN>(residue.data(), residue.size(), key(), q), DecodeStatus::kBadTrailer);
   // A well-formed packet for another channel set.
   Packet<kN + 1> other;
   std::vector<std::uint8_t> o(packetBytes(kN + 1));
@@ -189,7 +220,7 @@ TEST(Link, MalformedPacketsNameWhatIsWrong) {
   EXPECT_EQ(decode<kN>(nb.data(), nb.size(), key(), q), DecodeStatus::kNonFinite);
   // Every status has its own name.
   std::vector<std::string> names;
-  for (int s = 0; s <= static_cast<int>(DecodeStatus::kNonFinite); ++s) names.push_back(toString(static_cast<DecodeStatus>(s)));
+  for (int s = 0; s <= static_cast<int>(DecodeStatus::kBadTrailer); ++s) names.push_back(toString(static_cast<DecodeStatus>(s)));
   std::sort(names.begin(), names.end());
   EXPECT_TRUE(std::adjacent_find(names.begin(), names.end()) == names.end());
   EXPECT_EQ(std::count(names.begin(), names.end(), std::string("?")), 0);

@@ -38,6 +38,7 @@
 #include "prescient/controller/stage_timer.hpp"
 #include "prescient/controller/transition.hpp"
 #include "prescient/ik/icub_nancy01.hpp"
+#include "prescient/link/feedback.hpp"
 #include "prescient/link/playout.hpp"
 #include "prescient/link/receiver.hpp"
 #include "prescient/promp/engine.hpp"
@@ -98,6 +99,11 @@ class Controller {
     double tick_s = 0.01;
     double tau_b_s = 0.75;        // backward delay + video jitter buffer (S7-S10), when configured
     bool estimate_tau_b = false;  // else tau_b = running median of tau_f (tau_b = tau_f,D)
+    // tau_b measured over the feedback channel (link/feedback.hpp): the median
+    // of the echoes' samples; until tau_b_measure.min_samples echoes have been
+    // accepted, tau_b_s (configured) is used. Takes precedence over estimate_tau_b.
+    bool measure_tau_b = false;
+    link::TauBSettings tau_b_measure{};
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
@@ -128,6 +134,7 @@ class Controller {
     double alpha = 0;             // time modulation (S18)
     double tau_f_s = 0;           // of the newest delivered packet
     double tau_b_s = 0;           // in use
+    bool tau_b_measured = false;  // tau_b_s is the feedback channel's measurement
     int packets = 0;              // delivered this tick
     int packets_dropped = 0;      // of those, dropped by the reference guard (implausible)
     int packets_clamped = 0;      // of those, accepted with a posture clamped onto its joint limit
@@ -151,6 +158,9 @@ class Controller {
     if (ik_.init(s.ik, base, q) != ik::Status::kOk) return Status::kIkInitFailed;
     if (receiver_.init(s.receiver) != link::InitStatus::kOk) return Status::kLinkInitFailed;
     delay_ = link::DelayEstimator<101>{};
+    if (!taub_.init(s.tau_b_measure)) return Status::kInvalidArgument;
+    feedback_seq_ = 0;
+    last_feedback_ns_ = INT64_MIN;
     playout_.reset(s.playout);
     rest_ = q;
     if (!guard_.init<kinematics::NancyRobot>(s.guard, ik_.kinematics(), joint_of_)) return Status::kInvalidArgument;
@@ -191,6 +201,26 @@ class Controller {
   link::ReceiveStatus receive(const std::uint8_t* bytes, std::size_t size, std::int64_t now_ns) noexcept {
     return receiver_.receive(bytes, size, now_ns);
   }
+
+  /// The robot -> operator feedback packet for now (robot time, mode, CRC-32
+  /// of the joint commands; link/feedback.hpp), to send after tick(). Returns
+  /// the bytes written (link::kFeedbackPacketBytes) or 0 (capacity, not initialised).
+  std::size_t feedback(std::int64_t now_ns, std::uint8_t* out, std::size_t capacity) noexcept {
+    if (!initialised_) return 0;
+    link::Feedback f;
+    f.sequence = feedback_seq_;
+    f.robot_time_ns = now_ns;
+    f.mode = static_cast<std::uint8_t>(mode_);
+    const JointVector q = ik_.q();
+    f.posture_crc = link::detail::crc32Doubles(q.data(), static_cast<int>(q.size()));
+    const std::size_t n = link::encodeFeedback(f, settings_.receiver.key, out, capacity);
+    if (n == 0) return 0;
+    ++feedback_seq_;
+    last_feedback_ns_ = now_ns;
+    return n;
+  }
+  /// tau_b over the feedback channel (samples, NTP estimate, counters).
+  const link::TauBEstimator<64>& tauBEstimator() const noexcept { return taub_; }
 
   /// The 10 ms tick at robot time `now_ns`.
   [[nodiscard]] Status tick(std::int64_t now_ns, Output& out) noexcept;
@@ -255,6 +285,9 @@ class Controller {
   link::Receiver<kChannels, 64> receiver_;
   ReferenceGuard guard_;
   link::DelayEstimator<101> delay_;
+  link::TauBEstimator<64> taub_;
+  std::uint32_t feedback_seq_ = 0;
+  std::int64_t last_feedback_ns_ = INT64_MIN;  // robot time of the newest feedback sent
   link::PlayoutBuffer<kChannels, 128> playout_;
   enum class Source : std::uint8_t { kHold, kDelayed, kPredicted };
   Source source_ = Source::kHold;
@@ -307,6 +340,9 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   for (int i = 0; i < n; ++i) {
     const PacketT& p = delivered_[i].packet;
     const bool late = i >= n_in_order;
+    // The echo of the feedback stream: a tau_b sample (authentic, fresh, new packet).
+    if (settings_.measure_tau_b)
+      (void)taub_.add(p.echo, p.operator_time_ns, delivered_[i].correction_ns, delivered_[i].arrival_ns, last_feedback_ns_);
     ChannelVector y;
     // Plausibility (issue 13, F4/F5): a dropped packet is as if never received.
     const GuardResult g = guard_.check(p.operator_time_ns, p.channels, y);
@@ -343,7 +379,10 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
     --pending_count_;
   }
   if (!observed && settings_.compensation) engine_.idle();  // the engine's deferred work on a tick without packets
-  const double tau_b = settings_.estimate_tau_b && delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9 : settings_.tau_b_s;
+  const bool measured = settings_.measure_tau_b && taub_.valid();
+  const double tau_b = measured ? static_cast<double>(taub_.estimateNs()) * 1e-9
+                                : (!settings_.measure_tau_b && settings_.estimate_tau_b && delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9
+                                                                                                          : settings_.tau_b_s);
   const bool predicting = settings_.compensation && engine_.mode() == promp::Mode::kPredicting;
   // The prediction before this tick's re-query, at the time it is sampled now.
   ChannelVector predicted_before = predicted_, predicted_rate_before = predicted_rate_;
@@ -437,6 +476,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   out.alpha = engine_.alpha();
   out.tau_f_s = static_cast<double>(tau_f_ns_) * 1e-9;
   out.tau_b_s = tau_b;
+  out.tau_b_measured = measured;
   out.packets = n;
   out.packets_dropped = dropped_now;
   out.packets_clamped = clamped_now;

@@ -5,18 +5,31 @@
 //
 //   offset  size  field
 //   0       4     magic "PRSC"
-//   4       1     version (kPacketVersion = 2)
+//   4       1     version (kPacketVersion = 3)
 //   5       1     packet type (PacketType: 1 operator reference, 2 robot feedback)
 //   6       1     value count N
 //   7       1     reserved, 0 (a packet with a non-zero reserved byte is rejected)
 //   8       4     sequence number (uint32, +1 per packet, wraps)
 //   12      8     sender timestamp [ns] (int64, sender clock)
 //   20      8N    values (IEEE-754 binary64), in the order of the generated tables
-//   20+8N   32    MAC = HMAC-SHA-512-256(key, bytes [0, 20+8N)): libsodium's
+//   20+8N   T     the type's trailer (T = trailerBytes(type)):
+//                 type 1, operator reference (T = 24), the echo of the feedback stream:
+//                   +0  4  echo flags: bit 0 = an echo is present, every other bit 0
+//                   +4  4  sequence number of the echoed feedback packet
+//                   +8  8  its robot timestamp [ns] (robot clock)
+//                   +16 8  operator time at which it arrived [ns] (operator clock)
+//                   (no echo: all 24 bytes 0)
+//                 type 2, robot feedback (N = 0, T = 8):
+//                   +0  1  controller mode (Mode, < kMaxMode)
+//                   +1  3  reserved, 0
+//                   +4  4  digest of the executed posture: CRC-32 (IEEE) of
+//                          the joint commands' binary64 little-endian bytes
+//                 any other type: T = 0
+//   20+8N+T 32    MAC = HMAC-SHA-512-256(key, bytes [0, 20+8N+T)): libsodium's
 //                 crypto_auth, with the 32-byte key provisioned at init()
 //
-// Version 1 (CRC-32, no key) is no longer accepted: CRC is not
-// authentication. The MAC covers the type byte, so a packet of one stream
+// Version 1 (CRC-32, no key) and version 2 (no trailer) are no longer
+// accepted: CRC is not authentication. The MAC covers the type byte, so a packet of one stream
 // cannot be replayed into another. A datagram must be exactly one packet:
 // shorter is kTruncated, longer is kTooLong.
 //
@@ -32,18 +45,26 @@
 
 namespace prescient::link {
 
-inline constexpr std::uint8_t kPacketVersion = 2;
+inline constexpr std::uint8_t kPacketVersion = 3;
 inline constexpr std::size_t kHeaderBytes = 20;
 inline constexpr std::size_t kMacBytes = 32;  // crypto_auth_BYTES (checked in packet.cpp)
 inline constexpr std::size_t kKeyBytes = 32;  // crypto_auth_KEYBYTES (checked in packet.cpp)
 
 enum class PacketType : std::uint8_t {
   kOperatorReference = 1,  // operator -> robot: the reference channels
-  kRobotFeedback = 2,      // robot -> operator (reserved for the feedback stream)
+  kRobotFeedback = 2,      // robot -> operator: robot time, mode, posture digest (feedback.hpp)
 };
 
-constexpr std::size_t packetBytes(int values) noexcept {
-  return kHeaderBytes + 8u * static_cast<std::size_t>(values) + kMacBytes;
+inline constexpr std::size_t kEchoBytes = 24;      // operator reference trailer
+inline constexpr std::size_t kFeedbackBytes = 8;   // robot feedback trailer
+constexpr std::size_t trailerBytes(std::uint8_t type) noexcept {
+  return type == static_cast<std::uint8_t>(PacketType::kOperatorReference)
+             ? kEchoBytes
+             : (type == static_cast<std::uint8_t>(PacketType::kRobotFeedback) ? kFeedbackBytes : 0);
+}
+/// Bytes of a packet of `values` values and type `type` (an operator reference by default).
+constexpr std::size_t packetBytes(int values, PacketType type = PacketType::kOperatorReference) noexcept {
+  return kHeaderBytes + 8u * static_cast<std::size_t>(values) + trailerBytes(static_cast<std::uint8_t>(type)) + kMacBytes;
 }
 
 enum class DecodeStatus {
@@ -57,6 +78,7 @@ enum class DecodeStatus {
   kWrongType,          // authentic, but another stream's packet
   kWrongChannelCount,  // authentic, but N differs from the robot's channel set
   kNonFinite,          // authentic, but a NaN or inf value (never conditioned on)
+  kBadTrailer,         // authentic, but the echo / feedback trailer is malformed (flags, reserved, mode)
 };
 const char* toString(DecodeStatus s) noexcept;
 
@@ -92,11 +114,22 @@ struct Header {
 /// Structural checks only (size, magic, version, exact length); no MAC check.
 [[nodiscard]] DecodeStatus readHeaderUnauthenticated(const std::uint8_t* in, std::size_t size, Header& out) noexcept;
 
+/// The echo an operator packet carries: the newest feedback packet the
+/// operator received (its sequence and robot timestamp) and the operator time
+/// it arrived. The robot measures tau_b from it (feedback.hpp).
+struct Echo {
+  bool present = false;
+  std::uint32_t sequence = 0;
+  std::int64_t robot_time_ns = 0;
+  std::int64_t arrival_ns = 0;  // operator clock
+};
+
 template <int kChannels>
 struct Packet {
   std::uint32_t sequence = 0;
   std::int64_t operator_time_ns = 0;
   double channels[kChannels] = {};
+  Echo echo;
 };
 
 namespace detail {
@@ -107,6 +140,9 @@ std::uint64_t getU64(const std::uint8_t* p) noexcept;
 std::uint64_t doubleBits(double v) noexcept;
 double bitsDouble(std::uint64_t v) noexcept;
 bool isFinite(double v) noexcept;
+/// Writes / reads (strictly) the operator reference trailer.
+void putEcho(std::uint8_t* p, const Echo& e) noexcept;
+[[nodiscard]] bool getEcho(const std::uint8_t* p, Echo& e) noexcept;
 /// crypto_auth over [data, data + size) into mac[kMacBytes]; false if the key is not valid.
 bool mac(const Key& key, const std::uint8_t* data, std::size_t size, std::uint8_t* mac) noexcept;
 /// crypto_auth_verify (constant time); false if the key is not valid or the MAC differs.
@@ -115,11 +151,13 @@ bool verify(const Key& key, const std::uint8_t* data, std::size_t size, const st
 
 /// Writes the packet into `out` (capacity >= packetBytes(kChannels)); returns
 /// bytes written, or 0 if the key is not valid or the capacity too small.
+/// The operator reference layout (values + echo trailer); `type` other than
+/// kOperatorReference only for tests of the type check.
 template <int kChannels>
 std::size_t encode(const Packet<kChannels>& p, const Key& key, std::uint8_t* out, std::size_t capacity,
                    PacketType type = PacketType::kOperatorReference) noexcept {
   static_assert(kChannels > 0 && kChannels < 256, "channel count must fit the header's byte");
-  const std::size_t n = packetBytes(kChannels);
+  const std::size_t n = kHeaderBytes + 8u * kChannels + kEchoBytes + kMacBytes;
   if (out == nullptr || capacity < n || !key.valid()) return 0;
   out[0] = 'P'; out[1] = 'R'; out[2] = 'S'; out[3] = 'C';
   out[4] = kPacketVersion;
@@ -129,6 +167,7 @@ std::size_t encode(const Packet<kChannels>& p, const Key& key, std::uint8_t* out
   detail::putU32(out + 8, p.sequence);
   detail::putU64(out + 12, static_cast<std::uint64_t>(p.operator_time_ns));
   for (int i = 0; i < kChannels; ++i) detail::putU64(out + kHeaderBytes + 8u * static_cast<std::size_t>(i), detail::doubleBits(p.channels[i]));
+  detail::putEcho(out + kHeaderBytes + 8u * kChannels, p.echo);
   if (!detail::mac(key, out, n - kMacBytes, out + n - kMacBytes)) return 0;
   return n;
 }
@@ -139,7 +178,7 @@ template <int kChannels>
   Header h;
   const DecodeStatus hs = readHeaderUnauthenticated(in, size, h);
   if (hs != DecodeStatus::kOk) return hs;
-  const std::size_t n = packetBytes(h.values);  // == size (checked above)
+  const std::size_t n = kHeaderBytes + 8u * h.values + trailerBytes(h.type) + kMacBytes;  // == size (checked above)
   if (!detail::verify(key, in, n - kMacBytes, in + n - kMacBytes)) return DecodeStatus::kBadMac;
   if (h.reserved != 0) return DecodeStatus::kBadReserved;
   if (h.type != static_cast<std::uint8_t>(type)) return DecodeStatus::kWrongType;
@@ -151,6 +190,7 @@ template <int kChannels>
     p.channels[i] = detail::bitsDouble(detail::getU64(in + kHeaderBytes + 8u * static_cast<std::size_t>(i)));
     if (!detail::isFinite(p.channels[i])) return DecodeStatus::kNonFinite;
   }
+  if (!detail::getEcho(in + kHeaderBytes + 8u * kChannels, p.echo)) return DecodeStatus::kBadTrailer;
   out = p;
   return DecodeStatus::kOk;
 }

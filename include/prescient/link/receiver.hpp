@@ -10,7 +10,7 @@
 //   unauthentic   bad_mac: the HMAC-SHA-512-256 tag (crypto_auth) does not
 //                 verify with the provisioned key. Nothing of such a packet
 //                 is looked at further; it never reaches the controller.
-//   authentic but malformed: bad_reserved, wrong_type, wrong_channels, non_finite
+//   authentic but malformed: bad_reserved, wrong_type, wrong_channels, non_finite, bad_trailer (echo)
 //   replay protection (time window, then sequence window):
 //     stale       older than max_age_ns (robot now - operator time), also
 //                 every time difference that would overflow (F2)
@@ -93,14 +93,14 @@ struct ReceiverCounters {
   std::uint64_t received = 0, delivered = 0, late = 0, late_delivered = 0;
   // decode (framing, then authenticity, then contents)
   std::uint64_t truncated = 0, too_long = 0, bad_magic = 0, wrong_version = 0, bad_mac = 0;
-  std::uint64_t bad_reserved = 0, wrong_type = 0, wrong_channels = 0, non_finite = 0;
+  std::uint64_t bad_reserved = 0, wrong_type = 0, wrong_channels = 0, non_finite = 0, bad_trailer = 0;
   // authentic, rejected
   std::uint64_t stale = 0, duplicate = 0, replayed = 0, future = 0, outlier = 0, overflow = 0, late_overflow = 0;
   std::uint64_t not_initialised = 0;
   // events (not drops)
   std::uint64_t suspects = 0, vindicated = 0, resyncs = 0, sequence_restarts = 0;
   std::uint64_t undecodable() const noexcept {
-    return truncated + too_long + bad_magic + wrong_version + bad_mac + bad_reserved + wrong_type + wrong_channels + non_finite;
+    return truncated + too_long + bad_magic + wrong_version + bad_mac + bad_reserved + wrong_type + wrong_channels + non_finite + bad_trailer;
   }
   /// Every datagram that will never be delivered (by drain() or drainLate()).
   std::uint64_t dropped() const noexcept {
@@ -196,6 +196,7 @@ class Receiver {
       case DecodeStatus::kWrongType: ++counters_.wrong_type; return ReceiveStatus::kUndecodable;
       case DecodeStatus::kWrongChannelCount: ++counters_.wrong_channels; return ReceiveStatus::kUndecodable;
       case DecodeStatus::kNonFinite: ++counters_.non_finite; return ReceiveStatus::kUndecodable;
+      case DecodeStatus::kBadTrailer: ++counters_.bad_trailer; return ReceiveStatus::kUndecodable;
     }
     expireSuspects(now_ns);
     const std::int64_t raw_t = p.operator_time_ns;
