@@ -53,6 +53,7 @@ struct Run {
   std::vector<double> tau_b_s;       // per tick: the tau_b in use (compensated run)
   std::vector<char> tau_b_measured;  // per tick: it is the feedback channel's measurement
   link::TauBCounters tau_b_counters;
+  double first_echo_time = -1;       // robot time the first echo was accepted (>= tau_f + tau_b)
   double tau_b_ntp_s = 0;            // the NTP-style estimate at the end (RTT / 2)
 };
 
@@ -144,6 +145,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
       const double tau = std::max(0.0, dm.trueTauB() + dm.tau_b_link_std * rng_b.normal());
       if (!(rng_b.uniform() < dm.loss)) back.emplace(now + tau, fb);
     }
+    if (run.first_echo_time < 0 && ctl->tauBEstimator().counters().accepted > 0) run.first_echo_time = now;
     if (compensation) {
       run.tau_b_s.push_back(out.tau_b_s);
       run.tau_b_measured.push_back(out.tau_b_measured);
@@ -243,8 +245,9 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     r.info = info;
     for (std::size_t j = 0; j < comp.tau_b_s.size(); ++j) {
       if (comp.tau_b_measured[j] && r.tau_b_measured_from < 0) r.tau_b_measured_from = static_cast<double>(j) * kTick;
-      if (static_cast<double>(j) * kTick >= 2.0) r.tau_b_max_err_after_2s = std::max(r.tau_b_max_err_after_2s, std::abs(comp.tau_b_s[j] - o.delay.trueTauB()));
+      if (comp.first_echo_time >= 0 && static_cast<double>(j) * kTick >= comp.first_echo_time + 2.0) r.tau_b_max_err_after_2s = std::max(r.tau_b_max_err_after_2s, std::abs(comp.tau_b_s[j] - o.delay.trueTauB()));
     }
+    r.first_echo = comp.first_echo_time;
     r.tau_b_final = comp.tau_b_s.empty() ? 0 : comp.tau_b_s.back();
     r.tau_b_ntp = comp.tau_b_ntp_s;
     r.echoes_accepted = comp.tau_b_counters.accepted;
@@ -646,12 +649,13 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
                 reports.size(), dm.tau_f * 1000, dm.sigma() * 1000, dm.tau_b * 1000);
   o << line;
   if (dm.tau_b_link >= 0 || dm.measure_tau_b) {
-    double first = 0, err = 0, fin_lo = 1e9, fin_hi = -1e9, ntp_lo = 1e9, ntp_hi = -1e9;
+    double first = 0, first_echo = 0, err = 0, fin_lo = 1e9, fin_hi = -1e9, ntp_lo = 1e9, ntp_hi = -1e9;
     std::uint64_t acc = 0, drop = 0;
     int never = 0;
     for (const auto& r : reports) {
       if (r.tau_b_measured_from < 0) ++never;
       first = std::max(first, r.tau_b_measured_from);
+      first_echo = std::max(first_echo, r.first_echo);
       err = std::max(err, r.tau_b_max_err_after_2s);
       fin_lo = std::min(fin_lo, r.tau_b_final);
       fin_hi = std::max(fin_hi, r.tau_b_final);
@@ -662,11 +666,11 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
     }
     std::snprintf(line, sizeof line,
                   "tau_b: true return delay %.0f ms (std %.0f ms), robot configured %.0f ms, %s; in use at the end %.1f-%.1f ms, "
-                  "max |tau_b in use - true| from 2 s on %.1f ms, measurement in use from %.2f s at the latest (%d motions never); "
+                  "max |tau_b in use - true| from 2 s after the first echo on %.1f ms (first echo at %.2f s at the latest), measurement in use from %.2f s at the latest (%d motions never); "
                   "NTP-style RTT/2 %.1f-%.1f ms; echoes accepted %llu, dropped %llu\n",
                   dm.trueTauB() * 1000, dm.tau_b_link_std * 1000, dm.tau_b * 1000,
                   dm.measure_tau_b ? "measured over the feedback channel" : (dm.estimate_tau_b ? "median of tau_f" : "configured"),
-                  fin_lo * 1000, fin_hi * 1000, err * 1000, first, never, ntp_lo * 1000, ntp_hi * 1000,
+                  fin_lo * 1000, fin_hi * 1000, err * 1000, first_echo, first, never, ntp_lo * 1000, ntp_hi * 1000,
                   static_cast<unsigned long long>(acc), static_cast<unsigned long long>(drop));
     o << line;
   }

@@ -110,9 +110,12 @@ struct MotionReport {
   double settled_time = -1;
   double settled_hand_rms_comp = 0, settled_hand_rms_nocomp = 0;
   // tau_b in use in the compensated run (measure_tau_b: over the feedback
-  // channel): the first robot time it was the measurement (-1: never), its
-  // largest |error| against the true mean (DelayModel::trueTauB) from 2 s on
-  // (whatever is in use then), the value at the end, the NTP-style RTT / 2.
+  // channel): the first robot time it was the measurement (-1: never), the
+  // robot time the first echo arrived (no earlier than tau_f + tau_b: nothing
+  // can be measured before), the largest |error| of the tau_b in use against
+  // the true mean (DelayModel::trueTauB) from 2 s after the first echo on, the
+  // value at the end, the NTP-style RTT / 2.
+  double first_echo = -1;
   double tau_b_measured_from = -1, tau_b_max_err_after_2s = 0, tau_b_final = 0, tau_b_ntp = 0;
   std::uint64_t echoes_accepted = 0, echoes_dropped = 0;
 };

@@ -220,7 +220,7 @@ class Controller {
     return n;
   }
   /// tau_b over the feedback channel (samples, NTP estimate, counters).
-  const link::TauBEstimator<64>& tauBEstimator() const noexcept { return taub_; }
+  const link::TauBEstimator<128>& tauBEstimator() const noexcept { return taub_; }
 
   /// The 10 ms tick at robot time `now_ns`.
   [[nodiscard]] Status tick(std::int64_t now_ns, Output& out) noexcept;
@@ -285,7 +285,7 @@ class Controller {
   link::Receiver<kChannels, 64> receiver_;
   ReferenceGuard guard_;
   link::DelayEstimator<101> delay_;
-  link::TauBEstimator<64> taub_;
+  link::TauBEstimator<128> taub_;
   std::uint32_t feedback_seq_ = 0;
   std::int64_t last_feedback_ns_ = INT64_MIN;  // robot time of the newest feedback sent
   link::PlayoutBuffer<kChannels, 128> playout_;

@@ -118,7 +118,10 @@ class FeedbackReceiver {
 // Robot side: tau_b from the echoes.
 
 struct TauBSettings {
-  int min_samples = 25;                           // echoes before the estimate is used (0.5 s at 50 Hz)
+  // Echoes before the estimate is used (0.1 s at 50 Hz): the estimate starts
+  // early (a wrong tau_b in the first motion costs more than a noisy one) and
+  // sharpens as the window fills (128 echoes: 2.6 s at 50 Hz).
+  int min_samples = 5;
   std::int64_t max_delay_ns = 4'000'000'000;      // a sample or round trip above this is stale
   std::int64_t future_tolerance_ns = 50'000'000;  // clock-sync tolerance (a sample below -this is "future")
   std::int64_t outlier_min_ns = 50'000'000;       // least outlier distance from the median
@@ -135,7 +138,7 @@ struct TauBCounters {
 enum class EchoStatus { kAccepted = 0, kNone, kRepeated, kOld, kWrap, kFuture, kStale, kOutlier };
 const char* toString(EchoStatus s) noexcept;
 
-template <int kWindow = 64>
+template <int kWindow = 128>
 class TauBEstimator {
  public:
   static_assert(kWindow >= 3, "window");
