@@ -133,3 +133,43 @@ TEST(Replay, NotSeenInTrainingObstaclesAndGoalsStillGain) {
 }
 
 }  // namespace
+
+// Issue 11, part 2: the robot measures tau_b over the feedback channel. With a
+// true return delay below and above tau_f,D (400 / 1100 ms, 20 ms jitter;
+// tau_f,D 750 ms, sigma 100 ms) and the robot configured with 750 ms, the tau_b
+// in use is within 10 ms of the true mean from 2 s after the first echo on,
+// and the hand ratios stay within 2 % of those with the true tau_b configured
+// (a short check on 4 motions; the full dataset is in the README).
+TEST(Replay, MeasuredTauBTracksTheTrueReturnDelay) {
+  auto all = tests("multiple_tasks");
+  ASSERT_GE(all.size(), 30u);
+  const std::vector<std::pair<DemoInfo, Demonstration>> t = {all[0], all[9], all[18], all[27]};
+  for (const double true_tau_b : {0.400, 1.100}) {
+    ReplayOptions truth, measured;
+    truth.progress = measured.progress = false;
+    truth.delay.tau_b = true_tau_b;
+    measured.delay.tau_b = 0.750;
+    measured.delay.measure_tau_b = true;
+    for (ReplayOptions* o : {&truth, &measured}) {
+      o->delay.tau_b_link = true_tau_b;
+      o->delay.tau_b_link_std = 0.020;
+    }
+    ReplayStats s1, s2;
+    const auto a = replay(mt::kSet, mt::kTaskNames, t, truth, s1, nullptr);
+    const auto b = replay(mt::kSet, mt::kTaskNames, t, measured, s2, nullptr);
+    for (const auto& r : b) {
+      EXPECT_GE(r.first_echo, 0.75 + true_tau_b - 0.3) << r.info.file;  // nothing comes back before tau_f + tau_b
+      EXPECT_GE(r.tau_b_measured_from, 0) << r.info.file;
+      EXPECT_LE(r.tau_b_max_err_after_2s, 0.010) << r.info.file << " true tau_b " << true_tau_b;
+      EXPECT_NEAR(r.tau_b_final, true_tau_b, 0.010) << r.info.file;
+      EXPECT_GT(r.echoes_accepted, 100u);
+      EXPECT_LE(r.echoes_dropped, 3u);  // outliers of the 20 ms jitter at most
+      // NTP-style RTT/2 assumes symmetry: it is halfway between tau_f,D and tau_b, not tau_b.
+      EXPECT_NEAR(r.tau_b_ntp, 0.5 * (0.75 + true_tau_b), 0.05) << r.info.file;
+    }
+    const Eigen::Vector3d ra = handRatio(a), rb = handRatio(b);
+    std::printf("[replay] true tau_b %.0f ms: hand ratio configured-true %.4f %.4f %.4f, measured %.4f %.4f %.4f\n", true_tau_b * 1e3,
+                ra.x(), ra.y(), ra.z(), rb.x(), rb.y(), rb.z());
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(rb[c] / ra[c], 1.0, 0.02) << "coordinate " << c << " true tau_b " << true_tau_b;
+  }
+}
