@@ -57,6 +57,8 @@ struct SessionRun {
   std::string recognised;
   int fallbacks = 0, held = 0;
   double min_distance = 1e9;
+  double tau_b_final = 0, tau_b_ntp = 0;  // the robot's tau_b in use at the end, its NTP-style RTT/2 (issue 11)
+  std::uint64_t echoes_accepted = 0, echoes_dropped = 0;
   double fallback_time = -1;
   // operator
   std::uint64_t sent = 0;

@@ -1,5 +1,6 @@
 // `prescient-hil udp --dataset multiple_tasks --motion <index|name|file> --tau-f 750ms --tau-b 750ms
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b] [--duration s]
+//    [--tau-b-link MEAN[,STD]] [--measure-tau-b]  (the relay delays the robot's feedback by the true return delay)
 //    [--baseline replay|udp] [--no-rt] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
 // The real link over UDP (see udp/udp.hpp): operator, delay relay and robot as
 // three processes on loopback; prints the Table S2-style report of the
@@ -58,6 +59,13 @@ int runUdp(const std::vector<std::string>& args) {
       o.delay.seed = std::strtoull(v.c_str(), &end, 10);
       if (end == v.c_str() || *end != '\0') throw codegen::CodegenError("--seed: not an integer: '" + v + "'");
     } else if (a == "--estimate-tau-b") o.delay.estimate_tau_b = true;
+    else if (a == "--measure-tau-b") o.delay.measure_tau_b = true;
+    else if (a == "--tau-b-link") {
+      const std::string& v = value();
+      const std::size_t comma = v.find(',');
+      o.delay.tau_b_link = parseSeconds(a, v.substr(0, comma));
+      o.delay.tau_b_link_std = comma == std::string::npos ? 0.0 : parseSeconds(a, v.substr(comma + 1));
+    }
     else if (a == "--duration") o.duration = parseSeconds(a, value());
     else if (a == "--baseline") {
       const std::string& v = value();

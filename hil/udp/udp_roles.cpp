@@ -89,43 +89,74 @@ int operatorMain(const std::vector<std::string>& args) {
   const Demonstration demo = trimmed(readDemo(a.str("--motion-file")), a.num("--duration", -1));
   // The replay's packets: same times (same accumulation), same contents.
   const std::vector<double> times = packetTimes(demo);
-  std::vector<std::array<std::uint8_t, kPacket>> bytes(times.size());
+  // The packets are made when sent: they echo the newest feedback packet
+  // that reached the operator (issue 11), so they are encoded in the loop.
+  std::vector<link::Packet<kChannels>> packets(times.size());
   std::vector<std::int64_t> stamp(times.size());
   const link::Key key = link::insecureTestKey();
   for (std::size_t k = 0; k < times.size(); ++k) {
-    link::Packet<kChannels> p;
+    link::Packet<kChannels>& p = packets[k];
     p.sequence = static_cast<std::uint32_t>(k);
     p.operator_time_ns = static_cast<std::int64_t>(std::llround(times[k] * 1e9));
     const ChannelVector y = operatorReferenceAt(demo, times[k]);
     for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
-    if (link::encode(p, key, bytes[k].data(), bytes[k].size()) != kPacket) throw Error("udp-operator: encode failed");
     stamp[k] = p.operator_time_ns;
   }
+  link::FeedbackReceiver feedback;
+  {
+    link::FeedbackReceiverSettings fs;
+    fs.key = key;
+    if (feedback.init(fs) != link::InitStatus::kOk) throw Error("udp-operator: feedback receiver init failed");
+  }
+  const bool stamps = enableArrivalStamps(fd);
+  std::array<std::uint8_t, kPacket> bytes{};
+  std::array<std::uint8_t, 512> in{};
   std::vector<double> late_us(times.size(), 0.0);
   checkBeforeEpoch("udp-operator", epoch);
   std::uint64_t sent = 0, send_failed = 0;
   for (std::size_t k = 0; k < times.size(); ++k) {
     const std::int64_t due = epoch + stamp[k];
     sleepUntil(due);
-    late_us[k] = static_cast<double>(monoNs() - due) * 1e-3;
-    if (sendTo(fd, relay, bytes[k].data(), bytes[k].size())) ++sent;
+    const std::int64_t wake = monoNs();
+    late_us[k] = static_cast<double>(wake - due) * 1e-3;
+    const std::int64_t offset = realtimeOffsetNs();
+    for (;;) {  // the feedback that arrived since the last packet, with its kernel arrival time
+      std::int64_t arrival = 0;
+      bool truncated = false;
+      const long got = receiveOne(fd, in.data(), in.size(), offset, wake, arrival, truncated);
+      if (got < 0) break;
+      (void)feedback.receive(in.data(), truncated ? in.size() : static_cast<std::size_t>(got), arrival - epoch);
+    }
+    packets[k].echo = feedback.echo();
+    if (link::encode(packets[k], key, bytes.data(), bytes.size()) != kPacket) throw Error("udp-operator: encode failed");
+    if (sendTo(fd, relay, bytes.data(), bytes.size())) ++sent;
     else ++send_failed;
     maybeCrash(crash_at, epoch);
   }
+  const link::FeedbackCounters& fc = feedback.counters();
   std::vector<std::pair<std::string, std::string>> kv = {{"sent", fmt(static_cast<std::uint64_t>(sent))},
-                                                         {"send_failed", fmt(static_cast<std::uint64_t>(send_failed))}};
+                                                         {"send_failed", fmt(static_cast<std::uint64_t>(send_failed))},
+                                                         {"feedback_received", fmt(static_cast<std::uint64_t>(fc.received))},
+                                                         {"feedback_accepted", fmt(static_cast<std::uint64_t>(fc.accepted))},
+                                                         {"feedback_dropped", fmt(static_cast<std::uint64_t>(fc.dropped()))},
+                                                         {"kernel_stamps", stamps ? "1" : "0"}};
   append(kv, spreadKv("send_late_us", late_us));
   writeKeyValues(a.str("--stats"), kv);
   return 0;
 }
 
 // ---------------------------------------------------------------------------
-// udp-relay --fd 3 --to-port P --epoch-ns E --until-ns U --tau-f s --jitter s --loss p --duplicate p
+// udp-relay --fd 3 --to-port P --back-port O --epoch-ns E --until-ns U --tau-f s --jitter s --loss p --duplicate p
+//           --tau-b-link s [--tau-b-link-std s]
 //           --rng-seed n --stats S [--crash-at s]
 int relayMain(const std::vector<std::string>& args) {
   const Args a("udp-relay", args);
   const int fd = static_cast<int>(a.i64("--fd"));
   const sockaddr_in robot = loopback(static_cast<int>(a.i64("--to-port")));
+  // The return path (issue 11): robot feedback (type 2) goes to the operator
+  // after its own delay, N(tau_b_link, std) clipped at 0, from its own RNG stream.
+  const sockaddr_in operator_addr = loopback(static_cast<int>(a.i64("--back-port")));
+  const double tau_b_link = a.num("--tau-b-link"), tau_b_link_std = a.num("--tau-b-link-std", 0);
   const std::int64_t epoch = a.i64("--epoch-ns");
   const std::int64_t until = epoch + a.i64("--until-ns");
   DelayModel dm;
@@ -135,6 +166,7 @@ int relayMain(const std::vector<std::string>& args) {
   dm.duplicate = a.num("--duplicate");
   const double crash_at = a.num("--crash-at", -1);
   tools::Rng rng{a.u64("--rng-seed")};
+  tools::Rng rng_b{a.u64("--rng-seed") ^ 0x9e3779b97f4a7c15ull};  // as the replay's feedback stream
   tightTimers();
   const bool stamps = enableArrivalStamps(fd);
 
@@ -145,6 +177,7 @@ int relayMain(const std::vector<std::string>& args) {
   struct Slot {
     std::int64_t due = 0;
     std::size_t size = 0;
+    bool back = false;  // feedback: to the operator
     std::array<std::uint8_t, kMaxDatagram> bytes{};
   };
   std::vector<Slot> slots(kSlots);
@@ -152,9 +185,10 @@ int relayMain(const std::vector<std::string>& args) {
   int queued = 0, free_count = kSlots;
   for (int i = 0; i < kSlots; ++i) free_slots[static_cast<std::size_t>(i)] = kSlots - 1 - i;
   std::uint64_t received = 0, undecodable = 0, lost = 0, duplicated = 0, forwarded = 0, overflow = 0, missing = 0, send_failed = 0;
+  std::uint64_t feedback_forwarded = 0;
   std::vector<double> forward_late_us;
   forward_late_us.reserve(1 << 16);
-  auto enqueue = [&](std::int64_t due, const std::uint8_t* b, std::size_t n) {
+  auto enqueue = [&](std::int64_t due, const std::uint8_t* b, std::size_t n, bool back = false) {
     if (free_count == 0) {
       ++overflow;
       return;
@@ -162,6 +196,7 @@ int relayMain(const std::vector<std::string>& args) {
     const int s = free_slots[static_cast<std::size_t>(--free_count)];
     slots[static_cast<std::size_t>(s)].due = due;
     slots[static_cast<std::size_t>(s)].size = n;
+    slots[static_cast<std::size_t>(s)].back = back;
     std::memcpy(slots[static_cast<std::size_t>(s)].bytes.data(), b, n);
     int i = queued;
     while (i > 0 && slots[static_cast<std::size_t>(order[static_cast<std::size_t>(i - 1)])].due > due) {
@@ -202,6 +237,15 @@ int relayMain(const std::vector<std::string>& args) {
           enqueue(arrival + static_cast<std::int64_t>(dm.tau_f * 1e9), buf.data(), std::min(size, buf.size()));
           continue;
         }
+        if (pk.type == static_cast<std::uint8_t>(link::PacketType::kRobotFeedback)) {
+          const double tau = std::max(0.0, tau_b_link + tau_b_link_std * rng_b.normal());
+          if (rng_b.uniform() < dm.loss) {
+            ++lost;
+            continue;
+          }
+          enqueue(arrival + static_cast<std::int64_t>(std::llround(tau * 1e9)), buf.data(), size, true);
+          continue;
+        }
         DatagramFate fate;
         if (pk.sequence >= next_seq) {
           // Packets the relay never saw still consume their draws (stream kept aligned by sequence).
@@ -230,7 +274,7 @@ int relayMain(const std::vector<std::string>& args) {
     while (queued > 0 && slots[static_cast<std::size_t>(order[0])].due <= now) {
       const int s = order[0];
       const Slot& slot = slots[static_cast<std::size_t>(s)];
-      if (sendTo(fd, robot, slot.bytes.data(), slot.size)) ++forwarded;
+      if (sendTo(fd, slot.back ? operator_addr : robot, slot.bytes.data(), slot.size)) ++(slot.back ? feedback_forwarded : forwarded);
       else ++send_failed;
       if (forward_late_us.size() < forward_late_us.capacity()) forward_late_us.push_back(static_cast<double>(now - slot.due) * 1e-3);
       for (int i = 1; i < queued; ++i) order[static_cast<std::size_t>(i - 1)] = order[static_cast<std::size_t>(i)];
@@ -245,6 +289,7 @@ int relayMain(const std::vector<std::string>& args) {
       {"lost", fmt(static_cast<std::uint64_t>(lost))},           {"duplicated", fmt(static_cast<std::uint64_t>(duplicated))},
       {"forwarded", fmt(static_cast<std::uint64_t>(forwarded))}, {"overflow", fmt(static_cast<std::uint64_t>(overflow))},
       {"missing", fmt(static_cast<std::uint64_t>(missing))},     {"send_failed", fmt(static_cast<std::uint64_t>(send_failed))},
+      {"feedback_forwarded", fmt(static_cast<std::uint64_t>(feedback_forwarded))},
       {"still_queued", fmt(queued)},                             {"kernel_stamps", stamps ? "1" : "0"}};
   append(kv, spreadKv("forward_late_us", forward_late_us));
   writeKeyValues(a.str("--stats"), kv);
@@ -252,7 +297,7 @@ int relayMain(const std::vector<std::string>& args) {
 }
 
 // ---------------------------------------------------------------------------
-// udp-robot --fd 3 --epoch-ns E --ticks K --tau-f s --jitter s --tau-b s --estimate-tau-b 0|1
+// udp-robot --fd 3 --epoch-ns E --ticks K --tau-f s --jitter s --tau-b s --estimate-tau-b 0|1 --relay-port P [--measure-tau-b 0|1]
 //           --compensation 0|1 --realtime 0|1 --out PREFIX [--crash-at s]
 // Writes PREFIX.csv (per tick: nominal index, actual time, lateness, work,
 // controller total, reference and executed channels) and PREFIX.txt (counters).
@@ -269,6 +314,8 @@ int robotMain(const std::vector<std::string>& args) {
   dm.jitter = a.num("--jitter");
   dm.tau_b = a.num("--tau-b");
   dm.estimate_tau_b = a.i64("--estimate-tau-b") != 0;
+  dm.measure_tau_b = a.has("--measure-tau-b") && a.i64("--measure-tau-b") != 0;
+  const sockaddr_in relay = loopback(static_cast<int>(a.i64("--relay-port")));
   const bool compensation = a.i64("--compensation") != 0;
   const bool realtime = a.i64("--realtime") != 0;
   const std::string out_prefix = a.str("--out");
@@ -288,6 +335,9 @@ int robotMain(const std::vector<std::string>& args) {
   std::vector<std::int64_t> actual_ns(n, 0), late_ns(n, 0), work_ns(n, 0);
   std::vector<double> ctl_us(n, 0.0);
   std::array<std::uint8_t, 2048> buf{};
+  std::array<std::uint8_t, link::kFeedbackPacketBytes> fb{};
+  std::vector<double> tau_b_s(n, 0.0);
+  std::uint64_t feedback_sent = 0;
   C::Output out;
   std::string scheduling = "SCHED_OTHER";
   if (realtime) {
@@ -324,7 +374,10 @@ int robotMain(const std::vector<std::string>& args) {
       (void)ctl->receive(buf.data(), static_cast<std::size_t>(got), arrival - epoch);
     }
     (void)ctl->tick(wake - epoch, out);
+    // The feedback stream (issue 11): robot time, mode, posture digest, via the relay.
+    if (ctl->feedback(wake - epoch, fb.data(), fb.size()) == fb.size() && sendTo(fd, relay, fb.data(), fb.size())) ++feedback_sent;
     const std::size_t i = static_cast<std::size_t>(j);
+    tau_b_s[i] = out.tau_b_s;
     reference[i] = out.reference;
     executed[i] = controller::channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of);
     if (out.ik_status != ik::Status::kOk) ++held;
@@ -386,7 +439,12 @@ int robotMain(const std::vector<std::string>& args) {
       {"held", fmt(held)},
       {"min_distance", fmt(min_distance)},
       {"scheduling", scheduling},
-      {"startup_slack_s", fmt(slack)}};
+      {"startup_slack_s", fmt(slack)},
+      {"feedback_sent", fmt(static_cast<std::uint64_t>(feedback_sent))},
+      {"tau_b_final", fmt(tau_b_s.back())},
+      {"tau_b_ntp", fmt(static_cast<double>(ctl->tauBEstimator().ntpEstimateNs()) * 1e-9)},
+      {"echoes_accepted", fmt(static_cast<std::uint64_t>(ctl->tauBEstimator().counters().accepted))},
+      {"echoes_dropped", fmt(static_cast<std::uint64_t>(ctl->tauBEstimator().counters().dropped()))}};
   append(kv, spreadKv("work_us", work_us));
   append(kv, spreadKv("tick_us", ctl_us));
   append(kv, spreadKv("wake_late_us", late_us));

@@ -235,6 +235,10 @@ SessionRun readRun(const std::string& prefix) {
   r.dropped = u(kvNum(rk, "dropped", rf));
   r.late = u(kvNum(rk, "late", rf));
   r.duplicate = u(kvNum(rk, "duplicate", rf));
+  r.tau_b_final = kvNum(rk, "tau_b_final", rf);
+  r.tau_b_ntp = kvNum(rk, "tau_b_ntp", rf);
+  r.echoes_accepted = u(kvNum(rk, "echoes_accepted", rf));
+  r.echoes_dropped = u(kvNum(rk, "echoes_dropped", rf));
   r.late_starts = u(kvNum(rk, "late_starts", rf));
   r.overruns = u(kvNum(rk, "overruns", rf));
   r.deadline_misses = u(kvNum(rk, "deadline_misses", rf));
@@ -277,9 +281,11 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
   };
   std::vector<std::string> robot_args = {"--fd", "3", "--epoch-ns", fmt(epoch), "--ticks", fmt(ticks), "--tau-f", fmt(dm.tau_f),
                                          "--jitter", fmt(dm.jitter), "--tau-b", fmt(dm.tau_b), "--estimate-tau-b",
-                                         dm.estimate_tau_b ? "1" : "0", "--compensation", compensation ? "1" : "0", "--realtime",
+                                         dm.estimate_tau_b ? "1" : "0", "--measure-tau-b", dm.measure_tau_b ? "1" : "0", "--relay-port",
+                                         fmt(relay_port), "--compensation", compensation ? "1" : "0", "--realtime",
                                          o.realtime ? "1" : "0", "--out", prefix + "-robot"};
-  std::vector<std::string> relay_args = {"--fd", "3", "--to-port", fmt(robot_port), "--epoch-ns", fmt(epoch), "--until-ns", fmt(until),
+  std::vector<std::string> relay_args = {"--fd", "3", "--to-port", fmt(robot_port), "--back-port", fmt(operator_port),
+                                         "--tau-b-link", fmt(dm.trueTauB()), "--tau-b-link-std", fmt(dm.tau_b_link_std), "--epoch-ns", fmt(epoch), "--until-ns", fmt(until),
                                          "--tau-f", fmt(dm.tau_f), "--jitter", fmt(dm.jitter), "--loss", fmt(dm.loss), "--duplicate",
                                          fmt(dm.duplicate), "--rng-seed", std::to_string(motionSeed(dm, demo.name)), "--stats",
                                          prefix + "-relay.txt"};
@@ -411,7 +417,7 @@ SessionResult runSession(const SessionOptions& o) {
     r.replay_late = stats.late;
   }
   r.comp = runOne(o, demo, motion_file, true);
-  const double tau_b = o.delay.tau_b;
+  const double tau_b = o.delay.trueTauB();  // what the operator sees: the true return delay
   r.udp.info = chosen.first;
   r.udp.rms_comp = rmsSeen(demo, r.comp.reference, tau_b);
   r.udp.rms_exec_comp = rmsSeen(demo, r.comp.executed, tau_b);
@@ -420,6 +426,10 @@ SessionResult runSession(const SessionOptions& o) {
   r.udp.held_ticks = r.comp.held;
   r.udp.min_distance = r.comp.min_distance;
   r.udp.fallback_time = r.comp.fallback_time;
+  r.udp.tau_b_final = r.comp.tau_b_final;
+  r.udp.tau_b_ntp = r.comp.tau_b_ntp;
+  r.udp.echoes_accepted = r.comp.echoes_accepted;
+  r.udp.echoes_dropped = r.comp.echoes_dropped;
   if (o.udp_baseline) {
     r.none = runOne(o, demo, motion_file, false);
     r.udp.rms_nocomp = rmsSeen(demo, r.none.reference, tau_b);
