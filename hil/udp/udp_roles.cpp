@@ -185,7 +185,7 @@ int relayMain(const std::vector<std::string>& args) {
   int queued = 0, free_count = kSlots;
   for (int i = 0; i < kSlots; ++i) free_slots[static_cast<std::size_t>(i)] = kSlots - 1 - i;
   std::uint64_t received = 0, undecodable = 0, lost = 0, duplicated = 0, forwarded = 0, overflow = 0, missing = 0, send_failed = 0;
-  std::uint64_t feedback_forwarded = 0;
+  std::uint64_t feedback_forwarded = 0, feedback_received = 0, feedback_lost = 0;
   std::vector<double> forward_late_us;
   forward_late_us.reserve(1 << 16);
   auto enqueue = [&](std::int64_t due, const std::uint8_t* b, std::size_t n, bool back = false) {
@@ -238,9 +238,11 @@ int relayMain(const std::vector<std::string>& args) {
           continue;
         }
         if (pk.type == static_cast<std::uint8_t>(link::PacketType::kRobotFeedback)) {
+          --received;  // "received" counts the operator's packets; the return path has its own counters
+          ++feedback_received;
           const double tau = std::max(0.0, tau_b_link + tau_b_link_std * rng_b.normal());
           if (rng_b.uniform() < dm.loss) {
-            ++lost;
+            ++feedback_lost;
             continue;
           }
           enqueue(arrival + static_cast<std::int64_t>(std::llround(tau * 1e9)), buf.data(), size, true);
@@ -289,6 +291,8 @@ int relayMain(const std::vector<std::string>& args) {
       {"lost", fmt(static_cast<std::uint64_t>(lost))},           {"duplicated", fmt(static_cast<std::uint64_t>(duplicated))},
       {"forwarded", fmt(static_cast<std::uint64_t>(forwarded))}, {"overflow", fmt(static_cast<std::uint64_t>(overflow))},
       {"missing", fmt(static_cast<std::uint64_t>(missing))},     {"send_failed", fmt(static_cast<std::uint64_t>(send_failed))},
+      {"feedback_received", fmt(static_cast<std::uint64_t>(feedback_received))},
+      {"feedback_lost", fmt(static_cast<std::uint64_t>(feedback_lost))},
       {"feedback_forwarded", fmt(static_cast<std::uint64_t>(feedback_forwarded))},
       {"still_queued", fmt(queued)},                             {"kernel_stamps", stamps ? "1" : "0"}};
   append(kv, spreadKv("forward_late_us", forward_late_us));
