@@ -7,12 +7,19 @@ project(prescient VERSION 0.1.0 LANGUAGES C CXX)
 #                         cross-compiling the runtime for the robot.
 #   PRESCIENT_TESTS       unit tests (GoogleTest).
 #   PRESCIENT_BENCHMARKS  Google Benchmark programs (never run by ctest).
+#   PRESCIENT_SANITIZE    AddressSanitizer + UndefinedBehaviorSanitizer on
+#                         everything (-fno-sanitize-recover: UB aborts).
+#   PRESCIENT_FUZZ        the fuzz targets of tests/fuzz as libFuzzer binaries
+#                         (clang only; implies the sanitizers). Without it the
+#                         same targets build with a main that replays files.
 #   PRESCIENT_SHARED_DIR  the shared data folder (robots, demos, QP set); tests
 #                         that need it skip themselves when it is absent.
 # ---------------------------------------------------------------------------
 option(PRESCIENT_HOST_TOOLS "Build host tools (codegen, hil)" ON)
 option(PRESCIENT_TESTS "Build unit tests" ON)
 option(PRESCIENT_BENCHMARKS "Build benchmarks" ON)
+option(PRESCIENT_SANITIZE "Build with ASan + UBSan" OFF)
+option(PRESCIENT_FUZZ "Build the fuzz targets with libFuzzer (clang)" OFF)
 get_filename_component(_prescient_default_shared "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 set(PRESCIENT_SHARED_DIR "${_prescient_default_shared}" CACHE PATH "Path to the shared data folder")
 # Developer convenience: leave modules out of a build (e.g. "qp;promp") while
@@ -30,6 +37,22 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Sanitizers: every target of the build, the runtime included.
+if(PRESCIENT_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "PRESCIENT_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14")
+endif()
+if(PRESCIENT_SANITIZE OR PRESCIENT_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # Not part of gcc's -fsanitize=undefined (it is of clang's): double -> int overflow.
+    add_compile_options(-fsanitize=float-cast-overflow)
+  endif()
+endif()
+if(PRESCIENT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage for libFuzzer in every library
+endif()
 
 # Flags every runtime translation unit gets: firmware rules.
 set(PRESCIENT_RUNTIME_FLAGS -fno-exceptions -fno-rtti -Wall -Wextra -Werror -fstack-usage)

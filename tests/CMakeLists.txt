@@ -37,3 +37,8 @@ foreach(module kinematics codegen collision qp ik promp blend link controller hi
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# Fuzz targets and their corpus regression tests (tests/fuzz/README.md).
+if(NOT "fuzz" IN_LIST PRESCIENT_SKIP_MODULES)
+  add_subdirectory(fuzz)
+endif()

@@ -4,6 +4,42 @@
 #include <cstdlib>
 #include <new>
 
+// Two ways to see every heap allocation of the process (Eigen, FCL,
+// libstdc++, the runtime):
+//  - a normal build interposes malloc & co. and forwards to glibc's
+//    __libc_* entry points;
+//  - under AddressSanitizer that interposition would bypass ASan's allocator
+//    (no redzones, no use-after-free or leak checks in any test), so the
+//    counter registers the sanitizer's allocation hook instead, which ASan
+//    calls for every malloc/calloc/realloc/aligned/new it serves.
+#if defined(__SANITIZE_ADDRESS__)
+#define PRESCIENT_ALLOC_COUNTER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define PRESCIENT_ALLOC_COUNTER_ASAN 1
+#endif
+#endif
+
+namespace {
+thread_local bool t_counting = false;
+thread_local std::size_t t_count = 0;
+}  // namespace
+
+#if defined(PRESCIENT_ALLOC_COUNTER_ASAN)
+
+#include <sanitizer/allocator_interface.h>
+
+namespace {
+void onMalloc(const volatile void*, std::size_t) {
+  if (t_counting) ++t_count;
+}
+void onFree(const volatile void*) {}
+// Installed before main(); the sanitizer keeps at most a handful of hooks.
+const int g_hooks_installed = __sanitizer_install_malloc_and_free_hooks(onMalloc, onFree);
+}  // namespace
+
+#else  // !PRESCIENT_ALLOC_COUNTER_ASAN
+
 // glibc's real allocator entry points; interposing the public names below
 // and forwarding here counts every allocation the process makes.
 extern "C" {
@@ -15,8 +51,6 @@ void __libc_free(void*);
 }
 
 namespace {
-thread_local bool t_counting = false;
-thread_local std::size_t t_count = 0;
 inline void note() {
   if (t_counting) ++t_count;
 }
@@ -77,9 +111,17 @@ void operator delete[](void* p, std::align_val_t) noexcept { free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { free(p); }
 
+#endif  // PRESCIENT_ALLOC_COUNTER_ASAN
+
 namespace prescient::test {
 
-CountingScope::CountingScope() : start_(t_count), previous_(t_counting) { t_counting = true; }
+CountingScope::CountingScope() : start_(t_count), previous_(t_counting) {
+#if defined(PRESCIENT_ALLOC_COUNTER_ASAN)
+  // A scope that cannot count would pass every zero-allocation test.
+  if (g_hooks_installed == 0) std::abort();
+#endif
+  t_counting = true;
+}
 CountingScope::~CountingScope() { t_counting = previous_; }
 std::size_t CountingScope::allocations() const { return t_count - start_; }
 std::size_t countedAllocations() { return t_count; }
