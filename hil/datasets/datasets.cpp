@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -114,6 +115,18 @@ Script place(const std::string& task, const Vec3& where, double waist, double to
   return s;
 }
 
+// Three draws in a fixed order. The order in which a call's arguments are
+// evaluated is unspecified: Vec3(rng.normal(), rng.normal(), rng.normal())
+// gave other datasets with clang (left to right) than with gcc (right to
+// left). The draws keep gcc's order (z, y, x) so the datasets, the
+// Multiple Tasks tables and the golden stream stay the same bytes.
+Vec3 draw3(const std::function<double()>& draw) {
+  const double z = draw();
+  const double y = draw();
+  const double x = draw();
+  return Vec3(x, y, z);
+}
+
 // Minimum-jerk position between two keys.
 double minJerk(double u) { return u * u * u * (10 - 15 * u + 6 * u * u); }
 
@@ -130,7 +143,7 @@ std::vector<ChannelVector> perform(const Script& script, const ChannelVector& re
   for (std::size_t k = 1; k < keys.size(); ++k) {
     ChannelVector& d = keys[k].delta;
     const bool moved_r = d.segment<3>(kRHandX).norm() > 0, moved_l = d.segment<3>(kLHandX).norm() > 0;
-    const Vec3 trial(kViaSigma * rng.normal(), kViaSigma * rng.normal(), kViaSigma * rng.normal());
+    const Vec3 trial = draw3([&] { return kViaSigma * rng.normal(); });
     if (moved_r) d.segment<3>(kRHandX) += op.offset + trial;
     if (moved_l) d.segment<3>(kLHandX) += op.offset + trial;
     for (int c = kLShoulderYaw; c < kChannels; ++c)
@@ -213,8 +226,7 @@ std::vector<std::pair<DemoInfo, Demonstration>> generateDatasets(const DatasetOp
   Rng rng{o.seed};
   Operator ops[kOperators];
   for (auto& op : ops)
-    op = {kOperatorTiming[&op - ops],
-          Vec3(kOperatorViaSigma * rng.normal(), kOperatorViaSigma * rng.normal(), kOperatorViaSigma * rng.normal())};
+    op = {kOperatorTiming[&op - ops], draw3([&] { return kOperatorViaSigma * rng.normal(); })};
 
   std::vector<std::pair<DemoInfo, Demonstration>> all;
   std::map<std::string, int> counter;
@@ -270,7 +282,8 @@ std::vector<std::pair<DemoInfo, Demonstration>> generateDatasets(const DatasetOp
   for (int g = 0; g < 7; ++g) add("goals", "train", bottle("bottle_reach", train_goals[g], nullptr), "goal_" + std::to_string(g + 1));
   Rng goal_rng{o.seed ^ 0x60a15ull};
   for (int g = 0; g < 10; ++g) {
-    const Vec3 tg(goal_rng.uniform(-0.115, -0.075), goal_rng.uniform(-0.085, -0.015), goal_rng.uniform(0.03, 0.11));
+    const double gz = goal_rng.uniform(0.03, 0.11), gy = goal_rng.uniform(-0.085, -0.015), gx = goal_rng.uniform(-0.115, -0.075);
+    const Vec3 tg(gx, gy, gz);  // drawn z, y, x: the order gcc gave the former one-expression form (see draw3)
     add("goals", "test", bottle("bottle_reach", tg, nullptr), "test_goal_" + std::to_string(g + 1));
   }
   // ---- PutasideBox: real human motion retargeted (S2) ----
