@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev
   valgrind
+  clang-14 libclang-rt-14-dev
   qemu-user g++-aarch64-linux-gnu
 )
 
