@@ -56,9 +56,23 @@ class ByteReader {
   bool empty() const { return p_ >= end_; }
   std::size_t remaining() const { return static_cast<std::size_t>(end_ - p_); }
   std::uint8_t u8() { return p_ < end_ ? *p_++ : 0; }
-  std::uint16_t u16() { return static_cast<std::uint16_t>(u8() | (u8() << 8)); }
-  std::uint32_t u32() { return static_cast<std::uint32_t>(u16()) | (static_cast<std::uint32_t>(u16()) << 16); }
-  std::uint64_t u64() { return static_cast<std::uint64_t>(u32()) | (static_cast<std::uint64_t>(u32()) << 32); }
+  // Little-endian; each read in its own statement (the evaluation order of
+  // the operands of | is unspecified: one expression reads differently per compiler).
+  std::uint16_t u16() {
+    const std::uint16_t lo = u8();
+    const std::uint16_t hi = u8();
+    return static_cast<std::uint16_t>(lo | (hi << 8));
+  }
+  std::uint32_t u32() {
+    const std::uint32_t lo = u16();
+    const std::uint32_t hi = u16();
+    return lo | (hi << 16);
+  }
+  std::uint64_t u64() {
+    const std::uint64_t lo = u32();
+    const std::uint64_t hi = u32();
+    return lo | (hi << 32);
+  }
   std::int64_t i64() { return static_cast<std::int64_t>(u64()); }
   double f64() {
     const std::uint64_t b = u64();

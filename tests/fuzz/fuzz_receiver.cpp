@@ -109,5 +109,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     FUZZ_CHECK(accepted == delivered + static_cast<std::uint64_t>(rx.held()) + k.overflow, "packets lost without a counter");
     FUZZ_CHECK(rx.held() >= 0 && rx.held() <= kCap, "held %d", rx.held());
   }
+  if (std::getenv("PRESCIENT_FUZZ_TRACE")) {
+    const auto& k = rx.counters();
+    std::fprintf(stderr, "calls %llu accepted %llu delivered %llu held %d future %llu late %llu bad_crc %llu\n", (unsigned long long)calls,
+                 (unsigned long long)accepted, (unsigned long long)delivered, rx.held(), (unsigned long long)k.future,
+                 (unsigned long long)k.late, (unsigned long long)k.bad_crc);
+  }
   return 0;
 }

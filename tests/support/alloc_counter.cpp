@@ -27,7 +27,13 @@ thread_local std::size_t t_count = 0;
 
 #if defined(PRESCIENT_ALLOC_COUNTER_ASAN)
 
-#include <sanitizer/allocator_interface.h>
+#if __has_include(<sanitizer/allocator_interface.h>)
+#include <sanitizer/allocator_interface.h>  // clang
+#else
+// gcc ships the sanitizer runtime (libasan exports the hook interface) but not this header.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+#endif
 
 namespace {
 void onMalloc(const volatile void*, std::size_t) {
