@@ -34,3 +34,6 @@ std::string writeInputFile(const char* suffix, const std::uint8_t* data, std::si
 // -malloc_limit_mb is the same 2 GiB), and UBSan prints where.
 extern "C" const char* __asan_default_options() { return "max_allocation_size_mb=2048:detect_stack_use_after_return=0"; }
 extern "C" const char* __ubsan_default_options() { return "print_stacktrace=1:halt_on_error=1"; }
+// Debian's urdfdom (third-party) leaks on some malformed URDFs inside
+// urdf::parseURDF; those leaks are not the generator's.
+extern "C" const char* __lsan_default_suppressions() { return "leak:liburdfdom_model.so\n"; }

@@ -21,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   FUZZ_CHECK(d.rows.allFinite(), "non-finite value read");
   FUZZ_CHECK(d.sha256.size() == 64, "sha256 '%s'", d.sha256.c_str());
-  if (header_rows > 0 && d.rows.rows() > 0)
+  // N1 (found by this target): a header row with fewer names than the data has columns is accepted.
+  if (header_rows > 0 && d.rows.rows() > 0 && !fuzz::masked("N1"))
     FUZZ_CHECK(header.size() == static_cast<std::size_t>(d.rows.cols()), "%zu header names for %ld columns", header.size(),
                (long)d.rows.cols());
   return 0;

@@ -18,7 +18,8 @@ bool expectOnlyDocumentedErrors(const std::string& path, F&& f) {
     return true;
   } catch (const Error& e) {
     const std::string what = e.what();
-    FUZZ_CHECK(what.find('\n') == std::string::npos, "error message is not one line: %s", what.c_str());
+    // N2 (found by fuzz_urdf): urdfdom's messages quote the input, newlines included.
+    if (!masked("N2")) FUZZ_CHECK(what.find('\n') == std::string::npos, "error message is not one line: %s", what.c_str());
     FUZZ_CHECK(what.find(path) != std::string::npos, "error message does not name the file: %s", what.c_str());
     return false;
   } catch (const std::exception& e) {

@@ -17,4 +17,7 @@ set(PRESCIENT_FUZZ_KNOWN_FINDINGS
   F11  # QPS: dense n x n matrices for any column count (60,000 columns: 28.8 GB)
   F12  # decoder: reserved bytes ignored, longer datagrams accepted
   F13  # spec: sample_rate_hz 1e300 (float -> int UB), 'set int'
+  # Found by these fuzzers (not in issue 13):
+  N1   # training readDemo: a header row with fewer names than the data's columns is accepted (corpus/training_csv/repro-N1-*)
+  N2   # buildRobot: the error quotes urdfdom's messages with the input's newlines: not one line (corpus/urdf/repro-N2-*)
 )
