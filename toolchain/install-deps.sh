@@ -5,13 +5,14 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git ccache
   libeigen3-dev libccd-dev libfcl-dev liburdfdom-dev liburdfdom-headers-dev libtinyxml-dev
   libsodium-dev
   libgtest-dev libbenchmark-dev
   liborocos-kdl-dev libkdl-parser-dev
   valgrind
   libmujoco-dev
+  clang-14 libclang-rt-14-dev
   qemu-user g++-aarch64-linux-gnu
 )
 
