@@ -34,7 +34,13 @@ class CaptureHandler : public console_bridge::OutputHandler {
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
       if (!messages.empty()) messages += "; ";
-      messages += text;
+      // urdfdom quotes the input, newlines included: the error stays one line (N2).
+      for (const char c : text) {
+        if (c == '\n') messages += "\\n";
+        else if (c == '\r') messages += "\\r";
+        else if (static_cast<unsigned char>(c) < 0x20) messages += '?';
+        else messages += c;
+      }
     }
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors = true;
   }

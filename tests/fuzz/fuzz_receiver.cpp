@@ -52,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::uint32_t seq = 0;
   std::uint64_t calls = 0, accepted = 0, delivered = 0;
   bool has_last = false;
-  std::uint64_t last_epoch = 0;
+  std::uint32_t last_epoch = 0;
   std::int64_t last_ts = 0;
   static link::Delivered<kN> out[kCap];
   int events = 0;
@@ -97,16 +97,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(n >= 0 && n <= kCap, "drain returned %d", n);
       for (int i = 0; i < n; ++i) {
         const auto& d = out[i];
-        // Timestamp order holds within one epoch: a resync (a clock step of either
-        // side, receiver.hpp F6) or an operator restart starts a new one.
-        const std::uint64_t epoch = rx.counters().resyncs + rx.counters().sequence_restarts;
-        if (epoch != last_epoch) has_last = false;
-        last_epoch = epoch;
-        // N3 (known): after a resync, packets held across it can come out of
-        // timestamp order (the controller tolerates it: the engine ignores a
-        // stale in-order observation, the jitter buffer sorts).
-        const bool n3 = masked("N3") && rx.counters().resyncs > 0;
-        if (has_last && !n3) FUZZ_CHECK(d.packet.operator_time_ns >= last_ts, "delivered out of timestamp order");
+        // Timestamp order holds within one epoch, and epochs never go back: a
+        // resync (a clock step of either side, receiver.hpp F6) or an operator
+        // restart starts a new one, after the packets held from before (N3).
+        if (has_last) FUZZ_CHECK(d.epoch >= last_epoch, "delivered epoch went back from %u to %u", last_epoch, d.epoch);
+        if (d.epoch != last_epoch) has_last = false;
+        last_epoch = d.epoch;
+        if (has_last) FUZZ_CHECK(d.packet.operator_time_ns >= last_ts, "delivered out of timestamp order");
         has_last = true;
         last_ts = d.packet.operator_time_ns;
         const __int128 tau = static_cast<__int128>(d.arrival_ns) - d.packet.operator_time_ns;

@@ -10,6 +10,4 @@
 set(PRESCIENT_FUZZ_KNOWN_FINDINGS
   # Found by these fuzzers (not in issue 13):
   N1   # training readDemo: a header row with fewer names than the data's columns is accepted (corpus/training_csv/repro-N1-*)
-  N3   # receiver: after a resync (clock step), packets held across it are delivered out of timestamp order (corpus/receiver/repro-N3-*)
-  N2   # buildRobot: the error quotes urdfdom's messages with the input's newlines: not one line (corpus/urdf/repro-N2-*)
 )

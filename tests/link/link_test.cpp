@@ -501,6 +501,7 @@ struct Outcome {
   std::map<std::uint32_t, std::int64_t> arrived_at;    // seq -> true arrival
   std::vector<std::int64_t> delivered_times;           // operator times in drain() order (corrected)
   std::vector<std::int64_t> delivered_raw;             // the packets' own times
+  std::vector<std::pair<std::uint32_t, std::int64_t>> delivered_epoch_time;  // (epoch, time) in drain() order
   std::vector<std::int64_t> tau_f;
   std::vector<std::uint32_t> late_seqs;
   ReceiverCounters c;
@@ -541,6 +542,7 @@ Outcome simulate(const Scenario& sc, const ReceiverSettings& s = keyed()) {
       o.delivered_at[out[i].packet.sequence] = now;
       o.delivered_times.push_back(out[i].packet.operator_time_ns);
       o.delivered_raw.push_back(out[i].packet.operator_time_ns - out[i].correction_ns);
+      o.delivered_epoch_time.emplace_back(out[i].epoch, out[i].packet.operator_time_ns);
       o.tau_f.push_back(out[i].tau_f_ns);
     }
     const int m = rx->drainLate(out, 64);
@@ -657,6 +659,39 @@ TEST_P(LinkClockStep, DeliveryResumesWithinTheBoundAndTimesStayContinuous) {
     EXPECT_TRUE(std::is_sorted(o.delivered_raw.begin(), o.delivered_raw.end()));
   }
   for (std::int64_t tau : o.tau_f) EXPECT_NEAR(static_cast<double>(tau), 430.0 * kMs, 60.0 * kMs);
+  // Whatever the step, the stream is ordered by (epoch, time), and the resync is one epoch.
+  EXPECT_TRUE(std::is_sorted(o.delivered_epoch_time.begin(), o.delivered_epoch_time.end()));
+  EXPECT_EQ(o.delivered_epoch_time.back().first, 1u);
+}
+
+// N3 (found by fuzz_receiver): both clocks step together (the offset is
+// unchanged, so no correction in the end), with packets from before the step still held
+// when the new stream arrives. The held packet goes first in its own epoch,
+// and the new stream follows in the next one: ordered by (epoch, time), while
+// the times alone step back (which the consumer can tell from the epoch).
+TEST(LinkF6, BothClocksSteppingTogetherStartANewEpochAfterTheHeldPackets) {
+  for (std::int64_t step : {-5'000 * kMs, -3'600'000 * kMs, 5'000 * kMs}) {
+    Scenario sc;
+    sc.step_at = 4'000 * kMs;
+    sc.operator_step = step;
+    sc.robot_step = step;
+    ReceiverSettings s = keyed();
+    s.hold_ns = 300 * kMs;  // several packets held across the step
+    const Outcome o = simulate(sc, s);
+    ASSERT_FALSE(o.delivered_epoch_time.empty());
+    EXPECT_TRUE(std::is_sorted(o.delivered_epoch_time.begin(), o.delivered_epoch_time.end())) << step;
+    // Packets in flight at the step arrive with the robot's new clock but the
+    // operator's old one: a run of anomalies and a resync that corrects by the
+    // step, then the packets sent after it a second one that undoes it.
+    EXPECT_EQ(o.c.resyncs, 2u) << step;
+    EXPECT_EQ(o.delivered_epoch_time.back().first, static_cast<std::uint32_t>(o.c.resyncs)) << step;
+    EXPECT_NEAR(static_cast<double>(o.correction), 0.0, 30.0 * kMs) << step;
+    if (step < 0) {
+      EXPECT_FALSE(std::is_sorted(o.delivered_times.begin(), o.delivered_times.end())) << "times alone step back";
+    }
+    std::uint64_t late = o.late_seqs.size();
+    EXPECT_EQ(o.c.delivered + late + o.c.stale + o.c.future, static_cast<std::uint64_t>(sc.packets)) << step;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(F6, LinkClockStep,

@@ -54,7 +54,9 @@
 //    else (no established reference, e.g. a bad first packet) the reference
 //    is re-learned from them. The head and the last delivered time are reset
 //    to the run's newest packet; packets held from before are delivered at
-//    the next drain(), before any later one. Delivered times and tau_f stay
+//    the next drain(), before any later one, and every packet accepted
+//    after the resync carries the next Delivered::epoch (an operator
+//    sequence restart starts one too). Delivered times and tau_f stay
 //    continuous in the robot's clock (an operator step is hidden; a robot
 //    clock step moves the delivered times with the robot's clock). Bound: with packets every P ns, normal
 //    delivery resumes at most resync_after_ns + 2 P after the step (defaults
@@ -128,6 +130,11 @@ struct Delivered {
   std::int64_t arrival_ns = 0;       // robot clock
   std::int64_t tau_f_ns = 0;         // (S8), saturating
   std::int64_t correction_ns = 0;    // clock-step correction added to the packet's own time
+  // Timeline: incremented by every resync and every operator sequence restart.
+  // Along drain()'s stream epochs never decrease, and within one epoch the
+  // timestamps never decrease; across an epoch change they may step either way
+  // (a clock step that is not corrected, e.g. both clocks stepping together).
+  std::uint32_t epoch = 0;
 };
 
 namespace detail {
@@ -169,6 +176,8 @@ class Receiver {
     have_seq_ = have_head_ = has_delivered_ = false;
     highest_seq_ = head_seq_ = 0;
     head_t_ = last_delivered_ns_ = correction_ns_ = 0;
+    epoch_ = 0;
+    resync_floor_ = false;
     initialised_ = true;
     return InitStatus::kOk;
   }
@@ -221,6 +230,8 @@ class Receiver {
         have_seq_ = false;
         have_head_ = false;
         ++counters_.sequence_restarts;
+        flush_ = count_;  // the old stream's held packets go first (their own epoch)
+        ++epoch_;
       } else {
         ++counters_.replayed;
         return ReceiveStatus::kReplayed;
@@ -408,6 +419,7 @@ class Receiver {
     have_head_ = false;  // set by the caller (regression) or by the next consistent packet
     resync_floor_ = true;  // the next consistent packet may be at or before the last delivered time
     flush_ = count_;       // the packets held now are delivered first, at the next drain()
+    ++epoch_;              // ... in their own epoch; the packets accepted from now on in the next
     ++counters_.resyncs;
     return true;
   }
@@ -474,6 +486,7 @@ class Receiver {
     d.arrival_ns = arrival;
     d.tau_f_ns = offset;  // (S8), saturating
     d.correction_ns = correction_ns_;
+    d.epoch = epoch_;
     if (has_delivered_ && p.operator_time_ns <= last_delivered_ns_) {
       ++counters_.late;
       if (late_count_ == kLateCapacity) {  // the oldest late packet goes
@@ -524,6 +537,7 @@ class Receiver {
   int run_count_ = 0;
   bool resync_floor_ = false;
   std::int64_t correction_ns_ = 0;
+  std::uint32_t epoch_ = 0;
   std::int64_t last_delivered_ns_ = 0;
   bool has_delivered_ = false;
 };
