@@ -88,6 +88,7 @@ class Rig {
   std::int64_t operatorNow() const { return satAdd(operator_offset_, (step_ - kDelayTicks) * kTick); }
   void jumpRobotClock(std::int64_t by) { robot_offset_ = satAdd(robot_offset_, by); }
   void setRobotClock(std::int64_t at) { robot_offset_ = satAdd(at, -step_ * kTick); }
+  void jumpOperatorClock(std::int64_t by) { operator_offset_ = satAdd(operator_offset_, by); }
 
   link::ReceiveStatus send(std::int64_t operator_ns, const ChannelVector& y, std::int64_t arrival_ns) {
     Packet p;
@@ -132,7 +133,7 @@ class Rig {
     const auto& gc = ctl_->guardCounters();
     EXPECT_EQ(lc.delivered - link_before.delivered + lc.late_delivered - link_before.late_delivered, static_cast<std::uint64_t>(o.packets))
         << where();
-    EXPECT_EQ(gc.checked - guard_before.checked, static_cast<std::uint64_t>(o.packets)) << where();
+    EXPECT_EQ(gc.checked - guard_before.checked, static_cast<std::uint64_t>(o.packets - o.packets_old_epoch)) << where();
     EXPECT_EQ(gc.dropped() - guard_before.dropped(), static_cast<std::uint64_t>(o.packets_dropped)) << where();
     EXPECT_EQ(gc.checked, gc.accepted + gc.dropped()) << where();
     EXPECT_TRUE(o.reference.allFinite()) << where();
@@ -236,6 +237,48 @@ TEST(FaultInjection, RobotClockStepsBackWhilePredictingHoldsAtOnce) {
   EXPECT_GE(ticks_to_recover, 0) << "never recovered";
   if (ticks_to_recover > 100) GTEST_SKIP() << "needs link fix F2/F6: the receiver takes " << ticks_to_recover
                                            << " ticks to accept packets after a 5 s clock step back (bound: 1 s)";
+}
+
+// N3's case at the controller: both clocks step back together (e.g. both
+// re-synchronised to a new time master) while predicting. The receiver hands
+// the new timeline on in a new epoch; the delayed reference must follow it
+// again (not freeze on the old timeline's play-out time).
+TEST(FaultInjection, BothClocksStepBackTogetherWhilePredicting) {
+  Rig r, twin;  // the twin sees the same stream without the step
+  ASSERT_TRUE(r.streamUntilPredicting());
+  ASSERT_TRUE(twin.streamUntilPredicting());
+  ASSERT_EQ(r.step(), twin.step());
+  r.jumpRobotClock(-5'000'000'000LL);
+  r.jumpOperatorClock(-5'000'000'000LL);
+  int followed_after = -1;
+  double worst_late = 0, worst_step = 0;
+  ChannelVector prev = r.out().reference;
+  for (int k = 0; k < 400; ++k) {
+    r.sendNominal();
+    twin.sendNominal();
+    const auto& o = r.tick();
+    const auto& t = twin.tick();
+    worst_step = std::max({worst_step, (o.reference - prev).segment<3>(controller::kRHandX).norm(),
+                           (o.reference - prev).segment<3>(controller::kLHandX).norm()});
+    prev = o.reference;
+    const double d = (o.delayed - t.delayed).cwiseAbs().maxCoeff();
+    if (d < 1e-6) {
+      if (followed_after < 0) followed_after = k;
+    } else {
+      followed_after = -1;
+    }
+    if (k >= 200) worst_late = std::max(worst_late, d);
+  }
+  std::printf("[fault] both clocks 5 s back: delayed reference equal to the unstepped twin's from tick %d on (worst after 2 s %.3g), "
+              "largest hand reference step %.2f mm, mode %s\n",
+              followed_after, worst_late, worst_step * 1e3, controller::toString(r.out().mode));
+  // Without the epoch the jitter buffer kept the old time line: never rejoined
+  // (0.14 apart after 2 s). Rejoining takes the receiver's resync (<= 240 ms)
+  // and the play-out steering back to now - L at the +-10 % rate limit.
+  EXPECT_GE(followed_after, 0) << "the delayed reference never rejoined the stream";
+  EXPECT_LE(followed_after, 200) << "more than 2 s to follow the new time line";
+  EXPECT_LE(worst_step, 5e-3) << "the command jumped";
+  EXPECT_NE(r.out().mode, Mode::kHolding);
 }
 
 TEST(FaultInjection, SmallForwardJumpThenNormal) {

@@ -138,6 +138,7 @@ class Controller {
     int packets = 0;              // delivered this tick
     int packets_dropped = 0;      // of those, dropped by the reference guard (implausible)
     int packets_clamped = 0;      // of those, accepted with a posture clamped onto its joint limit
+    int packets_old_epoch = 0;    // of those, late packets of an earlier link epoch (another time line): not used
     ik::Status ik_status = ik::Status::kOk;
     int qp_iterations = 0;        // the IK's QP steps this tick (bounded by ik.qp_max_iterations)
     double min_distance = 0;      // closest self-collision pair [m]
@@ -162,6 +163,7 @@ class Controller {
     feedback_seq_ = 0;
     last_feedback_ns_ = INT64_MIN;
     playout_.reset(s.playout);
+    epoch_ = 0;
     rest_ = q;
     if (!guard_.init<kinematics::NancyRobot>(s.guard, ik_.kinematics(), joint_of_)) return Status::kInvalidArgument;
     // The initial reference: what the robot does now; the first packet's
@@ -287,6 +289,7 @@ class Controller {
   link::DelayEstimator<101> delay_;
   link::TauBEstimator<128> taub_;
   std::uint32_t feedback_seq_ = 0;
+  std::uint32_t epoch_ = 0;  // the link epoch of the time line in use
   std::int64_t last_feedback_ns_ = INT64_MIN;  // robot time of the newest feedback sent
   link::PlayoutBuffer<kChannels, 128> playout_;
   enum class Source : std::uint8_t { kHold, kDelayed, kPredicted };
@@ -337,9 +340,25 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   ChannelVector delayed_before = delayed_, delayed_rate_before = delayed_rate_;
   const bool playing_before = playout_.sample(delayed_before, delayed_rate_before);
   int accepted = 0, dropped_now = 0, clamped_now = 0;
+  int old_epoch_now = 0;
   for (int i = 0; i < n; ++i) {
     const PacketT& p = delivered_[i].packet;
     const bool late = i >= n_in_order;
+    // A new link epoch (a clock step the receiver could not hide, e.g. both
+    // clocks stepping together): the operator times are another time line.
+    // The jitter buffer and the ProMP start again from this packet; the
+    // delayed reference's jump is absorbed by the transition below.
+    if (delivered_[i].epoch != epoch_) {
+      if (late || delivered_[i].epoch < epoch_) {  // from a time line already left (never: drain() goes in epoch order)
+        ++old_epoch_now;
+        continue;
+      }
+      epoch_ = delivered_[i].epoch;
+      playout_.restart();
+      engine_.restartTimeline();
+      pending_count_ = 0;
+      has_prediction_ = false;
+    }
     // The echo of the feedback stream: a tau_b sample (authentic, fresh, new packet).
     if (settings_.measure_tau_b)
       (void)taub_.add(p.echo, p.operator_time_ns, delivered_[i].correction_ns, delivered_[i].arrival_ns, last_feedback_ns_);
@@ -480,6 +499,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   out.packets = n;
   out.packets_dropped = dropped_now;
   out.packets_clamped = clamped_now;
+  out.packets_old_epoch = old_epoch_now;
   out.min_distance = ik_result_.min_distance;
   out.qp_iterations = ik_result_.qp_iterations;
   out.times.link_us = us(t0, t1);

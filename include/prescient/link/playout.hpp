@@ -35,7 +35,7 @@ struct PlayoutSettings {
 };
 
 struct PlayoutCounters {
-  std::uint64_t inserted = 0, too_late = 0, duplicate = 0, overflow = 0, starved_ticks = 0;
+  std::uint64_t inserted = 0, too_late = 0, duplicate = 0, overflow = 0, starved_ticks = 0, restarts = 0;
 };
 
 template <int kChannels, int kCapacity = 128>
@@ -52,6 +52,16 @@ class PlayoutBuffer {
     play_ns_ = 0;
     rate_ = 1.0;
     counters_ = PlayoutCounters{};
+  }
+
+  /// A new time line (a link epoch): the samples go and the next one starts
+  /// the play-out again; settings and counters are kept.
+  void restart() noexcept {
+    count_ = 0;
+    started_ = false;
+    play_ns_ = 0;
+    rate_ = 1.0;
+    ++counters_.restarts;
   }
 
   /// A sample stamped with operator time t_ns (any order).

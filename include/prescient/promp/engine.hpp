@@ -100,6 +100,16 @@ class Engine {
     settings_ = settings;
     for (int n = 0; n < N; ++n) obsVariance_(n) = settings.observationStd(n) * settings.observationStd(n);
     counters_ = Counters{};
+    restartTimeline();
+    initialised_ = true;
+    return Status::kOk;
+  }
+
+  /// The operator's time line changed (the link started a new epoch: a clock
+  /// step it did not correct): the motion under way and the recent
+  /// observations are forgotten; the next observation starts afresh (onset
+  /// detection, S17-S18). Counters are kept.
+  void restartTimeline() noexcept {
     resetMotion();
     mode_ = Mode::kIdle;
     hasLast_ = false;
@@ -107,8 +117,6 @@ class Engine {
     lastY_.setZero();
     recentHead_ = -1;
     recentCount_ = 0;
-    initialised_ = true;
-    return Status::kOk;
   }
 
   /// One observation y(t - tau_f), stamped with the operator time (s).
