@@ -1,0 +1,7 @@
+# equations_map_test: docs/EQUATIONS.md names, for every equation of the paper's
+#   supplement the code implements, a file and a function; the check fails when
+#   a file or function does not exist, when the file does not name the equation,
+#   or when the code names an equation the map lacks (check_equations.cmake).
+add_test(NAME equations_map_test
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_equations.cmake)
+set_tests_properties(equations_map_test PROPERTIES TIMEOUT 60 LABELS docs)
