@@ -96,6 +96,11 @@ endif()
 #   <prefix>/include/prescient_generated/...    generated tables (<icub_nancy01/robot.hpp>)
 #   <prefix>/<libdir>/libprescient_runtime.a
 #   <prefix>/<libdir>/cmake/prescient/          prescientConfig.cmake + targets
+#   <prefix>/<libdir>/pkgconfig/prescient.pc    the same for pkg-config users
+#   <prefix>/bin/prescient-codegen              the generator (host tools only)
+#   <prefix>/share/prescient/codegen/           its tables (robot/*.tsv) and the
+#                                               ProMP spec format with an example
+#   <prefix>/share/doc/prescient/LICENSE
 # tests/package proves a downstream project can use it.
 # ---------------------------------------------------------------------------
 install(TARGETS prescient_runtime EXPORT prescientTargets
@@ -130,3 +135,47 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/prescientConfigVersion.cm
   COMPATIBILITY SameMajorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/prescientConfig.cmake ${PROJECT_BINARY_DIR}/prescientConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/prescient)
+
+# pkg-config: relocatable (the prefix is found from the .pc file's own place, so
+# `cmake --install --prefix X` works). FCL is linked by name and not Required:
+# Debian's fcl.pc adds -std=c++11 to the Cflags, which would override C++17.
+set(_pc_up "")
+string(REPLACE "/" ";" _pc_parts "${CMAKE_INSTALL_LIBDIR}/pkgconfig")
+foreach(_part IN LISTS _pc_parts)
+  string(APPEND _pc_up "/..")
+endforeach()
+set(_pc_fcl_cflags "")
+find_package(fcl QUIET)  # src/collision's imported target is not visible here
+if(TARGET fcl)
+  get_target_property(_fcl_includes fcl INTERFACE_INCLUDE_DIRECTORIES)
+  foreach(_dir IN LISTS _fcl_includes)
+    if(_dir AND NOT _dir STREQUAL "/usr/include")
+      string(APPEND _pc_fcl_cflags " -I${_dir}")
+    endif()
+  endforeach()
+endif()
+file(WRITE ${PROJECT_BINARY_DIR}/prescient.pc
+"prefix=\${pcfiledir}${_pc_up}
+libdir=\${prefix}/${CMAKE_INSTALL_LIBDIR}
+includedir=\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}
+
+Name: prescient
+Description: ProMP-predicted whole-body teleoperation runtime (C++17, no heap after init)
+Version: ${PROJECT_VERSION}
+Requires: eigen3 ccd octomap libsodium
+Libs: -L\${libdir} -lprescient_runtime -lfcl
+Cflags: -I\${includedir} -I\${includedir}/prescient_generated${_pc_fcl_cflags}
+")
+install(FILES ${PROJECT_BINARY_DIR}/prescient.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# The generator and what it reads, for making the tables of another robot
+# (README: "Your own robot"). The defaults compiled into prescient-codegen point
+# at the source tree; an installed one is given the installed tables.
+if(TARGET prescient-codegen)
+  install(TARGETS prescient-codegen RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY codegen/robot/ DESTINATION ${CMAKE_INSTALL_DATADIR}/prescient/codegen/robot
+    FILES_MATCHING PATTERN "*.tsv")
+  install(FILES codegen/promp/README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/prescient/codegen/promp)
+  install(DIRECTORY codegen/promp/specs DESTINATION ${CMAKE_INSTALL_DATADIR}/prescient/codegen/promp)
+endif()

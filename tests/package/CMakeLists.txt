@@ -43,3 +43,36 @@ if(NOT CMAKE_CROSSCOMPILING)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
   set_tests_properties(package_consumer_test PROPERTIES TIMEOUT 300 LABELS package)
 endif()
+
+# Tests of the installed package (run_installed.cmake), host builds only, each on
+# its own fresh install of this build tree:
+#   example_controller_test  examples/controller (the controller driven by packets) via find_package
+#   package_pkgconfig_test   one TU built with `pkg-config --cflags --libs prescient`
+#   package_codegen_test     the installed prescient-codegen + tables regenerate icub_nancy01
+if(NOT CMAKE_CROSSCOMPILING)
+  foreach(mode example pkgconfig codegen)
+    if(mode STREQUAL "example")
+      set(_name example_controller_test)
+    else()
+      set(_name package_${mode}_test)
+    endif()
+    if(mode STREQUAL "codegen" AND NOT PRESCIENT_HOST_TOOLS)
+      continue()
+    endif()
+    add_test(NAME ${_name}
+      COMMAND ${CMAKE_COMMAND}
+        -DMODE=${mode}
+        -DBUILD_DIR=${PROJECT_BINARY_DIR}
+        -DPROJECT_SOURCE=${PROJECT_SOURCE_DIR}
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/installed_${mode}
+        -DCONFIG=$<CONFIG>
+        -DGENERATOR=${CMAKE_GENERATOR}
+        -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+        -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+        -DEXPECTED_VERSION=${PROJECT_VERSION}
+        -DSHARED_DIR=${PRESCIENT_SHARED_DIR}
+        "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/run_installed.cmake)
+    set_tests_properties(${_name} PROPERTIES TIMEOUT 300 LABELS package SKIP_REGULAR_EXPRESSION "skipped: ")
+  endforeach()
+endif()
