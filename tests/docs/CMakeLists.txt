@@ -5,3 +5,9 @@
 add_test(NAME equations_map_test
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_equations.cmake)
 set_tests_properties(equations_map_test PROPERTIES TIMEOUT 60 LABELS docs)
+
+# readme_commands_test: the README's test command is the one .ci/run runs
+#   (check_readme_commands.cmake), so the two cannot drift apart.
+add_test(NAME readme_commands_test
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_commands.cmake)
+set_tests_properties(readme_commands_test PROPERTIES TIMEOUT 60 LABELS docs)
