@@ -3,6 +3,10 @@
 //   prescient-qp --maros-meszaros DIR [--max-n N] [--rel-tol T] [solver options]
 // The second form runs every *.QPS file of DIR with at most N variables (default 250) and
 // compares the objective with the optimum published in DIR/00README.QP.
+//   prescient-qp --sequence FILE [--count N] [--repeat R] [--cold] [--max-iterations N]
+// The third form replays a QP-sequence file (docs/QP_SEQUENCE.md; tests/qp/bench_qp --dump
+// records the IK's) warm-started from QP to QP and prints time, iterations, allocations and
+// the largest KKT residuals (hil/qp/sequence_replay.hpp).
 // Exit codes, as the other host tools: 0 solved (optimal), 1 bad input or any other error
 // (one "error: " line on stderr: a bad option value, an unreadable or malformed file, a
 // problem above the size limits of qps_reader.hpp, out of memory), 2 usage, 3 the
@@ -10,6 +14,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <dirent.h>
@@ -22,6 +27,7 @@
 
 #include "qp_host.hpp"
 #include "qps_reader.hpp"
+#include "sequence_replay.hpp"
 
 namespace {
 
@@ -36,6 +42,7 @@ int usage(FILE* to, int code) {
   std::fprintf(to,
                "usage: prescient-qp FILE.QPS [--rho R] [--max-outer N] [--max-inner N] [--step-tol T]\n"
                "       prescient-qp --maros-meszaros DIR [--max-n N] [--rel-tol T] [solver options]\n"
+               "       prescient-qp --sequence FILE [--count N] [--repeat R] [--cold] [--max-iterations N]\n"
                "exit: 0 optimal, 1 bad input or error, 2 usage, 3 not optimal\n");
   return code;
 }
@@ -135,7 +142,8 @@ int runSet(const std::string& dir, int max_n, double rel_tol, const HostSettings
 
 int main(int argc, char** argv) {
   HostSettings hs;
-  std::string file, set_dir;
+  std::string file, set_dir, sequence;
+  prescient::qp::host::SequenceOptions so;
   int max_n = 250;
   double rel_tol = 1e-6;
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -156,10 +164,19 @@ int main(int argc, char** argv) {
       else if (a == "--max-n") max_n = intOption(a, value(), 1, kIntMax);
       else if (a == "--rel-tol") rel_tol = realOption(a, value(), 0.0, 1e12);
       else if (a == "--maros-meszaros") set_dir = value();
+      else if (a == "--sequence") sequence = value();
+      else if (a == "--count") so.count = static_cast<std::uint64_t>(intOption(a, value(), 1, kIntMax));
+      else if (a == "--repeat") so.repeat = intOption(a, value(), 1, 1000);
+      else if (a == "--cold") so.cold = true;
+      else if (a == "--max-iterations") so.max_iterations = intOption(a, value(), 1, kIntMax);
       else if (a == "-h" || a == "--help") return usage(stdout, 0);
       else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
       else if (file.empty()) file = a;
       else throw std::invalid_argument("more than one file given");
+    }
+    if (!sequence.empty()) {
+      if (!file.empty() || !set_dir.empty()) throw std::invalid_argument("--sequence takes no other input");
+      return prescient::qp::host::replaySequence(sequence, so);
     }
     if (file.empty() == set_dir.empty()) throw std::invalid_argument("give either FILE.QPS or --maros-meszaros DIR");
     return set_dir.empty() ? runOne(file, hs) : runSet(set_dir, max_n, rel_tol, hs);

@@ -1,4 +1,10 @@
-// Run: build-qp/tests/qp/bench_qp   (or --benchmark_filter=38 for one size)
+// Run: build/tests/qp/bench_qp   (or --benchmark_filter=38 for one size)
+//      build/tests/qp/bench_qp --dump FILE [--motions N]
+// The second form records the IK's QPs instead (host-tools build only): every tick of the
+// compensated replay of the Multiple Tasks test motions (the first N, default all 41; the
+// replay's network tau_f = tau_b = 750 ms, sigma = 100 ms, as tests/controller/replay_ticks.hpp)
+// is written to FILE in the QP-sequence format (docs/QP_SEQUENCE.md), for
+// `prescient-qp --sequence FILE`. Keep FILE out of the repository (about 12 KB per QP).
 // Benchmark: the IK-shaped QP (n = 32 and n = 38, 13 equalities, n bounds, 40 general rows,
 // H = J^T J + 1e-2 I) whose data drift by ~1 % every tick; the solver is warm-started from the
 // previous tick's active set. Each solve is timed on its own (the drift is not timed); the
@@ -8,10 +14,22 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "ik_shaped_qp.hpp"
 #include "support/alloc_counter.hpp"
+
+#if defined(PRESCIENT_QP_DUMP)
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <string>
+
+#include "controller/replay_ticks.hpp"
+#include "qp_sequence.hpp"
+#endif
 
 namespace {
 
@@ -86,6 +104,61 @@ BENCHMARK_TEMPLATE(BM_DriftingIkQp, 38)
     ->UseManualTime()
     ->Unit(benchmark::kMicrosecond);
 
+#if defined(PRESCIENT_QP_DUMP)
+int dump(const std::string& path, std::size_t max_motions) {
+  using prescient::test::ReplayTicks;
+  using Ik = ReplayTicks::C::Ik;
+  const auto tests = prescient::hil::loadDatasetSplit(PRESCIENT_DATASETS_DIR, "multiple_tasks", "test");
+  const std::size_t motions = std::min(max_motions, tests.size());
+  auto ctl = std::make_unique<ReplayTicks::C>();
+  auto out = std::make_unique<ReplayTicks::C::Output>();
+  prescient::qp::host::SequenceWriter w(path, Ik::kN, Ik::kEq, Ik::kIneq, prescient::ik::Settings<Ik::kDofs>{}.qp_max_iterations);
+  for (std::size_t k = 0; k < motions; ++k) {
+    const ReplayTicks r(tests[k].second);
+    const bool ok = r.run(
+        *ctl, *out, [](int) {},
+        [&](int j, const ReplayTicks::C::Output&) { w.add(static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(j), ctl->ik().qpProblem()); });
+    if (!ok) {
+      std::fprintf(stderr, "error: %s: controller init or tick failed\n", tests[k].second.name.c_str());
+      return 1;
+    }
+    std::fprintf(stderr, "%s: %d ticks\n", tests[k].second.name.c_str(), r.ticks());
+  }
+  const std::uint64_t count = w.count();
+  w.close();
+  std::printf("%s: %llu QPs of %zu motions (n %d, equalities %d, general rows %d)\n", path.c_str(),
+              static_cast<unsigned long long>(count), motions, Ik::kN, Ik::kEq, Ik::kIneq);
+  return 0;
+}
+#endif
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) != "--dump") continue;
+#if defined(PRESCIENT_QP_DUMP)
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "usage: bench_qp --dump FILE [--motions N]\n");
+      return 2;
+    }
+    std::size_t motions = ~std::size_t{0};
+    for (int j = 1; j + 1 < argc; ++j)
+      if (std::string(argv[j]) == "--motions") motions = std::strtoul(argv[j + 1], nullptr, 10);
+    try {
+      return dump(argv[i + 1], motions);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return 1;
+    }
+#else
+    std::fprintf(stderr, "error: --dump needs the host tools (PRESCIENT_HOST_TOOLS)\n");
+    return 1;
+#endif
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

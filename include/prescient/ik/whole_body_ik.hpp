@@ -136,6 +136,9 @@ class WholeBodyIk {
   const SettingsT& settings() const noexcept { return settings_; }
   SettingsT& mutableSettings() noexcept { return settings_; }
   const Collision& collision() const noexcept { return collision_; }
+  /// The QP of the last step() (the data it was solved on), for host tools that record the
+  /// IK's QP sequence (tests/qp/bench_qp --dump, docs/QP_SEQUENCE.md).
+  const typename Qp::Problem& qpProblem() const noexcept { return problem_; }
   /// Support polygon of the feet (world xy), counter-clockwise, and its size.
   int supportPolygon(Eigen::Vector2d* out, int capacity) const noexcept;
 
