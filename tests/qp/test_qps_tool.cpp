@@ -13,6 +13,11 @@
 #include <fstream>
 #include <string>
 
+#include <cstdlib>
+#include <vector>
+
+#include "ik_shaped_qp.hpp"
+#include "qp_sequence.hpp"
 #include "qps_reader.hpp"
 
 namespace {
@@ -154,3 +159,90 @@ TEST(QpsTool, ExitCodes) {
 }
 
 }  // namespace
+
+// ---- --sequence (docs/QP_SEQUENCE.md) ----------------------------------------------------
+// A generated sequence (the drifting IK-shaped QP of ik_shaped_qp.hpp, two "motions") written
+// with the writer, read back bit-exactly, then replayed by the tool: exit 0, no allocation in
+// solve(), and every QP solved to KKT accuracy.
+TEST(QpsTool, SequenceRoundTripAndReplay) {
+  using Gen = prescient::qp::test::DriftingIkQp<38>;
+  Gen gen(7, 0.5);
+  Gen::Qp::Problem p;
+  const fs::path file = dir() / "seq.qpseq";
+  std::vector<Gen::Qp::Problem> written;
+  {
+    prescient::qp::host::SequenceWriter w(file.string(), 38, Gen::kEq, Gen::kIneq, 200);
+    for (int k = 0; k < 60; ++k) {
+      gen.tick(p);
+      w.add(static_cast<std::uint32_t>(k / 30), static_cast<std::uint32_t>(k % 30), p);
+      written.push_back(p);
+    }
+    w.close();
+  }
+  EXPECT_EQ(fs::file_size(file), prescient::qp::host::sequenceHeaderBytes() +
+                                     60 * prescient::qp::host::sequenceRecordBytes({1, 38, Gen::kEq, Gen::kIneq, 60, 200}));
+  prescient::qp::host::SequenceReader r(file.string());
+  EXPECT_EQ(r.header().count, 60u);
+  EXPECT_EQ(r.header().max_iterations, 200u);
+  prescient::qp::host::SequenceQp q;
+  int k = 0;
+  while (r.next(q)) {
+    const auto& w = written[static_cast<std::size_t>(k)];
+    EXPECT_EQ(q.motion, static_cast<std::uint32_t>(k / 30));
+    EXPECT_EQ(q.tick, static_cast<std::uint32_t>(k % 30));
+    // The file keeps the lower triangle: the reader mirrors it.
+    const Eigen::MatrixXd h = w.H.selfadjointView<Eigen::Lower>();
+    EXPECT_EQ(q.H, h);
+    EXPECT_EQ(q.g, w.g);
+    EXPECT_EQ(q.Aeq, w.Aeq);
+    EXPECT_EQ(q.beq, w.beq);
+    EXPECT_EQ(q.lb, w.lb);
+    EXPECT_EQ(q.ub, w.ub);
+    EXPECT_EQ(q.A, w.A);
+    EXPECT_EQ(q.lA, w.lA);  // -inf sides too
+    EXPECT_EQ(q.uA, w.uA);
+    ++k;
+  }
+  EXPECT_EQ(k, 60);
+  const ToolRun t = run("--sequence " + file.string());
+  EXPECT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("60 solves"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("allocations in solve(): 0 "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("not optimal: 0 "), std::string::npos) << t.out;
+  // The largest stationarity residual is printed; it must be at rounding level.
+  const std::size_t at = t.out.find("stationarity ");
+  ASSERT_NE(at, std::string::npos) << t.out;
+  EXPECT_LT(std::strtod(t.out.c_str() + at + 13, nullptr), 1e-12) << t.out;
+}
+
+TEST(QpsTool, SequenceBadFiles) {
+  const fs::path good = dir() / "seq_small.qpseq";
+  {
+    prescient::qp::host::SequenceWriter w(good.string(), 2, 0, 0, 0);
+    prescient::qp::ActiveSetQp<2, 0, 0>::Problem p;
+    p.H.setIdentity();
+    p.g.setOnes();
+    p.lb.setConstant(-1);
+    p.ub.setConstant(1);
+    w.add(0, 0, p);
+    w.close();
+  }
+  EXPECT_EQ(run("--sequence " + good.string()).exit_code, 0);
+  // Truncated: the size no longer matches the count.
+  const std::string bytes = slurp(good);
+  const fs::path cut = write("seq_cut.qpseq", bytes.substr(0, bytes.size() - 8));
+  ToolRun t = run("--sequence " + cut.string());
+  EXPECT_EQ(t.exit_code, 1);
+  EXPECT_EQ(t.err.rfind("error: ", 0), 0u) << t.err;
+  // Not a sequence at all.
+  t = run("--sequence " + write("seq_bad.qpseq", "NAME x\n" + std::string(100, 'x')).string());
+  EXPECT_EQ(t.exit_code, 1);
+  EXPECT_NE(t.err.find("bad magic"), std::string::npos) << t.err;
+  // Absurd sizes in the header are refused before anything is allocated.
+  std::string huge = bytes;
+  huge[12] = '\xff';
+  huge[13] = '\xff';
+  t = run("--sequence " + write("seq_huge.qpseq", huge).string());
+  EXPECT_EQ(t.exit_code, 1);
+  EXPECT_NE(t.err.find("limits"), std::string::npos) << t.err;
+}
