@@ -34,6 +34,16 @@
 // iteration starts from lambda = 0; a drifting problem typically needs 1-3 steps. resolve()
 // additionally keeps the factors when H and the constraint matrices did not change.
 //
+// Variable ordering (structure of the IK's QP: H = eps I + sum w J^T J + diagonal posture
+// weights leaves the legs decoupled, the base is in every equality row): the solver factors
+// P H P^T = L L^T with a symmetric permutation P chosen from the exact zero pattern of every
+// solve's data: variables whose H row has no off-diagonal entry first, the others by the number
+// of equality rows they appear in (fewest first). L then has columns that are zero below the
+// diagonal (skipped by the triangular solves) and L^-1 a is short for rows that touch only
+// decoupled and late variables (the feet contacts: legs and base), so the equality part of W
+// costs a fraction of a dense row. Only the internal factors are permuted; x, the
+// multipliers and the constraint numbering are those of the caller.
+//
 // Constraints are numbered: [0, neq) equality rows, [neq, neq + n) variable bounds,
 // [neq + n, neq + n + nineq) general rows. Multipliers follow the convention
 //   H x + g + Aeq^T y_eq + z_bound + A^T z_general = 0,
@@ -189,7 +199,7 @@ class ActiveSetQp {
     s.iterations = 0;
     s.active_count = 0;
     s.sides.setZero();
-    v_ = p.g;
+    for (int i = 0; i < n_; ++i) v_(i) = p.g(perm_(i));
     forwardSolve(0, v_);
     redundant_count_ = 0;
     const int nc = neq_ + n_ + nineq_;
@@ -231,6 +241,10 @@ class ActiveSetQp {
     llt_matrix_.resize(n, n);
     v_.resize(n);
     x_.resize(n);
+    xi_.resize(n);
+    perm_.resize(n);
+    key_.resize(n);
+    zero_below_.resize(n);
     w_.resize(n);
     ax_.resize(nineq);
     lo_.resize(nc);
@@ -285,24 +299,39 @@ class ActiveSetQp {
     return 0.0;
   }
 
+  // All entries finite: the sum of x * 0 is 0 unless some x is inf or NaN (a branch-free,
+  // vectorisable loop; Eigen's allFinite() exits early and costs ~4x more here).
+  template <class M>
+  static bool finite(const M& m) noexcept {
+    const double* d = m.data();
+    const Eigen::Index size = m.size();
+    double acc = 0.0;
+    for (Eigen::Index i = 0; i < size; ++i) acc += d[i] * 0.0;
+    return acc == 0.0;
+  }
+
   Status validateAndPrepare(const Problem& p) noexcept {
     if (p.H.rows() != n_ || p.H.cols() != n_ || p.g.size() != n_ || p.Aeq.rows() != neq_ ||
         p.Aeq.cols() != n_ || p.beq.size() != neq_ || p.lb.size() != n_ || p.ub.size() != n_ ||
         p.A.rows() != nineq_ || p.A.cols() != n_ || p.lA.size() != nineq_ || p.uA.size() != nineq_) {
       return Status::kInvalidInput;
     }
-    if (!p.H.allFinite() || !p.g.allFinite() || !p.Aeq.allFinite() || !p.beq.allFinite() ||
-        !p.A.allFinite()) {
-      return Status::kInvalidInput;
-    }
+    if (!finite(p.H) || !finite(p.g) || !finite(p.Aeq) || !finite(p.beq) || !finite(p.A)) return Status::kInvalidInput;
     const Status bounds = prepareBounds(p);
     if (bounds != Status::kOptimal) return bounds;
-    // H = L L^T.
-    llt_matrix_ = p.H;
+    // P H P^T = L L^T (lower triangle of H only).
+    chooseOrdering(p);
+    for (int j = 0; j < n_; ++j) {
+      const int pj = perm_(j);
+      for (int i = j; i < n_; ++i) {
+        const int pi = perm_(i);
+        llt_matrix_(i, j) = pi >= pj ? p.H(pi, pj) : p.H(pj, pi);
+      }
+    }
     if (!choleskyInPlace()) return Status::kInvalidInput;
     factor_valid_ = true;
-    // v = L^-1 g                                                                          (D1)
-    v_ = p.g;
+    // v = L^-1 P g                                                                        (D1)
+    for (int i = 0; i < n_; ++i) v_(i) = p.g(perm_(i));
     forwardSolve(0, v_);
     return Status::kOptimal;
   }
@@ -340,6 +369,41 @@ class ActiveSetQp {
     return Status::kOptimal;
   }
 
+  // The symmetric permutation (see the header): key 0 for a variable with no off-diagonal
+  // entry in H, else 1 + the number of equality rows it appears in; stable counting sort.
+  void chooseOrdering(const Problem& p) noexcept {
+    // Off-diagonal mass of every row/column of the (lower) H: column sums plus row sums of
+    // |H(i, j)|, i > j (exactly zero iff every off-diagonal entry is zero; H is finite here).
+    w_.setZero();
+    double* w = w_.data();
+    for (int j = 0; j + 1 < n_; ++j) {
+      const double* hj = &p.H(0, j);
+      double sum = 0.0;
+      for (int i = j + 1; i < n_; ++i) {
+        const double v = std::fabs(hj[i]);
+        sum += v;
+        w[i] += v;
+      }
+      w[j] += sum;
+    }
+    for (int j = 0; j < n_; ++j) key_(j) = w_(j) != 0.0 ? 1 : 0;
+    int max_key = 1;
+    if constexpr (kHasEq) {
+      for (int j = 0; j < n_; ++j) {
+        if (key_(j) == 0) continue;
+        for (int r = 0; r < neq_; ++r) key_(j) += p.Aeq(r, j) != 0.0 ? 1 : 0;
+        if (key_(j) > max_key) max_key = key_(j);
+      }
+    }
+    int k = 0;
+    for (int key = 0; key <= max_key; ++key) {
+      for (int j = 0; j < n_; ++j) {
+        if (key_(j) == key) perm_(k++) = j;
+      }
+    }
+    for (int i = 0; i < n_; ++i) key_(perm_(i)) = i;  // key_ becomes the inverse permutation
+  }
+
   // In-place lower Cholesky of llt_matrix_ (left-looking, column oriented). False when H is not
   // (numerically) positive definite.
   bool choleskyInPlace() noexcept {
@@ -351,9 +415,14 @@ class ActiveSetQp {
       const int rest = n_ - j;
       if (j > 0) {
         // a(j:n, j) -= L(j:n, 0:j) * L(j, 0:j)^T
+        // (plain loops: the segments are short, Eigen's dynamic-size segment kernels cost more
+        // in set-up than in arithmetic here)
+        double* cj = &a(j, j);
         for (int k = 0; k < j; ++k) {
           const double ljk = a(j, k);
-          if (ljk != 0.0) a.col(j).segment(j, rest) -= ljk * a.col(k).segment(j, rest);
+          if (ljk == 0.0) continue;
+          const double* ck = &a(j, k);
+          for (int r = 0; r < rest; ++r) cj[r] -= ljk * ck[r];
         }
       }
       const double d = a(j, j);
@@ -361,6 +430,10 @@ class ActiveSetQp {
       const double r = std::sqrt(d);
       a(j, j) = r;
       if (rest > 1) a.col(j).segment(j + 1, rest - 1) /= r;
+    }
+    for (int j = 0; j < n_; ++j) {
+      const int rest = n_ - j - 1;
+      zero_below_(j) = (rest == 0 || a.col(j).segment(j + 1, rest).cwiseAbs().maxCoeff() == 0.0) ? 1 : 0;
     }
     return true;
   }
@@ -373,7 +446,7 @@ class ActiveSetQp {
       const double yi = y(i) / l(i, i);
       y(i) = yi;
       const int rest = n_ - i - 1;
-      if (yi != 0.0 && rest > 0) y.segment(i + 1, rest) -= yi * l.col(i).segment(i + 1, rest);
+      if (yi != 0.0 && rest > 0 && !zero_below_(i)) y.segment(i + 1, rest) -= yi * l.col(i).segment(i + 1, rest);
     }
   }
 
@@ -383,30 +456,36 @@ class ActiveSetQp {
     for (int k = 0; k < q_; ++k) {
       if (lam_(k) != 0.0) w_.noalias() += lam_(k) * m_.col(act_slot_(k));
     }
-    // Solve L^T x' = w, then negate.
+    // Solve L^T x' = w; x = -P^T x'.
     const auto& l = llt_matrix_;
     for (int i = n_ - 1; i >= 0; --i) {
       const int rest = n_ - i - 1;
       double acc = w_(i);
-      if (rest > 0) acc -= l.col(i).segment(i + 1, rest).dot(x_.segment(i + 1, rest));
-      x_(i) = acc / l(i, i);
+      if (rest > 0 && !zero_below_(i)) acc -= l.col(i).segment(i + 1, rest).dot(xi_.segment(i + 1, rest));
+      xi_(i) = acc / l(i, i);
     }
-    x_ = -x_;
+    xi_ = -xi_;
+    for (int i = 0; i < n_; ++i) x_(perm_(i)) = xi_(i);
   }
 
-  // m = L^-1 a_c into slot `slot`.
+  // m = L^-1 P a_c into slot `slot`.
   void computeM(const Problem& p, int c, int slot) noexcept {
     auto col = m_.col(slot);
     if (c < neq_) {
-      if constexpr (kHasEq) col = p.Aeq.row(c).transpose();
+      if constexpr (kHasEq) {
+        for (int i = 0; i < n_; ++i) col(i) = p.Aeq(c, perm_(i));
+      }
       forwardSolve(0, col);
     } else if (c < neq_ + n_) {
-      const int j = c - neq_;
+      const int j = key_(c - neq_);
       col.setZero();
       col(j) = 1.0;
       forwardSolve(j, col);
     } else {
-      if constexpr (kHasIneq) col = p.A.row(c - neq_ - n_).transpose();
+      if constexpr (kHasIneq) {
+        const int r = c - neq_ - n_;
+        for (int i = 0; i < n_; ++i) col(i) = p.A(r, perm_(i));
+      }
       forwardSolve(0, col);
     }
   }
@@ -515,19 +594,6 @@ class ActiveSetQp {
     ++q_;
   }
 
-  // Fills slot `slot` with a_c (not yet multiplied by L^-1).
-  void loadRow(const Problem& p, int c, int slot) noexcept {
-    auto col = m_.col(slot);
-    if (c < neq_) {
-      if constexpr (kHasEq) col = p.Aeq.row(c).transpose();
-    } else if (c < neq_ + n_) {
-      col.setZero();
-      col(c - neq_) = 1.0;
-    } else {
-      if constexpr (kHasIneq) col = p.A.row(c - neq_ - n_).transpose();
-    }
-  }
-
   // The initial working set (equality-type rows, then the warm-start set) in one batch: one
   // triangular solve for all m_i, one Gram product, then the LDL^T built row by row, skipping
   // rows that are linearly dependent on the rows before them (they stay inactive, lambda = 0).
@@ -579,17 +645,11 @@ class ActiveSetQp {
       staged_c_(j) = act_c_(j);
       staged_side_(j) = act_sigma_(j);
       side_(act_c_(j)) = kSideInactive;
-      loadRow(p, act_c_(j), j);
+      // M_k = L^-1 P [a_c ...], column by column: the solves skip the zeros of the row and
+      // the columns of L that are zero below the diagonal (see the header).
+      computeM(p, act_c_(j), j);
     }
-    // M_k = L^-1 [a_c ...]: forward substitution on all k columns at once (rank-one row
-    // updates; hand-written rather than Eigen's blocked solver, whose blocking buffers live
-    // on the stack with a size known only at run time).
     auto mk = m_.leftCols(k);
-    for (int i = 0; i < n_; ++i) {
-      mk.row(i) /= llt_matrix_(i, i);
-      const int rest = n_ - i - 1;
-      if (rest > 0) mk.bottomRows(rest).noalias() -= llt_matrix_.col(i).tail(rest) * mk.row(i);
-    }
     // Gram G = M_k^T M_k (lower triangle) and M_k^T v.
     for (int j = 0; j < k; ++j) {
       for (int i = j; i < k; ++i) gram_(i, j) = mk.col(i).dot(mk.col(j));
@@ -872,8 +932,8 @@ class ActiveSetQp {
         ++previous_count_;
       }
     }
-    // objective = 1/2 |L^T x|^2 + g^T x
-    w_.noalias() = llt_matrix_.template triangularView<Eigen::Lower>().transpose() * x_;
+    // objective = 1/2 |L^T P x|^2 + g^T x
+    w_.noalias() = llt_matrix_.template triangularView<Eigen::Lower>().transpose() * xi_;
     s.objective = 0.5 * w_.squaredNorm() + p.g.dot(x_);
     double worst = 0.0;
     if constexpr (kHasIneq) {
@@ -900,6 +960,10 @@ class ActiveSetQp {
 
   Matrix llt_matrix_;  // lower triangle: L with H = L L^T
   Vector v_, x_, w_;
+  Vector xi_;                       // P x (the factor's order)
+  IndexVector perm_;                // internal position -> variable
+  IndexVector key_;                 // variable -> internal position (an ordering key while choosing)
+  IndexVector zero_below_;          // column j of L is zero below the diagonal
   IneqVector ax_;
   ConstraintVector lo_, hi_;
   ConstraintIntVector equality_type_, side_;
