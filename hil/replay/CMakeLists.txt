@@ -1,4 +1,4 @@
-add_library(prescient_hil_replay STATIC ${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp)
+add_library(prescient_hil_replay STATIC ${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp ${CMAKE_CURRENT_SOURCE_DIR}/phases.cpp)
 target_include_directories(prescient_hil_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prescient_hil_replay PUBLIC prescient_hil_datasets prescient_hil_common prescient_promp_training)
 target_compile_options(prescient_hil_replay PRIVATE ${PRESCIENT_WARN_FLAGS})

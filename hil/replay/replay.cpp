@@ -58,6 +58,7 @@ struct Run {
   link::TauBCounters tau_b_counters;
   double first_echo_time = -1;       // robot time the first echo was accepted (>= tau_f + tau_b)
   double tau_b_ntp_s = 0;            // the NTP-style estimate at the end (RTT / 2)
+  std::vector<unsigned char> phase;  // per tick: the compensated run's Phase (phases.hpp)
 };
 
 // The motion's true start: the first sample at which a hand is 0.5 mm from
@@ -119,6 +120,8 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   typename C::Output out;
   const int ticks = sessionTicks(demo, dm);
   std::uint32_t fallbacks_before = 0;
+  bool predicted_once = false;
+  double restart_end = -1;
   std::vector<std::uint8_t> fb(link::kFeedbackPacketBytes);
   for (int j = 0; j <= ticks; ++j) {
     const double now = j * kTick;
@@ -171,7 +174,8 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     run.q.push_back(out.q);
     if (run.first_packet_tick < 0 && out.packets > 0) run.first_packet_tick = j;
     run.max_jump = std::max(run.max_jump, out.jump);
-    if (ctl->prompCounters().reselections > reselections_before) {
+    const bool restarted = ctl->prompCounters().reselections > reselections_before;
+    if (restarted) {
       reselections_before = ctl->prompCounters().reselections;
       if (ctl->engine().motionDuration() > 0 && now + s.tau_b_s - ctl->engine().motionStart() > 0.5 * ctl->engine().motionDuration()) {
         ++run.restarts_late;
@@ -183,6 +187,16 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
     run.min_distance = std::min(run.min_distance, out.min_distance);
     if (out.task >= 0 && run.recognised.empty() && ctl->engine().taskFinal()) run.recognised = names[out.task];
     if (run.onset_time < 0 && ctl->engine().mode() != promp::Mode::kIdle) run.onset_time = now;
+    if (compensation) {  // the phase split of the gap to the floor (phases.hpp)
+      if (restarted && (out.mode == Mode::kBlendingIn || out.mode == Mode::kPredicting)) restart_end = now + out.transition_remaining_s;
+      Phase ph = Phase::kAfter;
+      if (out.mode == Mode::kBlendingIn) ph = Phase::kBlendIn;
+      else if (out.mode == Mode::kPredicting) ph = now < restart_end ? Phase::kRestart : Phase::kPredicting;
+      else if (out.mode == Mode::kBlendingOut) ph = Phase::kBlendOut;
+      else if (!predicted_once && out.mode != Mode::kHolding) ph = run.onset_time < 0 ? Phase::kBeforeOnset : Phase::kDetected;
+      predicted_once = predicted_once || ph == Phase::kBlendIn;
+      run.phase.push_back(static_cast<unsigned char>(ph));
+    }
     if (ctl->prompCounters().fallbacks > fallbacks_before) {
       fallbacks_before = ctl->prompCounters().fallbacks;
       if (run.fallback_time < 0) run.fallback_time = now;
@@ -279,14 +293,15 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     r.rms_exec_nocomp = rmsOver(demo, none.executed, o.delay.trueTauB());
     // The causal floors: delayed until a perfect predictor can know of the
     // motion (the instant `from`, robot time), then the operator's own future.
-    auto floorFrom = [&](double from) {
+    auto perfectFrom = [&](double from) {
       std::vector<ChannelVector> perfect(none.reference.size());
       for (std::size_t j = 0; j < perfect.size(); ++j) {
         const double now = static_cast<double>(j) * kTick;
         perfect[j] = from >= 0 && now >= from ? operatorAt(demo, now + o.delay.trueTauB()) : none.reference[j];
       }
-      return rmsOver(demo, perfect, o.delay.trueTauB());
+      return perfect;
     };
+    auto floorFrom = [&](double from) { return rmsOver(demo, perfectFrom(from), o.delay.trueTauB()); };
     const double promp_hold = static_cast<double>(replaySettings<Sizes>(o.delay, true).receiver.hold_ns) * 1e-9;
     const double former_hold = std::min(0.25, 2.0 * o.delay.sigma());
     const double detect = comp.onset_time >= 0 ? comp.onset_time - promp_hold : -1;
@@ -294,6 +309,7 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     r.rms_floor_unavoidable = floorFrom(comp.first_arrival_after_start);
     r.rms_floor_detect = floorFrom(detect);
     r.rms_floor_hold = floorFrom(detect >= 0 ? detect + former_hold : -1);
+    r.phases = splitByPhase(demo, comp.phase, comp.reference, none.reference, perfectFrom(detect), o.delay.trueTauB(), kTick);
     r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.trueTauB());
     {  // smoothness from the first packet on
       scoreSmoothness(r, demo, {&comp.reference, &comp.executed, &comp.q}, {&none.reference, &none.executed, &none.q},
@@ -768,6 +784,11 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
                 "compensated / floor: x %.2f y %.2f z %.2f times the detection floor, x %.2f y %.2f z %.2f times the unavoidable floor\n",
                 ratio.x() / fd.x(), ratio.y() / fd.y(), ratio.z() / fd.z(), ratio.x() / fu.x(), ratio.y() / fu.y(), ratio.z() / fu.z());
   o << line;
+  {
+    std::vector<const PhaseSplit*> splits;
+    for (const auto& r : reports) splits.push_back(&r.phases);
+    o << phaseBlock(splits);
+  }
   o << formatTableS2(reports);
   return o.str();
 }

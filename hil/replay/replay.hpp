@@ -20,6 +20,7 @@
 #include "plant/plant.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
+#include "replay/phases.hpp"
 
 namespace prescient::hil {
 
@@ -127,6 +128,8 @@ struct MotionReport {
   double first_echo = -1;
   double tau_b_measured_from = -1, tau_b_max_err_after_2s = 0, tau_b_final = 0, tau_b_ntp = 0;
   std::uint64_t echoes_accepted = 0, echoes_dropped = 0;
+  // The right hand's squared errors by phase of the compensated run (phases.hpp).
+  PhaseSplit phases;
 };
 
 /// Time series of one motion for the plots (operator time grid).

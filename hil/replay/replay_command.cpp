@@ -185,6 +185,15 @@ int runReplay(const std::vector<std::string>& args) {
   std::vector<MotionReport> all = reports;
   all.insert(all.end(), mind.begin(), mind.end());
   writeFile(fs::path(out_dir) / "motions.csv", reportCsv(all));
+  {
+    std::vector<std::string> files;
+    std::vector<const PhaseSplit*> splits;
+    for (const auto& r : reports) {
+      files.push_back(r.info.file);
+      splits.push_back(&r.phases);
+    }
+    writeFile(fs::path(out_dir) / "phases.csv", phaseCsv(files, splits));
+  }
   writeFile(fs::path(out_dir) / "hand_xyz.svg", svgPlot(trace, title + ": " + (tests.empty() ? "" : tests.front().first.file), o.delay.tau_b));
   writeFile(fs::path(out_dir) / "trace.csv", traceCsv(trace));
   writeFile(fs::path(out_dir) / "tick_histogram.svg", svgHistogram(stats.tick_us, "per-tick time of the controller [us]"));

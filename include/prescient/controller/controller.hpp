@@ -143,6 +143,7 @@ class Controller {
     double min_distance = 0;      // closest self-collision pair [m]
     double jump = 0;              // largest source jump absorbed this tick by the transition, over the hands [m]
     bool transition_active = false;
+    double transition_remaining_s = 0;  // longest remaining time of the transient [s] (replay's phase split)
     StageTimes times;
   };
 
@@ -457,6 +458,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   source_ = source;
   command_ = target + transition_.value();
   out.transition_active = transition_.active();
+  out.transition_remaining_s = transition_.remaining();
   transition_.advance(dt);
   const bool frozen = (mode_ == Mode::kWaiting || mode_ == Mode::kHolding) && !out.transition_active;
   const ChannelVector rate = frozen ? ChannelVector::Zero() : ChannelVector((command_ - previous_command_) / dt);
