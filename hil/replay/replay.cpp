@@ -309,6 +309,34 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     r.rms_floor_unavoidable = floorFrom(comp.first_arrival_after_start);
     r.rms_floor_detect = floorFrom(detect);
     r.rms_floor_hold = floorFrom(detect >= 0 ? detect + former_hold : -1);
+    {  // + the smoothness: the perfect predictor entered from the delayed reference at detection
+       // through the controller's own transition (limits of replaySettings): what the blend-in costs
+       // even with a perfect prediction
+      const auto cs = replaySettings<Sizes>(o.delay, true);
+      Transition<kChannels> tr;
+      int group[kChannels];
+      TransitionLimits limits[kChannels];
+      for (int c = 0; c < kChannels; ++c) {
+        group[c] = c >= kLHandX && c <= kLHandZ ? 0 : (c >= kRHandX && c <= kRHandZ ? 1 : -1);
+        limits[c] = kChannelTable[c].kind == ChannelKind::kCartesian ? cs.cartesian_transition : cs.postural_transition;
+      }
+      tr.init(group, limits);
+      const std::vector<ChannelVector> perfect = perfectFrom(detect);
+      std::vector<ChannelVector> smooth(perfect.size());
+      bool switched = false;
+      for (std::size_t j = 0; j < perfect.size(); ++j) {
+        const double now = static_cast<double>(j) * kTick;
+        if (detect >= 0 && now >= detect && !switched && j + 1 < perfect.size()) {
+          switched = true;
+          const ChannelVector dy = perfect[j] - none.reference[j];
+          const ChannelVector dv = ((perfect[j + 1] - perfect[j]) - (none.reference[j + 1] - none.reference[j])) / kTick;
+          tr.absorb(dy, dv);
+        }
+        smooth[j] = perfect[j] + tr.value();
+        tr.advance(kTick);
+      }
+      r.rms_floor_smooth = rmsOver(demo, smooth, o.delay.trueTauB());
+    }
     r.phases = splitByPhase(demo, comp.phase, comp.reference, none.reference, perfectFrom(detect), o.delay.trueTauB(), kTick);
     r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.trueTauB());
     {  // smoothness from the first packet on
@@ -767,6 +795,7 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
   const Eigen::Vector3d fu = handRatioOf(reports, &MotionReport::rms_floor_unavoidable);
   const Eigen::Vector3d fd = handRatioOf(reports, &MotionReport::rms_floor_detect);
   const Eigen::Vector3d fh = handRatioOf(reports, &MotionReport::rms_floor_hold);
+  const Eigen::Vector3d fs = handRatioOf(reports, &MotionReport::rms_floor_smooth);
   const Eigen::Vector3d floor = handFloorRatio(reports);
   o << "floors of that ratio, a perfect predictor from ...\n";
   const struct {
@@ -775,6 +804,7 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
   } floors[] = {{"the first packet after the true start arrives (unavoidable)", &fu},
                 {"+ this robot's onset detection, zero hold", &fd},
                 {"+ the former 0.2 s reorder hold", &fh},
+                {"+ detection, entered through the transition limits (smooth)", &fs},
                 {"the onset as this run's controller detected it", &floor}};
   for (const auto& f : floors) {
     std::snprintf(line, sizeof line, "  %-62s x %.3f  y %.3f  z %.3f\n", f.label, f.v->x(), f.v->y(), f.v->z());
@@ -783,6 +813,9 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
   std::snprintf(line, sizeof line,
                 "compensated / floor: x %.2f y %.2f z %.2f times the detection floor, x %.2f y %.2f z %.2f times the unavoidable floor\n",
                 ratio.x() / fd.x(), ratio.y() / fd.y(), ratio.z() / fd.z(), ratio.x() / fu.x(), ratio.y() / fu.y(), ratio.z() / fu.z());
+  o << line;
+  std::snprintf(line, sizeof line, "compensated / smooth detection floor: x %.2f y %.2f z %.2f\n", ratio.x() / fs.x(), ratio.y() / fs.y(),
+                ratio.z() / fs.z());
   o << line;
   {
     std::vector<const PhaseSplit*> splits;

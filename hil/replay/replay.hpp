@@ -91,6 +91,9 @@ struct MotionReport {
   // robot's onset detection with a zero hold (+ detection), and with the
   // former 0.2 s reorder hold on top (+ hold).
   controller::ChannelVector rms_floor_unavoidable, rms_floor_detect, rms_floor_hold;
+  // The detection floor entered smoothly: from the delayed reference at detection
+  // to the perfect predictor through the controller's transition (its limits).
+  controller::ChannelVector rms_floor_smooth = controller::ChannelVector::Zero();
   // The plain delayed baseline without the jitter buffer (the newest packet).
   controller::ChannelVector rms_nocomp_newest;
   // Smoothness, hands [0] left [1] right: operator, commanded (compensation /
