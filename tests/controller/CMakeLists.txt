@@ -1,5 +1,6 @@
 # Runtime-only: transitions and the jitter buffer (also on the target).
 prescient_add_test(transition_test SOURCES transition_test.cpp)
+prescient_add_test(benefit_gate_test SOURCES benefit_gate_test.cpp)
 # The controller tick on the committed Multiple Tasks tables, driven by a test
 # motion of the datasets generated at build time.
 if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)

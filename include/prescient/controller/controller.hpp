@@ -33,6 +33,7 @@
 #include <cstdint>
 
 #include "prescient/common/saturating.hpp"
+#include "prescient/controller/benefit_gate.hpp"
 #include "prescient/controller/reference_channels.hpp"
 #include "prescient/controller/reference_guard.hpp"
 #include "prescient/controller/stage_timer.hpp"
@@ -118,6 +119,9 @@ class Controller {
     TransitionLimits cartesian_transition{0.9, 0.3, 0.0, 0.1, 4.0};
     TransitionLimits postural_transition{4.0, 1.0, 0.0, 0.1, 4.0};
     link::PlayoutSettings playout{};
+    // The prediction is used only while its measured error beats the delayed
+    // reference's (benefit_gate.hpp); closed, the controller blends back as on S29.
+    BenefitGateSettings gate{};
     link::ReceiverSettings receiver{};  // its key is required: init() fails with kLinkInitFailed without one
     ReferenceGuardSettings guard{};  // plausibility of every delivered packet (reference_guard.hpp)
     typename Engine::Settings promp = defaultPrompSettings();
@@ -163,6 +167,8 @@ class Controller {
     feedback_seq_ = 0;
     last_feedback_ns_ = INT64_MIN;
     playout_.reset(s.playout);
+    gate_.init(s.gate);
+    gate_motions_ = 0;
     rest_ = q;
     if (!guard_.init<kinematics::NancyRobot>(s.guard, ik_.kinematics(), joint_of_)) return Status::kInvalidArgument;
     // The initial reference: what the robot does now; the first packet's
@@ -232,6 +238,8 @@ class Controller {
   const ReferenceGuard& guard() const noexcept { return guard_; }
   const typename Engine::Counters& prompCounters() const noexcept { return engine_.counters(); }
   const Engine& engine() const noexcept { return engine_; }
+  /// The benefit gate (predicted vs delayed error, measured per packet).
+  const BenefitGate<512>& benefitGate() const noexcept { return gate_; }
   const Ik& ik() const noexcept { return ik_; }
   std::uint64_t overruns() const noexcept { return overruns_; }
   /// Observations waiting for a later tick's ProMP budget, and those dropped
@@ -290,6 +298,13 @@ class Controller {
   std::uint32_t feedback_seq_ = 0;
   std::int64_t last_feedback_ns_ = INT64_MIN;  // robot time of the newest feedback sent
   link::PlayoutBuffer<kChannels, 128> playout_;
+  BenefitGate<512> gate_;  // 5.12 s of ticks: >= tau_f + tau_b
+  std::uint32_t gate_motions_ = 0;
+  static typename BenefitGate<512>::Hands handsOf(const ChannelVector& y) noexcept {
+    typename BenefitGate<512>::Hands h;
+    h << y.template segment<3>(kLHandX), y.template segment<3>(kRHandX);
+    return h;
+  }
   enum class Source : std::uint8_t { kHold, kDelayed, kPredicted };
   Source source_ = Source::kHold;
   Transition<kChannels> transition_;
@@ -359,6 +374,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
     delay_.add(delivered_[i].tau_f_ns);
     last_arrival_ns_ = delivered_[i].arrival_ns;  // any packet that arrives shows the link alive (late ones too; robot clock steps included)
     if (!settings_.compensation) continue;
+    gate_.observe(p.operator_time_ns, handsOf(y));  // scores what was sent for this operator time
     if (pending_count_ == kPending) {  // a burst longer than the queue: the oldest goes
       pending_head_ = (pending_head_ + 1) % kPending;
       --pending_count_;
@@ -394,6 +410,13 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   }
   if (!predicting) has_prediction_ = false;
   const bool have_predicted = predicting && predictedWithRate(now + tau_b, predicted_, predicted_rate_);
+  // The benefit gate: a new motion starts it afresh; each prediction is recorded for scoring.
+  if (engine_.counters().motions != gate_motions_) {
+    gate_motions_ = engine_.counters().motions;
+    gate_.reset((delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9 : settings_.tau_b_s) + tau_b);
+  }
+  if (have_predicted) gate_.record(link::saturatingAdd(now_ns, static_cast<std::int64_t>(tau_b * 1e9)), handsOf(predicted_), handsOf(delayed_));
+  const bool usable = have_predicted && gate_.open();
   const auto t2 = Clock::now();
 
   // ---- mode and reference source (S27-S29) ----
@@ -413,12 +436,12 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
       if (accepted > 0 && playing) mode_ = Mode::kDelayed;
       break;
     case Mode::kDelayed:
-      if (have_predicted) mode_ = Mode::kBlendingIn;
+      if (usable) mode_ = Mode::kBlendingIn;
       break;
     case Mode::kBlendingIn:
     case Mode::kPredicting:
-      // Fall-back (S29) or end of the motion: back to the delayed reference.
-      if (!have_predicted) mode_ = Mode::kBlendingOut;
+      // Fall-back (S29), the end of the motion, or the gate closed: back to the delayed reference.
+      if (!usable) mode_ = Mode::kBlendingOut;
       else if (mode_ == Mode::kBlendingIn && !transiting) mode_ = Mode::kPredicting;
       break;
     case Mode::kBlendingOut:
@@ -451,7 +474,9 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   const ChannelVector jump = target - before, jump_rate = target_rate - before_rate;
   out.jump = 0;
   if (!(jump.cwiseAbs().maxCoeff() == 0.0 && jump_rate.cwiseAbs().maxCoeff() == 0.0)) {
-    transition_.absorb(jump, jump_rate);
+    // A blend back because the gate closed (the prediction still there) is not urgent: gentler.
+    const bool closing = source != source_ && source == Source::kDelayed && have_predicted && !usable;
+    transition_.absorb(jump, jump_rate, closing ? gate_.closingAccelerationScale() : 1.0);
     out.jump = std::max(jump.template segment<3>(kLHandX).norm(), jump.template segment<3>(kRHandX).norm());
   }
   if (source != source_) blend_end_ns_ = link::saturatingAdd(now_ns, static_cast<std::int64_t>(transition_.remaining() * 1e9));

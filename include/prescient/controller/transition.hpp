@@ -84,10 +84,11 @@ class Transition {
   /// The source jumped by dy (new - old value now) and its rate by dv: the
   /// command stays where it is and moves on at the same rate. Non-finite
   /// jumps are ignored (the caller validates its sources).
-  void absorb(const Vector& dy, const Vector& dv) noexcept {
+  /// `gentle` in (0, 1] scales the acceleration limit of this plan (a slower, non-urgent transition).
+  void absorb(const Vector& dy, const Vector& dv, double gentle = 1.0) noexcept {
     if (!dy.allFinite() || !dv.allFinite()) return;
     const Vector e = value() - dy, v = rate() - dv, a = acceleration();
-    plan(e, v, a);
+    plan(e, v, a, gentle > 0.0 && gentle <= 1.0 ? gentle : 1.0);
   }
 
   /// Moves time on by dt [s].
@@ -118,7 +119,9 @@ class Transition {
   }
 
   /// T for a transient starting at (|e|, |v|, |a|) within `l`.
-  static double durationFor(double e, double v, double a, const TransitionLimits& l) noexcept {
+  static double durationFor(double e, double v, double a, const TransitionLimits& limits, double gentle) noexcept {
+    TransitionLimits l = limits;
+    l.acceleration *= gentle;
     if (!(e > 0.0) && !(v > 0.0) && !(a > 0.0)) return 0.0;
     double T = l.min_seconds;
     const double s28 = e * l.s28_seconds_per_unit;
@@ -140,7 +143,7 @@ class Transition {
     return T;
   }
 
-  void plan(const Vector& e, const Vector& v, const Vector& a) noexcept {
+  void plan(const Vector& e, const Vector& v, const Vector& a, double gentle) noexcept {
     // Per group: the norms of (e, v, a) over its channels decide one T.
     for (int i = 0; i < N; ++i) {
       double ne = 0, nv = 0, na = 0;
@@ -151,7 +154,7 @@ class Transition {
         nv += v(j) * v(j);
         na += a(j) * a(j);
       }
-      T_(i) = durationFor(std::sqrt(ne), std::sqrt(nv), std::sqrt(na), *l);
+      T_(i) = durationFor(std::sqrt(ne), std::sqrt(nv), std::sqrt(na), *l, gentle);
     }
     for (int i = 0; i < N; ++i) {
       const double T = T_(i);
