@@ -74,15 +74,19 @@ class Controller {
   static constexpr int kMaxPacketsPerTick = 32;
   using PacketT = link::Packet<kChannels>;
 
-  /// Engine settings matching the trainer's spec of the datasets (onset at
-  /// 2 cm/s over 0.1 s), with the extensions of the paper's recognition that
+  /// Engine settings close to the trainer's spec of the datasets (onset over
+  /// 0.1 s, at 1 cm/s instead of its 2 cm/s), with the extensions of the paper's recognition that
   /// the HIL replay measured to help on every dataset (README, "Prediction"):
   /// early provisional prediction, alpha^ re-estimated on the growing window,
   /// std-normalised S17/S18 distances with (task, alpha) chosen together, and
   /// S29 against the conditioned prediction.
   static typename Engine::Settings defaultPrompSettings() noexcept {
     typename Engine::Settings p;
-    p.onsetSpeed = 0.02;
+    // Onset at 1 cm/s over 0.1 s, half the trainer's 2 cm/s: the minimum-jerk
+    // start is slow, so the 2 cm/s crossing came ~0.3 s after the true start;
+    // the datasets' 0.1 mm noise moves ~1.4 mm/s over 0.1 s, far below. The
+    // replay measured every ratio lower with it on all datasets and delays (issue 10).
+    p.onsetSpeed = 0.01;
     p.onsetWindowSeconds = 0.1;
     p.endSpeed = 0.01;
     p.earlySeconds = 0.1;
