@@ -20,6 +20,7 @@
 #include "plant/plant.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
+#include "replay/phases.hpp"
 
 namespace prescient::hil {
 
@@ -90,6 +91,9 @@ struct MotionReport {
   // robot's onset detection with a zero hold (+ detection), and with the
   // former 0.2 s reorder hold on top (+ hold).
   controller::ChannelVector rms_floor_unavoidable, rms_floor_detect, rms_floor_hold;
+  // The detection floor entered smoothly: from the delayed reference at detection
+  // to the perfect predictor through the controller's transition (its limits).
+  controller::ChannelVector rms_floor_smooth = controller::ChannelVector::Zero();
   // The plain delayed baseline without the jitter buffer (the newest packet).
   controller::ChannelVector rms_nocomp_newest;
   // Smoothness, hands [0] left [1] right: operator, commanded (compensation /
@@ -127,6 +131,8 @@ struct MotionReport {
   double first_echo = -1;
   double tau_b_measured_from = -1, tau_b_max_err_after_2s = 0, tau_b_final = 0, tau_b_ntp = 0;
   std::uint64_t echoes_accepted = 0, echoes_dropped = 0;
+  // The right hand's squared errors by phase of the compensated run (phases.hpp).
+  PhaseSplit phases;
 };
 
 /// Time series of one motion for the plots (operator time grid).
