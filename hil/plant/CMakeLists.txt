@@ -22,7 +22,7 @@ add_library(prescient_hil_plant STATIC
 target_include_directories(prescient_hil_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prescient_hil_plant PUBLIC prescient_codegen_common prescient::runtime mujoco::mujoco PkgConfig::PLANT_TINYXML)
 target_compile_options(prescient_hil_plant PRIVATE ${PRESCIENT_WARN_FLAGS})
-target_sources(prescient-hil PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/mjcf_command.cpp)
+target_sources(prescient-hil PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/mjcf_command.cpp ${CMAKE_CURRENT_SOURCE_DIR}/plant_play_command.cpp)
 target_link_libraries(prescient-hil PRIVATE prescient_hil_plant)
 target_compile_definitions(prescient-hil PRIVATE
   PRESCIENT_NANCY_URDF="${PRESCIENT_SHARED_DIR}/robots/icub-models/iCub/robots/iCubNancy01/model.urdf")

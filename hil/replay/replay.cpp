@@ -80,7 +80,9 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
 
   // The robot starts where the demonstration's IK started (its first posture),
   // the same in both runs; without a recorded posture, at home.
-  if (ctl->init(set, s, kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : demo.joints.front()) != Status::kOk) {
+  const ik::NancyIk::JointVector q0 = demo.joints.empty() ? ik::homePosture() : demo.joints.front();
+  const kinematics::Pose base0 = standingBase(q0);  // feet flat, as the demonstration's IK had them
+  if (ctl->init(set, s, base0, q0) != Status::kOk) {
     throw codegen::CodegenError(demo.name + ": controller init failed");
   }
   int joint_of[kChannels];
@@ -110,7 +112,7 @@ Run runOnce(const promp::PrimitiveSet<Sizes>& set, const char* const* names, con
   std::unique_ptr<kinematics::NancyKinematics> plant_kin;
   if (plant) {
     plant->record = record;
-    plant->reset(kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : demo.joints.front());  // where the controller starts
+    plant->reset(base0, q0);  // where the controller starts
     plant_kin = std::make_unique<kinematics::NancyKinematics>();
   }
   double t_next = 0;  // operator time of the next packet
@@ -429,6 +431,19 @@ std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::stri
 }
 
 ReplayTiming replayTiming() { return {kTick, kPacketPeriod, kTailStill}; }
+
+kinematics::Pose standingBase(const ik::NancyIk::JointVector& q) {
+  namespace gen = generated::icub_nancy01;
+  auto k = std::make_unique<kinematics::NancyKinematics>();
+  (void)k->update(kinematics::Pose{}, ik::homePosture());
+  const kinematics::Pose home_sole = k->framePose(gen::kFrameLeftSole);
+  (void)k->update(kinematics::Pose{}, q);
+  const kinematics::Pose& sole = k->framePose(gen::kFrameLeftSole);  // in the base frame
+  kinematics::Pose b;
+  b.R = home_sole.R * sole.R.transpose();
+  b.p = home_sole.p - b.R * sole.p;
+  return b;
+}
 
 ChannelVector operatorReferenceAt(const Demonstration& d, double t) { return operatorAt(d, t); }
 

@@ -196,6 +196,13 @@ Eigen::Vector3d handRatioOf(const std::vector<MotionReport>& reports, controller
 // ---- The replay's building blocks, public so that the real link over UDP
 // (hil/udp) streams, delays and scores a motion exactly as the replay does.
 
+/// The floating-base pose at which the posture q stands with its left sole
+/// where it is at home (base = identity, homePosture): flat on the floor. A
+/// recorded first posture can lean (the IK settled on its first reference with
+/// the feet flat and the root tilted); starting it at base = identity would put
+/// the feet at that tilt (issue 12: the box tasks started on a sole edge).
+kinematics::Pose standingBase(const ik::NancyIk::JointVector& q);
+
 /// Robot tick [s], operator packet period (50 Hz) [s], and how long the
 /// operator stays still after the recording [s].
 struct ReplayTiming {

@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "prescient/ik/icub_nancy01.hpp"
 #include "ik/reaching_motion.hpp"
@@ -29,6 +30,7 @@ struct Fixture {
     refs.hand_position[0] = k.framePose(gen::kFrameLeftHand).p;
     refs.hand_position[1] = k.framePose(gen::kFrameRightHand).p;
     refs.com_x = k.com().x();
+    refs.com_y = k.com().y();
     refs.waist_z = k.framePose(gen::kFrameRoot).p.z();
     refs.posture = prescient::ik::homePosture();
   }
@@ -316,6 +318,61 @@ TEST(WholeBodyIk, SelfCollisionRowsKeepPairsApart) {
               with_rows, ds, held_on, without);
   EXPECT_GE(with_rows, -1e-3);
   EXPECT_LT(without, -ds);  // without the rows the capsules interpenetrate
+}
+
+// Issue 12 (physics plant): with CoM y free the hand tasks swung the pelvis
+// sideways (CoM y ~5 cm in 0.5 s, ZMP ~15 cm outside: the simulated robot
+// rolled over a sole edge). Now CoM x and y are rate- and acceleration-limited
+// equalities: on a fast sideways reach of both hands the cart-table ZMP of the
+// integrated CoM (the oracle: central differences of a fresh Kinematics' CoM,
+// p = c - (z_c/g) c'') stays inside the support polygon by the margin, and the
+// hands still get there.
+TEST(WholeBodyIk, ZmpStaysInsideThePolygonOnAFastSidewaysReach) {
+  Fixture f;
+  Eigen::Vector2d poly[8];
+  const int m = f.ik->supportPolygon(poly, 8);
+  const Eigen::Vector3d h0 = f.refs.hand_position[0], h1 = f.refs.hand_position[1];
+  const Eigen::Vector3d step(0.05, -0.10, -0.05);  // both hands 10 cm sideways in 0.4 s, 5 cm forward and down
+  const double com_y0 = f.refs.com_y;
+  f.refs.com_y = com_y0 - 0.03;                    // and the CoM reference 3 cm sideways at once
+  std::vector<Eigen::Vector3d> com;
+  NancyIk::Result res;
+  const double dt = 0.01;
+  double hand_err = 0;
+  for (int t = 0; t < 300; ++t) {
+    const double u = std::min(1.0, t * dt / 0.4), sm = u * u * u * (10 - 15 * u + 6 * u * u);
+    f.refs.hand_position[0] = h0 + sm * step;
+    f.refs.hand_position[1] = h1 + sm * step;
+    ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk) << "tick " << t;
+    const auto k = f.now();
+    com.push_back(k.com());
+    hand_err = std::max((k.framePose(gen::kFrameLeftHand).p - f.refs.hand_position[0]).norm(),
+                        (k.framePose(gen::kFrameRightHand).p - f.refs.hand_position[1]).norm());
+  }
+  const double z = com.front().z() - f.now().framePose(gen::kFrameLeftSole).p.z();
+  double min_inside = 1e9, max_vy = 0, max_a = 0;
+  for (std::size_t k = 1; k + 1 < com.size(); ++k) {
+    const Eigen::Vector2d acc = (com[k + 1] - 2 * com[k] + com[k - 1]).head<2>() / (dt * dt);
+    const Eigen::Vector2d p = com[k].head<2>() - (z / 9.81) * acc;
+    for (int e = 0; e < m; ++e) {
+      const Eigen::Vector2d edge = poly[(e + 1) % m] - poly[e];
+      const Eigen::Vector2d n = Eigen::Vector2d(edge.y(), -edge.x()).normalized();
+      min_inside = std::min(min_inside, n.dot(poly[e]) - n.dot(p));
+    }
+    max_vy = std::max(max_vy, std::abs(com[k + 1].y() - com[k].y()) / dt);
+    max_a = std::max(max_a, acc.norm());
+  }
+  std::printf("[ik] fast sideways reach: ZMP inside the polygon by min %.4f m; CoM y speed %.4f m/s, CoM acceleration %.3f m/s^2; "
+              "CoM y %.4f m (ref %.4f); final hand error %.4f m\n",
+              min_inside, max_vy, max_a, com.back().y(), f.refs.com_y, hand_err);
+  const auto& s = f.ik->settings();
+  // The rows bound the linearised CoM rate J_c nu; the integrated state's
+  // finite differences add the second-order terms and the feet projection.
+  EXPECT_LE(max_vy, s.max_com_speed * 1.05);
+  EXPECT_LE(max_a, std::sqrt(2.0) * s.max_com_acceleration * 1.2);
+  EXPECT_GE(min_inside, s.support_margin);  // ZMP offset <= (z/g) a ~ 2.5 cm; CoM >= ~6 cm inside laterally
+  EXPECT_NEAR(com.back().y(), f.refs.com_y, 1e-3);
+  EXPECT_LT(hand_err, 0.02);
 }
 
 TEST(WholeBodyIk, InfeasibleQpHoldsPostureAndReportsIt) {

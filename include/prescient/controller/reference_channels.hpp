@@ -102,6 +102,8 @@ void toIkReferences(const ChannelVector& y, const ChannelVector& ydot, const int
   r.hand_velocity[1] = ydot.template segment<3>(kRHandX);
   r.com_x = y[kComX];
   r.com_x_velocity = ydot[kComX];
+  r.com_y = y[kComY];
+  r.com_y_velocity = ydot[kComY];
   r.waist_z = y[kWaistZ];
   r.waist_z_velocity = ydot[kWaistZ];
   r.posture = rest;

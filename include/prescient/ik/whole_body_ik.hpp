@@ -2,7 +2,7 @@
 // Whole-body inverse kinematics (S1) as one QP per 10 ms tick.
 //
 //   min_nu  sum_i w_i |J_i nu - xdot_i|^2 + sum_j w_j (qdot_j - qdot_ref_j)^2 + eps |nu|^2
-//   s.t.    J_comx nu = comx_dot            (CoM x, 1 row)
+//   s.t.    J_comxy nu = cxy_dot            (CoM x and y, 2 rows: rate- and acceleration-limited)
 //           J_lsole nu = -gamma e_lsole / dt, J_rsole nu = -gamma e_rsole / dt   (6 + 6 rows)
 //           max(-vmax', (qmin - q)/dt) <= qdot <= min(vmax', (qmax - q)/dt)
 //             (vmax' = (1 - feet_velocity_margin) vmax on the legs: room for the feet projection)
@@ -13,8 +13,15 @@
 // postures: head 1, torso 0.72, elbow/wrist 0.11 (per-joint weights). Each
 // reference velocity is xdot = xdot_ref + K (x_ref - x).
 //
-// The paper constrains the ZMP; for slow teleoperation motions a quasi-static
-// constraint on the CoM ground projection is its standard stand-in, used here.
+// The paper constrains the ZMP. Here the CoM's ground projection follows its
+// reference (com_x, com_y channels) as an equality whose rate is saturated at
+// max_com_speed and whose change per tick is bounded by max_com_acceleration
+// (with braking: |cdot| <= sqrt(2 a |e|)). In the cart-table model the ZMP is
+// p = c - (z_c/g) c'', so |p - c| <= (z_c/g) a_max (0.5 m/s^2 at z_c ~ 0.5 m:
+// 2.5 cm) while the CoM itself stays inside the support polygon less the
+// margin (one row per edge): the ZMP stays inside. (Issue 12: with CoM y free
+// the hand tasks swung the pelvis sideways at ~3 m/s^2 and the simulated robot
+// rolled over a sole edge.)
 // If the QP is infeasible or fails, the IK holds the last safe posture
 // (nu = 0, within limits) and reports it.
 //
@@ -60,7 +67,8 @@ struct Settings {
   double k_com = 10.0;
   double feet_gamma = 1.0;          // fraction of the feet pose error removed per tick
   double max_hand_speed = 0.5;      // saturation of each hand's reference velocity [m/s]
-  double max_com_speed = 0.05;      // saturation of the CoM x reference velocity [m/s]
+  double max_com_speed = 0.05;      // saturation of the CoM x and y rates [m/s]
+  double max_com_acceleration = 0.5;  // bound on the CoM xy rate change per tick / dt [m/s^2] (ZMP - CoM <= z_c/g * this)
   double max_waist_speed = 1.0;     // saturation of the waist height reference velocity [m/s]
   double max_posture_speed_factor = 10.0;  // posture feed-forward saturated to this x the joint's vmax
   double feet_velocity_margin = 0.02;  // fraction of vmax the legs' QP bounds leave to the feet projection
@@ -78,6 +86,7 @@ struct References {
   Eigen::Vector3d hand_position[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // left, right (world)
   Eigen::Vector3d hand_velocity[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   double com_x = 0, com_x_velocity = 0;
+  double com_y = 0, com_y_velocity = 0;
   double waist_z = 0, waist_z_velocity = 0;
   Eigen::Matrix<double, kDofs, 1> posture = Eigen::Matrix<double, kDofs, 1>::Zero();
   Eigen::Matrix<double, kDofs, 1> posture_velocity = Eigen::Matrix<double, kDofs, 1>::Zero();
@@ -97,7 +106,7 @@ class WholeBodyIk {
   using Kinematics = kinematics::Kinematics<Robot>;
   static constexpr int kDofs = Robot::kDofs;
   static constexpr int kN = Kinematics::kVelocities;
-  static constexpr int kEq = 13;
+  static constexpr int kEq = 14;
   static constexpr int kPolygonRows = 8;  // convex hull of two rectangles: at most 8 edges
   static constexpr int kIneq = kPolygonRows + kMaxCollisionRows;
   using Qp = qp::ActiveSetQp<kN, kEq, kIneq>;
@@ -170,7 +179,8 @@ class WholeBodyIk {
   kinematics::Pose sole_target_[2];
   Eigen::Vector2d polygon_[kPolygonRows];
   int polygon_size_ = 0;
-  double polygon_x_min_ = 0, polygon_x_max_ = 0;
+  double polygon_x_min_ = 0, polygon_x_max_ = 0, polygon_y_min_ = 0, polygon_y_max_ = 0;
+  Eigen::Vector2d com_rate_ = Eigen::Vector2d::Zero();  // the CoM xy rate of the last tick's equalities
 
   Kinematics kin_;
   Collision collision_;
@@ -273,12 +283,14 @@ void WholeBodyIk<Robot, R>::buildSupportPolygon() noexcept {
     hull[h++] = pts[i];
   }
   polygon_size_ = std::min(h - 1, kPolygonRows);
-  polygon_x_min_ = 1e300;
-  polygon_x_max_ = -1e300;
+  polygon_x_min_ = polygon_y_min_ = 1e300;
+  polygon_x_max_ = polygon_y_max_ = -1e300;
   for (int i = 0; i < polygon_size_; ++i) {
     polygon_[i] = hull[i];
     polygon_x_min_ = std::min(polygon_x_min_, hull[i].x());
     polygon_x_max_ = std::max(polygon_x_max_, hull[i].x());
+    polygon_y_min_ = std::min(polygon_y_min_, hull[i].y());
+    polygon_y_max_ = std::max(polygon_y_max_, hull[i].y());
   }
 }
 
@@ -294,6 +306,7 @@ Status WholeBodyIk<Robot, R>::init(const SettingsT& settings, const kinematics::
   base_ = base;
   q_ = q;
   nu_.setZero();
+  com_rate_.setZero();
   if (kin_.update(base_, q_) != kinematics::Status::kOk) return Status::kBadState;
   sole_target_[0] = kin_.framePose(Robot::kFrameLeftSole);
   sole_target_[1] = kin_.framePose(Robot::kFrameRightSole);
@@ -325,10 +338,11 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
   out = Result{};
   if (!initialised_) return out.status = Status::kNotInitialised;
   bool finite = r.posture.allFinite() && r.posture_velocity.allFinite() && std::isfinite(r.com_x) &&
-                std::isfinite(r.com_x_velocity) && std::isfinite(r.waist_z) && std::isfinite(r.waist_z_velocity);
+                std::isfinite(r.com_x_velocity) && std::isfinite(r.com_y) && std::isfinite(r.com_y_velocity) && std::isfinite(r.waist_z) && std::isfinite(r.waist_z_velocity);
   for (int h = 0; h < 2; ++h) finite = finite && r.hand_position[h].allFinite() && r.hand_velocity[h].allFinite();
   if (!finite) {
     nu_.setZero();
+    com_rate_.setZero();
     return out.status = Status::kInvalidReference;
   }
   const SettingsT& s = settings_;
@@ -368,20 +382,36 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
   }
   problem_.H.diagonal().array() += s.regularisation;
 
-  // ---- equalities: CoM x, both soles ----
+  // ---- equalities: CoM x and y, both soles ----
   (void)kin_.comJacobian(J3_);
-  problem_.Aeq.row(0) = J3_.row(0);
-  // The CoM x reference is an equality: keep it achievable. Clamp the target
-  // into the support polygon's x range (less the margin) and saturate the rate.
-  const double com_ref = std::clamp(r.com_x, polygon_x_min_ + s.support_margin, polygon_x_max_ - s.support_margin);
-  problem_.beq[0] = std::clamp(std::clamp(r.com_x_velocity, -1e6, 1e6) + s.k_com * (com_ref - kin_.com().x()), -s.max_com_speed, s.max_com_speed);
+  problem_.Aeq.template topRows<2>() = J3_.template topRows<2>();
+  // The CoM references are equalities: keep them achievable and their ZMP
+  // inside. Each target is clamped into the support polygon's range (less the
+  // margin); the rate is the reference's velocity plus k_com times the error,
+  // saturated at max_com_speed and at the braking speed sqrt(2 a |e|) (plus the
+  // reference's own speed), then changed by at most a dt from the last tick's.
+  {
+    const double lo[2] = {polygon_x_min_ + s.support_margin, polygon_y_min_ + s.support_margin};
+    const double hi[2] = {polygon_x_max_ - s.support_margin, polygon_y_max_ - s.support_margin};
+    const double ref[2] = {r.com_x, r.com_y}, ref_v[2] = {r.com_x_velocity, r.com_y_velocity};
+    const double a = s.max_com_acceleration, dv = a * dt;
+    for (int i = 0; i < 2; ++i) {
+      const double target = lo[i] <= hi[i] ? std::clamp(ref[i], lo[i], hi[i]) : 0.5 * (lo[i] + hi[i]);
+      const double e = target - kin_.com()[i];
+      const double v_ff = std::clamp(ref_v[i], -s.max_com_speed, s.max_com_speed);
+      const double vmax = std::min(s.max_com_speed, std::sqrt(2.0 * a * std::abs(e)) + std::abs(v_ff));
+      const double v = std::clamp(v_ff + s.k_com * e, -vmax, vmax);
+      com_rate_[i] = std::clamp(v, com_rate_[i] - dv, com_rate_[i] + dv);
+      problem_.beq[i] = com_rate_[i];
+    }
+  }
   const int soles[2] = {Robot::kFrameLeftSole, Robot::kFrameRightSole};
   for (int f = 0; f < 2; ++f) {
     (void)kin_.frameJacobian(soles[f], J6_);
-    problem_.Aeq.template middleRows<6>(1 + 6 * f) = J6_;
+    problem_.Aeq.template middleRows<6>(2 + 6 * f) = J6_;
     const kinematics::Pose& X = kin_.framePose(soles[f]);
-    problem_.beq.template segment<3>(1 + 6 * f) = -(s.feet_gamma / dt) * (X.p - sole_target_[f].p);
-    problem_.beq.template segment<3>(4 + 6 * f) = -(s.feet_gamma / dt) * rotationError(X.R, sole_target_[f].R);
+    problem_.beq.template segment<3>(2 + 6 * f) = -(s.feet_gamma / dt) * (X.p - sole_target_[f].p);
+    problem_.beq.template segment<3>(5 + 6 * f) = -(s.feet_gamma / dt) * rotationError(X.R, sole_target_[f].R);
   }
 
   // ---- bounds: velocity limits and position limits over the tick ----
@@ -432,6 +462,7 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
   const auto t4 = Clock::now();
   if (out.qp_status != qp::Status::kOptimal || !solution_.x.allFinite()) {
     nu_.setZero();  // hold the last safe posture
+    com_rate_.setZero();
     qp_.resetWarmStart();
     out.status = Status::kHeld;
   } else {
