@@ -175,6 +175,7 @@ void MujocoPlant::reset(const kinematics::Pose& base, const PlantJoints& q) {
   root_z0_ = base_.p.z();
   root_R0_ = base_.R;
   for (int f = 0; f < 2; ++f) sole0_[f] = Eigen::Vector3d(d_->xpos + 3 * sole_body_[f]);  // MuJoCo's world (slip only)
+  for (int k = 0; k < 9; ++k) sole_R0_(k / 3, k % 3) = d_->xmat[9 * sole_body_[0] + k];
   t_ = 0;
 }
 
@@ -275,6 +276,14 @@ void MujocoPlant::step(const PlantJoints& command) {
   const double tilt = std::acos(cos_tilt) * 180.0 / M_PI;
   M.max_root_drop = std::max(M.max_root_drop, drop);
   M.max_tilt_deg = std::max(M.max_tilt_deg, tilt);
+  {
+    (void)kin_->update(kinematics::Pose{}, command);
+    const Eigen::Matrix3d R_cmd = sole_R0_ * kin_->framePose(gen::kFrameLeftSole).R.transpose();
+    const double c = std::clamp(R_cmd.col(2).dot(base_.R.col(2)), -1.0, 1.0);
+    const double dev = std::acos(c) * 180.0 / M_PI;
+    M.max_tilt_vs_command_deg = std::max(M.max_tilt_vs_command_deg, dev);
+    if (drop > 0.10 || dev > 20.0) M.fell_vs_command = true;
+  }
   if (!M.fell && (drop > 0.10 || tilt > 20.0)) {
     M.fell = true;
     M.fall_time = t_;

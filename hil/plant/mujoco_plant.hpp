@@ -64,6 +64,8 @@ class MujocoPlant final : public Plant {
   std::vector<PlantSample> samples_;
   double root_z0_ = 0;
   Eigen::Matrix3d root_R0_ = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d sole_R0_ = Eigen::Matrix3d::Identity();  // left sole after settling (the commanded root's reference)
+  std::unique_ptr<kinematics::NancyKinematics> kin_ = std::make_unique<kinematics::NancyKinematics>();
   Eigen::Vector3d sole0_[2];
   double t_ = 0;
   double offset_ = 0;  // MuJoCo's world = the caller's world + (0, 0, offset_) (floor at MuJoCo z = 0)

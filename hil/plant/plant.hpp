@@ -45,6 +45,12 @@ struct PlantMetrics {
   std::string fall_rule;               // "height" or "tilt"
   double max_root_drop = 0;            // [m]
   double max_tilt_deg = 0;
+  // The same tilt measured against the commanded root orientation (FK of the
+  // tick's joint commands with the left sole where it stood after settling):
+  // a commanded lean is not a fall. fell_vs_command: root height drop > 10 cm
+  // or this tilt > 20 deg.
+  double max_tilt_vs_command_deg = 0;
+  bool fell_vs_command = false;
   double slip_mm[2] = {0, 0};          // max horizontal displacement of each sole frame (left, right) [mm]
   double lift_mm[2] = {0, 0};          // max vertical displacement of each sole frame [mm]
   std::vector<double> margins;         // per tick: the worst CoP margin of its physics steps [m]

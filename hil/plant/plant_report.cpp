@@ -28,21 +28,22 @@ std::string runLine(const char* run, const PlantMetrics& m) {
   int worst_sat = -1;
   for (int j = 0; j < kPlantJoints; ++j)
     if (m.saturated_joint_ticks[j] > 0 && (worst_sat < 0 || m.saturated_joint_ticks[j] > m.saturated_joint_ticks[worst_sat])) worst_sat = j;
-  std::snprintf(line, sizeof line, "  %-5s %-14s slip %5.2f/%5.2f mm lift %5.2f/%5.2f mm | CoP margin min %6.2f p1 %6.2f cm, <0: %d, <1cm: %d of %d | sat %4d (%s) | track rms %.3f max %.2f deg (%s)\n",
+  std::snprintf(line, sizeof line, "  %-5s %-14s tilt %4.1f (vs cmd %4.1f) deg slip %5.2f/%5.2f mm lift %5.2f/%5.2f mm | CoP margin min %6.2f p1 %6.2f cm, <0: %d, <1cm: %d of %d | sat %4d (%s) | track rms %.3f max %.2f deg (%s)\n",
                 run, m.fell ? (std::string("FELL ") + m.fall_rule + " " + std::to_string(m.fall_time).substr(0, 5) + "s").c_str() : "no fall",
-                m.slip_mm[0], m.slip_mm[1], m.lift_mm[0], m.lift_mm[1], 100 * m.marginMin(), 100 * m.marginQuantile(0.01), m.ticksOutside(),
+                m.max_tilt_deg, m.max_tilt_vs_command_deg, m.slip_mm[0], m.slip_mm[1], m.lift_mm[0], m.lift_mm[1], 100 * m.marginMin(), 100 * m.marginQuantile(0.01), m.ticksOutside(),
                 m.ticksBelow(0.01), m.ticks, m.saturated_ticks, worst_sat >= 0 ? gen::kJointTable[worst_sat].name : "-",
                 m.trackRms() * 180 / M_PI, m.track_max * 180 / M_PI, m.track_max_joint >= 0 ? gen::kJointTable[m.track_max_joint].name : "-");
   return line;
 }
 
 struct Pool {
-  int motions = 0, runs = 0, falls = 0, ticks = 0, outside = 0, below = 0, saturated = 0, no_contact = 0;
+  int motions = 0, runs = 0, falls = 0, falls_vs_command = 0, ticks = 0, outside = 0, below = 0, saturated = 0, no_contact = 0;
   double slip = 0, margin_min = 1e9, wall = 0, sim = 0, track_sq = 0, track_max = 0;
   std::vector<double> margins;
   void add(const PlantMetrics& m) {
     ++runs;
     falls += m.fell;
+    falls_vs_command += m.fell_vs_command;
     ticks += m.ticks;
     outside += m.ticksOutside();
     below += m.ticksBelow(0.01);
@@ -123,6 +124,9 @@ std::string formatPlantReport(const std::vector<MotionReport>& reports, const Pl
   o << "\n== physics acceptance, all " << pool.motions << " motions x 2 runs (compensated, uncompensated) ==\n";
   std::snprintf(line, sizeof line, "falls: %d of %d runs                                     [%s: 0]\n", pool.falls, pool.runs, pass_fall ? "PASS" : "FAIL");
   o << line;
+  std::snprintf(line, sizeof line, "falls with the tilt measured from the commanded root orientation (a commanded lean is not a fall): %d of %d runs\n",
+                pool.falls_vs_command, pool.runs);
+  o << line;
   std::snprintf(line, sizeof line, "foot slip: max %.3f mm                                    [%s: <= %.1f mm]\n", pool.slip, pass_slip ? "PASS" : "FAIL", a.max_slip_mm);
   o << line;
   std::snprintf(line, sizeof line, "CoP outside the support polygon: %d of %d ticks (min margin %.2f cm; ticks without sole contact %d) [%s: 0]\n",
@@ -162,7 +166,7 @@ std::string formatAdversarial(const std::vector<MotionReport>& cases) {
 
 std::string plantCsv(const std::vector<MotionReport>& reports) {
   std::ostringstream o;
-  o << "dataset,task,scenario,file,run,fell,fall_rule,fall_time_s,max_root_drop_m,max_tilt_deg,slip_left_mm,slip_right_mm,lift_left_mm,"
+  o << "dataset,task,scenario,file,run,fell,fall_rule,fall_time_s,max_root_drop_m,max_tilt_deg,max_tilt_vs_command_deg,fell_vs_command,slip_left_mm,slip_right_mm,lift_left_mm,"
        "lift_right_mm,cop_margin_min_m,cop_margin_p1_m,ticks_outside,ticks_below_1cm,ticks,no_contact_ticks,saturated_ticks,track_rms_rad,"
        "track_max_rad,track_max_joint,hand_rms_kin_m,hand_rms_sim_m,wall_s\n";
   for (const auto& r : reports) {
@@ -170,7 +174,7 @@ std::string plantCsv(const std::vector<MotionReport>& reports) {
     for (int run = 0; run < 2; ++run) {
       const PlantMetrics& m = run == 0 ? r.plant_comp : r.plant_nocomp;
       o << r.info.dataset << ',' << r.info.task << ',' << r.info.scenario << ',' << r.info.file << ',' << (run == 0 ? "comp" : "none") << ','
-        << m.fell << ',' << m.fall_rule << ',' << m.fall_time << ',' << m.max_root_drop << ',' << m.max_tilt_deg << ',' << m.slip_mm[0] << ','
+        << m.fell << ',' << m.fall_rule << ',' << m.fall_time << ',' << m.max_root_drop << ',' << m.max_tilt_deg << ',' << m.max_tilt_vs_command_deg << ',' << m.fell_vs_command << ',' << m.slip_mm[0] << ','
         << m.slip_mm[1] << ',' << m.lift_mm[0] << ',' << m.lift_mm[1] << ',' << m.marginMin() << ',' << m.marginQuantile(0.01) << ','
         << m.ticksOutside() << ',' << m.ticksBelow(0.01) << ',' << m.ticks << ',' << m.no_contact_ticks << ',' << m.saturated_ticks << ','
         << m.trackRms() << ',' << m.track_max << ',' << (m.track_max_joint >= 0 ? gen::kJointTable[m.track_max_joint].name : "") << ','
