@@ -1,5 +1,6 @@
 prescient_add_test(link_test SOURCES link_test.cpp)
 prescient_add_test(feedback_test SOURCES feedback_test.cpp)
+prescient_add_test(sequence_window_test SOURCES sequence_window_test.cpp)
 if(PRESCIENT_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(bench_link bench_link.cpp)

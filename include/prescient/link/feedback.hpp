@@ -49,6 +49,7 @@
 
 #include "prescient/link/packet.hpp"
 #include "prescient/link/receiver.hpp"
+#include "prescient/link/sequence_window.hpp"
 
 namespace prescient::link {
 
@@ -162,10 +163,10 @@ class TauBEstimator {
                  std::int64_t last_sent_ns) noexcept {
     ++counters_.echoes;
     if (!e.present) return count(EchoStatus::kNone);
-    if (have_seq_) {
-      const std::int64_t behind = detail::serialDiff(highest_seq_, e.sequence);
-      if (behind >= kSeqWindow) return count(EchoStatus::kOld);
-      if (behind >= 0 && bit(e.sequence)) return count(EchoStatus::kRepeated);
+    switch (seq_.classify(e.sequence)) {
+      case SequenceWindow<kSeqWindow>::Class::kBehind: return count(EchoStatus::kOld);
+      case SequenceWindow<kSeqWindow>::Class::kSeen: return count(EchoStatus::kRepeated);
+      case SequenceWindow<kSeqWindow>::Class::kNew: break;
     }
     const std::int64_t o1 = saturatingAdd(e.arrival_ns, correction_ns);
     const std::int64_t sample = saturatingSub(o1, e.robot_time_ns);           // tau_b, synchronised clocks
@@ -178,7 +179,7 @@ class TauBEstimator {
         sample < -settings_.future_tolerance_ns)
       return count(EchoStatus::kFuture);
     if (sample > settings_.max_delay_ns || rtt > saturatingAdd(settings_.max_delay_ns, settings_.max_delay_ns)) return count(EchoStatus::kStale);
-    markSeq(e.sequence);
+    seq_.mark(e.sequence);
     last_rtt_ns_ = rtt;
     last_sample_ns_ = sample;
     if (valid()) {
@@ -235,25 +236,6 @@ class TauBEstimator {
     std::copy(w, w + n, tmp);
     return detail::medianOf(tmp, n);
   }
-  bool bit(std::uint32_t seq) const noexcept { return (seq_bits_[(seq % kSeqWindow) / 64] >> (seq % 64)) & 1u; }
-  void markSeq(std::uint32_t seq) noexcept {
-    if (!have_seq_) {
-      for (auto& w : seq_bits_) w = 0;
-      highest_seq_ = seq;
-      have_seq_ = true;
-    }
-    const std::int64_t ahead = detail::serialDiff(seq, highest_seq_);
-    if (ahead >= kSeqWindow) {
-      for (auto& w : seq_bits_) w = 0;
-    } else {
-      for (std::int64_t k = 1; k <= ahead; ++k) {  // bounded: < kSeqWindow
-        const std::uint32_t q = highest_seq_ + static_cast<std::uint32_t>(k);
-        seq_bits_[(q % kSeqWindow) / 64] &= ~(std::uint64_t{1} << (q % 64));
-      }
-    }
-    if (ahead > 0) highest_seq_ = seq;
-    seq_bits_[(seq % kSeqWindow) / 64] |= std::uint64_t{1} << (seq % 64);
-  }
   void push(std::int64_t s) noexcept {
     window_[next_] = s;
     next_ = (next_ + 1) % kWindow;
@@ -281,9 +263,7 @@ class TauBEstimator {
   int ntp_count_ = 0, ntp_next_ = 0;
   std::int64_t run_[kRunMax] = {};
   int run_count_ = 0;
-  bool have_seq_ = false;
-  std::uint32_t highest_seq_ = 0;
-  std::uint64_t seq_bits_[kSeqWindow / 64] = {};
+  SequenceWindow<kSeqWindow> seq_;
   std::int64_t last_rtt_ns_ = 0, last_sample_ns_ = 0;
 };
 

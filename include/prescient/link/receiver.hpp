@@ -70,6 +70,7 @@
 #include <cstdint>
 
 #include "prescient/link/packet.hpp"
+#include "prescient/link/sequence_window.hpp"
 
 namespace prescient::link {
 
@@ -131,11 +132,6 @@ struct Delivered {
 };
 
 namespace detail {
-/// a - b of two sequence numbers (serial number arithmetic, RFC 1982): in [-2^31, 2^31).
-constexpr std::int64_t serialDiff(std::uint32_t a, std::uint32_t b) noexcept {
-  const std::uint32_t u = a - b;
-  return u < 0x80000000u ? static_cast<std::int64_t>(u) : static_cast<std::int64_t>(u) - 0x100000000LL;
-}
 /// Median of v[0, n) (upper median), partially reorders v.
 inline std::int64_t medianOf(std::int64_t* v, int n) noexcept {
   std::nth_element(v, v + n / 2, v + n);
@@ -165,9 +161,9 @@ class Receiver {
     settings_ = s;
     counters_ = ReceiverCounters{};
     count_ = flush_ = late_head_ = late_count_ = suspect_count_ = ref_count_ = ref_next_ = run_count_ = 0;
-    for (auto& w : seq_bits_) w = 0;
-    have_seq_ = have_head_ = has_delivered_ = false;
-    highest_seq_ = head_seq_ = 0;
+    seq_ = SequenceWindow<kSeqWindow>{};
+    have_head_ = has_delivered_ = false;
+    head_seq_ = 0;
     head_t_ = last_delivered_ns_ = correction_ns_ = 0;
     initialised_ = true;
     return InitStatus::kOk;
@@ -218,7 +214,7 @@ class Receiver {
     if (sc == kSeqBehindWindow) {
       // A fresh packet newer in time than the stream's head: the operator restarted its sequence.
       if (offset >= -settings_.future_tolerance_ns && have_head_ && p.operator_time_ns > head_t_) {
-        have_seq_ = false;
+        seq_.reset();
         have_head_ = false;
         ++counters_.sequence_restarts;
       } else {
@@ -317,35 +313,14 @@ class Receiver {
 
   // ---- sequence window (replay protection) ----
   int seqClass(std::uint32_t seq) const noexcept {
-    if (!have_seq_) return kSeqNew;
-    const std::int64_t behind = detail::serialDiff(highest_seq_, seq);
-    if (behind < 0) return kSeqNew;
-    if (behind >= kSeqWindow) return kSeqBehindWindow;
-    return bit(seq) ? kSeqSeen : kSeqNew;
-  }
-  bool bit(std::uint32_t seq) const noexcept { return (seq_bits_[(seq % kSeqWindow) / 64] >> (seq % 64)) & 1u; }
-  void setBit(std::uint32_t seq, bool v) noexcept {
-    const std::uint64_t m = std::uint64_t{1} << (seq % 64);
-    std::uint64_t& w = seq_bits_[(seq % kSeqWindow) / 64];
-    w = v ? (w | m) : (w & ~m);
-  }
-  void markSeq(std::uint32_t seq) noexcept {
-    if (!have_seq_) {
-      for (auto& w : seq_bits_) w = 0;
-      highest_seq_ = seq;
-      have_seq_ = true;
+    switch (seq_.classify(seq)) {
+      case SequenceWindow<kSeqWindow>::Class::kSeen: return kSeqSeen;
+      case SequenceWindow<kSeqWindow>::Class::kBehind: return kSeqBehindWindow;
+      case SequenceWindow<kSeqWindow>::Class::kNew: break;
     }
-    const std::int64_t ahead = detail::serialDiff(seq, highest_seq_);
-    if (ahead > 0) {
-      if (ahead >= kSeqWindow) {
-        for (auto& w : seq_bits_) w = 0;
-      } else {
-        for (std::int64_t k = 1; k <= ahead; ++k) setBit(highest_seq_ + static_cast<std::uint32_t>(k), false);
-      }
-      highest_seq_ = seq;
-    }
-    setBit(seq, true);
+    return kSeqNew;
   }
+  void markSeq(std::uint32_t seq) noexcept { seq_.mark(seq); }
 
   // ---- delay reference (F6) ----
   bool reference(std::int64_t* tol) noexcept {
@@ -513,9 +488,9 @@ class Receiver {
   int late_head_ = 0, late_count_ = 0;
   Suspect suspects_[kSuspects];
   int suspect_count_ = 0;
-  std::uint64_t seq_bits_[kSeqWindow / 64] = {};
-  std::uint32_t highest_seq_ = 0, head_seq_ = 0;
-  bool have_seq_ = false, have_head_ = false;
+  SequenceWindow<kSeqWindow> seq_;
+  std::uint32_t head_seq_ = 0;
+  bool have_head_ = false;
   std::int64_t head_t_ = 0;
   std::int64_t ref_[kRefWindow] = {};
   int ref_count_ = 0, ref_next_ = 0;
