@@ -1,0 +1,205 @@
+// The replay's scoring (score.hpp): RMS of what the operator sees, the causal
+// floors, smoothness, the tau_b measurement and the fall-back tails.
+#include "replay/score.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace prescient::hil {
+namespace {
+
+using namespace controller;
+using sim::kTick;
+
+// What the operator sees at operator time t: the robot at t - tau_b.
+ChannelVector seen(const std::vector<ChannelVector>& series, double t, double tau_b) {
+  const double u = (t - tau_b) / kTick;
+  if (u <= 0) return series.front();
+  const std::size_t i = static_cast<std::size_t>(u);
+  if (i + 1 >= series.size()) return series.back();
+  const double f = u - static_cast<double>(i);
+  return (1 - f) * series[i] + f * series[i + 1];
+}
+
+ChannelVector rmsOver(const Demonstration& d, const std::vector<ChannelVector>& series, double tau_b, double from = 0) {
+  ChannelVector sum = ChannelVector::Zero();
+  int n = 0;
+  for (std::size_t i = 0; i < d.time.size(); ++i) {
+    if (d.time[i] < from) continue;
+    const ChannelVector e = seen(series, d.time[i], tau_b) - d.reference[i];
+    sum += e.cwiseProduct(e);
+    ++n;
+  }
+  return n ? ChannelVector((sum / n).cwiseSqrt()) : sum;
+}
+
+}  // namespace
+
+namespace sim {
+
+double handRms(const ChannelVector& rms) { return std::sqrt(rms.segment<3>(kRHandX).squaredNorm() / 3.0); }
+
+MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const Run& comp, const Run& none, const ReplayOptions& o,
+                         double promp_hold) {
+  MotionReport r;
+  r.info = info;
+  for (std::size_t j = 0; j < comp.tau_b_s.size(); ++j) {
+    if (comp.tau_b_measured[j] && r.tau_b_measured_from < 0) r.tau_b_measured_from = static_cast<double>(j) * kTick;
+    if (comp.first_echo_time >= 0 && static_cast<double>(j) * kTick >= comp.first_echo_time + 2.0) r.tau_b_max_err_after_2s = std::max(r.tau_b_max_err_after_2s, std::abs(comp.tau_b_s[j] - o.delay.trueTauB()));
+  }
+  r.first_echo = comp.first_echo_time;
+  r.tau_b_final = comp.tau_b_s.empty() ? 0 : comp.tau_b_s.back();
+  r.tau_b_ntp = comp.tau_b_ntp_s;
+  r.echoes_accepted = comp.tau_b_counters.accepted;
+  r.echoes_dropped = comp.tau_b_counters.dropped();
+  r.rms_comp = rmsOver(demo, comp.reference, o.delay.trueTauB());
+  r.rms_nocomp = rmsOver(demo, none.reference, o.delay.trueTauB());
+  r.rms_exec_comp = rmsOver(demo, comp.executed, o.delay.trueTauB());
+  r.rms_exec_nocomp = rmsOver(demo, none.executed, o.delay.trueTauB());
+  // The causal floors: delayed until a perfect predictor can know of the
+  // motion (the instant `from`, robot time), then the operator's own future.
+  auto floorFrom = [&](double from) {
+    std::vector<ChannelVector> perfect(none.reference.size());
+    for (std::size_t j = 0; j < perfect.size(); ++j) {
+      const double now = static_cast<double>(j) * kTick;
+      perfect[j] = from >= 0 && now >= from ? operatorReferenceAt(demo, now + o.delay.trueTauB()) : none.reference[j];
+    }
+    return rmsOver(demo, perfect, o.delay.trueTauB());
+  };
+  const double former_hold = std::min(0.25, 2.0 * o.delay.sigma());
+  const double detect = comp.onset_time >= 0 ? comp.onset_time - promp_hold : -1;
+  r.rms_floor = floorFrom(comp.onset_time);
+  r.rms_floor_unavoidable = floorFrom(comp.first_arrival_after_start);
+  r.rms_floor_detect = floorFrom(detect);
+  r.rms_floor_hold = floorFrom(detect >= 0 ? detect + former_hold : -1);
+  r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.trueTauB());
+  {  // smoothness from the first packet on
+    scoreSmoothness(r, demo, {&comp.reference, &comp.executed, &comp.q}, {&none.reference, &none.executed, &none.q},
+                    static_cast<std::size_t>(std::max(0, comp.first_packet_tick)));
+    r.max_jump = comp.max_jump;
+    r.max_jump_late = comp.max_jump_late;
+    r.restarts_late = comp.restarts_late;
+  }
+  if (o.plant) {
+    r.has_plant = true;
+    r.rms_sim_comp = rmsOver(demo, comp.simulated, o.delay.trueTauB());
+    r.rms_sim_nocomp = rmsOver(demo, none.simulated, o.delay.trueTauB());
+    r.plant_comp = comp.plant;
+    r.plant_nocomp = none.plant;
+  }
+  r.recognised = comp.recognised;
+  r.fallbacks = comp.fallbacks;
+  r.held_ticks = comp.held;
+  r.min_distance = comp.min_distance;
+  r.fallback_time = comp.fallback_time;
+  if (comp.fallback_time >= 0) {
+    // From when the operator sees the fall-back (robot time f,
+    // seen tau_b later) to the end: blend back and settling included.
+    const double from = comp.fallback_time + o.delay.trueTauB();
+    r.tail_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.trueTauB(), from));
+    r.tail_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.trueTauB(), from));
+    r.settled_time = comp.settled_time;
+    if (comp.settled_time >= 0) {
+      const double settled = comp.settled_time + o.delay.trueTauB();
+      r.settled_hand_rms_comp = handRms(rmsOver(demo, comp.reference, o.delay.trueTauB(), settled));
+      r.settled_hand_rms_nocomp = handRms(rmsOver(demo, none.reference, o.delay.trueTauB(), settled));
+    }
+  }
+  return r;
+}
+
+void traceMotion(Trace* trace, const Demonstration& demo, const Run& comp, const Run& none, const ReplayOptions& o) {
+  for (std::size_t i = 0; i < demo.time.size(); ++i) {
+    const double t = demo.time[i];
+    trace->t.push_back(t);
+    trace->ideal.push_back(demo.reference[i]);
+    trace->delayed.push_back(seen(none.reference, t, o.delay.trueTauB()));
+    trace->compensated.push_back(seen(comp.reference, t, o.delay.trueTauB()));
+    trace->executed.push_back(seen(comp.executed, t, o.delay.trueTauB()));
+    if (o.plant) trace->simulated.push_back(seen(comp.simulated, t, o.delay.trueTauB()));
+  }
+  trace->plant = comp.samples;
+}
+
+}  // namespace sim
+
+ChannelVector seenByOperator(const std::vector<ChannelVector>& series, double t, double tau_b) { return seen(series, t, tau_b); }
+
+ChannelVector rmsSeen(const Demonstration& d, const std::vector<ChannelVector>& series, double tau_b, double from) {
+  return rmsOver(d, series, tau_b, from);
+}
+
+Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports) {
+  Eigen::Vector3d comp = Eigen::Vector3d::Zero(), none = Eigen::Vector3d::Zero();
+  for (const auto& r : reports) {
+    comp += r.rms_comp.segment<3>(kRHandX);
+    none += r.rms_nocomp.segment<3>(kRHandX);
+  }
+  return comp.cwiseQuotient(none);
+}
+
+Eigen::Vector3d handRatioOf(const std::vector<MotionReport>& reports, ChannelVector MotionReport::*member) {
+  Eigen::Vector3d num = Eigen::Vector3d::Zero(), none = Eigen::Vector3d::Zero();
+  for (const auto& r : reports) {
+    num += (r.*member).segment<3>(kRHandX);
+    none += r.rms_nocomp.segment<3>(kRHandX);
+  }
+  return num.cwiseQuotient(none);
+}
+
+Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports) { return handRatioOf(reports, &MotionReport::rms_floor); }
+
+void scoreSmoothness(MotionReport& r, const Demonstration& demo, const RunSeries& comp, const RunSeries& none, std::size_t from) {
+  auto hand = [](const std::vector<ChannelVector>& v, int c0) {
+    std::vector<Eigen::Vector3d> x(v.size());
+    for (std::size_t j = 0; j < v.size(); ++j) x[j] = v[j].segment<3>(c0);
+    return x;
+  };
+  std::vector<ChannelVector> op(comp.reference->size());
+  for (std::size_t j = 0; j < op.size(); ++j) op[j] = operatorReferenceAt(demo, static_cast<double>(j) * kTick);
+  for (int h = 0; h < 2; ++h) {
+    const int c0 = h == 0 ? kLHandX : kRHandX;
+    r.op[h] = smoothness(hand(op, c0), from, 0.005);
+    r.cmd_comp[h] = smoothness(hand(*comp.reference, c0), from, 0.005);
+    r.cmd_none[h] = smoothness(hand(*none.reference, c0), from, 0.005);
+    r.exec_comp[h] = smoothness(hand(*comp.executed, c0), from, 0.005);
+    r.exec_none[h] = smoothness(hand(*none.executed, c0), from, 0.005);
+  }
+  auto joints = [&](const RunSeries& run, double& worst, int& violations) {
+    if (!run.q) return;
+    const auto* jt = kinematics::NancyRobot::joints();
+    const auto& q = *run.q;
+    for (std::size_t j = std::max<std::size_t>(from, 1); j < q.size(); ++j) {
+      bool over = false;
+      for (int i = 0; i < kinematics::NancyRobot::kDofs; ++i) {
+        const double ratio = std::abs(q[j][i] - q[j - 1][i]) / (jt[i].max_velocity * kTick);
+        worst = std::max(worst, ratio);
+        over = over || ratio > 1.0 + 1e-9;
+      }
+      violations += over;
+    }
+  };
+  joints(comp, r.joint_step_ratio_comp, r.joint_violations_comp);
+  joints(none, r.joint_step_ratio_none, r.joint_violations_none);
+}
+
+Smoothness smoothness(const std::vector<Eigen::Vector3d>& x, std::size_t from, double threshold) {
+  Smoothness s;
+  constexpr int h = 5;
+  const double dt = kTick, H = h * kTick;
+  const std::size_t n = x.size();
+  for (std::size_t k = from; k < n; ++k) {
+    if (k > from) {
+      const double step = (x[k] - x[k - 1]).norm();
+      s.step = std::max(s.step, step);
+      if (step > threshold) ++s.ticks_over;
+    }
+    if (k >= from + 1 && k + 1 < n) s.speed = std::max(s.speed, (x[k + 1] - x[k - 1]).norm() / (2 * dt));
+    if (k >= from + h && k + h < n) s.accel = std::max(s.accel, (x[k + h] - 2 * x[k] + x[k - h]).norm() / (H * H));
+    if (k >= from + 2 * h && k + 2 * h < n)
+      s.jerk = std::max(s.jerk, (x[k + 2 * h] - 2 * x[k + h] + 2 * x[k - h] - x[k - 2 * h]).norm() / (2 * H * H * H));
+  }
+  return s;
+}
+
+}  // namespace prescient::hil

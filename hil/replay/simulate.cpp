@@ -1,0 +1,221 @@
+// The replay's simulation: the operator's packets, the network's fates, the
+// controller's ticks and the feedback stream (simulate.hpp).
+#include "replay/simulate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "common/output.hpp"
+#include "common/rng.hpp"
+#include "multiple_tasks/promp_tables.hpp"
+
+namespace prescient::hil {
+namespace sim {
+
+using namespace controller;
+using tools::Rng;
+
+constexpr std::int64_t kNs = 1000000000LL;
+
+double trueStart(const Demonstration& d) {
+  for (std::size_t i = 0; i < d.reference.size(); ++i) {
+    const double l = (d.reference[i].segment<3>(kLHandX) - d.reference.front().segment<3>(kLHandX)).norm();
+    const double r = (d.reference[i].segment<3>(kRHandX) - d.reference.front().segment<3>(kRHandX)).norm();
+    if (std::max(l, r) > 5e-4) return d.time[i];
+  }
+  return d.time.back();
+}
+
+template <class Sizes>
+Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, const Demonstration& demo, const DelayModel& dm,
+             bool compensation, ReplayStats* stats, Plant* plant, bool record) {
+  using C = Controller<Sizes>;
+  auto ctl = std::make_unique<C>();
+  const typename C::Settings s = replaySettings<Sizes>(dm, compensation);
+
+  // The robot starts where the demonstration's IK started (its first posture),
+  // the same in both runs; without a recorded posture, at home.
+  if (ctl->init(set, s, kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : demo.joints.front()) != Status::kOk) {
+    throw codegen::CodegenError(demo.name + ": controller init failed");
+  }
+  int joint_of[kChannels];
+  (void)postureJointMap<kinematics::NancyRobot>(joint_of);
+  // Packets of this motion with their arrival times (same seed for both runs:
+  // compensation and none see the same network). The operator's packets are
+  // made when sent (operator time t), so that they echo the newest feedback
+  // packet that had reached the operator by then; the forward fates are drawn
+  // in packet order from `rng`, the feedback stream's from its own generator
+  // (the forward network is the same with and without the feedback stream).
+  Rng rng{motionSeed(dm, demo.name)};
+  Rng rng_b{motionSeed(dm, demo.name) ^ 0x9e3779b97f4a7c15ull};
+  std::multimap<double, std::vector<std::uint8_t>> net, back;  // in flight by arrival (equal arrivals: in send order)
+  const double T = demo.time.back();
+  const double true_start = trueStart(demo);
+  Run run;
+  std::uint32_t seq = 0;
+  const link::Key key = link::insecureTestKey();
+  link::FeedbackReceiver operator_side;
+  {
+    link::FeedbackReceiverSettings fs;
+    fs.key = key;
+    if (operator_side.init(fs) != link::InitStatus::kOk) throw codegen::CodegenError("feedback receiver init failed");
+  }
+  // A link freeze (DelayModel::freeze_*): what would arrive during it arrives at its end, at once.
+  auto arrival = [&dm](double a) { return dm.freeze_s > 0 && a >= dm.freeze_at && a < dm.freeze_at + dm.freeze_s ? dm.freeze_at + dm.freeze_s : a; };
+  std::unique_ptr<kinematics::NancyKinematics> plant_kin;
+  if (plant) {
+    plant->record = record;
+    plant->reset(kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : demo.joints.front());  // where the controller starts
+    plant_kin = std::make_unique<kinematics::NancyKinematics>();
+  }
+  double t_next = 0;  // operator time of the next packet
+  const double t_last = T + kTailStill + 1e-9;
+  std::uint32_t reselections_before = 0;
+  typename C::Output out;
+  const int ticks = sessionTicks(demo, dm);
+  std::uint32_t fallbacks_before = 0;
+  std::vector<std::uint8_t> fb(link::kFeedbackPacketBytes);
+  for (int j = 0; j <= ticks; ++j) {
+    const double now = j * kTick;
+    const std::int64_t now_ns = static_cast<std::int64_t>(j) * (kNs / 100);
+    // ---- the operator: feedback that has arrived, then the packets sent by now ----
+    for (; t_next <= t_last && t_next <= now; t_next += kPacketPeriod) {
+      const double t = t_next;
+      while (!back.empty() && back.begin()->first <= t) {
+        (void)operator_side.receive(back.begin()->second.data(), back.begin()->second.size(),
+                                    static_cast<std::int64_t>(std::llround(back.begin()->first * 1e9)));
+        back.erase(back.begin());
+      }
+      link::Packet<kChannels> p;
+      p.sequence = seq++;
+      p.operator_time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+      const ChannelVector y = operatorReferenceAt(demo, t);
+      for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
+      p.echo = operator_side.echo();
+      std::vector<std::uint8_t> b(link::packetBytes(kChannels));
+      (void)link::encode(p, key, b.data(), b.size());
+      const DatagramFate fate = drawDatagramFate(rng, dm);
+      if (fate.lost) continue;
+      if (t >= true_start && (run.first_arrival_after_start < 0 || t + fate.tau < run.first_arrival_after_start))
+        run.first_arrival_after_start = t + fate.tau;
+      net.emplace(arrival(t + fate.tau), b);
+      if (fate.duplicated) net.emplace(arrival(t + fate.tau + fate.duplicate_extra), b);
+    }
+    while (!net.empty() && net.begin()->first <= now) {
+      (void)ctl->receive(net.begin()->second.data(), net.begin()->second.size(), static_cast<std::int64_t>(std::llround(net.begin()->first * 1e9)));
+      net.erase(net.begin());
+    }
+    (void)ctl->tick(now_ns, out);
+    if (plant) {  // the commands are the plant's set points; its posture is the executed one
+      plant->step(out.q);
+      (void)plant_kin->update(plant->base(), plant->q());
+      run.simulated.push_back(channelsOf<kinematics::NancyRobot>(*plant_kin, plant->q(), joint_of));
+    }
+    // ---- the robot's feedback, through the return path's own delay model ----
+    if (ctl->feedback(now_ns, fb.data(), fb.size()) == fb.size()) {
+      const double tau = std::max(0.0, dm.trueTauB() + dm.tau_b_link_std * rng_b.normal());
+      if (!(rng_b.uniform() < dm.loss)) back.emplace(now + tau, fb);
+    }
+    if (run.first_echo_time < 0 && ctl->tauBEstimator().counters().accepted > 0) run.first_echo_time = now;
+    if (compensation) {
+      run.tau_b_s.push_back(out.tau_b_s);
+      run.tau_b_measured.push_back(out.tau_b_measured);
+    }
+    run.reference.push_back(out.reference);
+    run.newest.push_back(out.newest);
+    run.q.push_back(out.q);
+    if (run.first_packet_tick < 0 && out.packets > 0) run.first_packet_tick = j;
+    run.max_jump = std::max(run.max_jump, out.jump);
+    if (ctl->prompCounters().reselections > reselections_before) {
+      reselections_before = ctl->prompCounters().reselections;
+      if (ctl->engine().motionDuration() > 0 && now + s.tau_b_s - ctl->engine().motionStart() > 0.5 * ctl->engine().motionDuration()) {
+        ++run.restarts_late;
+        run.max_jump_late = std::max(run.max_jump_late, out.jump);
+      }
+    }
+    run.executed.push_back(channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of));
+    if (out.ik_status != ik::Status::kOk) ++run.held;
+    run.min_distance = std::min(run.min_distance, out.min_distance);
+    if (out.task >= 0 && run.recognised.empty() && ctl->engine().taskFinal()) run.recognised = names[out.task];
+    if (run.onset_time < 0 && ctl->engine().mode() != promp::Mode::kIdle) run.onset_time = now;
+    if (ctl->prompCounters().fallbacks > fallbacks_before) {
+      fallbacks_before = ctl->prompCounters().fallbacks;
+      if (run.fallback_time < 0) run.fallback_time = now;
+    }
+    if (run.fallback_time >= 0 && run.settled_time < 0 && out.mode == Mode::kDelayed && !out.transition_active) run.settled_time = now;
+    if (stats && compensation) {
+      stats->tick_us.push_back(out.times.total_us);
+      const double st[5] = {out.times.link_us, out.times.promp_us, out.times.blend_us, out.times.ik_us, out.times.total_us};
+      for (int i = 0; i < 5; ++i) stats->stage[i].add(st[i]);
+    }
+  }
+  run.fallbacks = static_cast<int>(ctl->prompCounters().fallbacks);
+  run.tau_b_counters = ctl->tauBEstimator().counters();
+  run.tau_b_ntp_s = static_cast<double>(ctl->tauBEstimator().ntpEstimateNs()) * 1e-9;
+  if (plant) {
+    run.plant = plant->metrics();
+    run.samples = plant->samples();
+  }
+  if (stats && compensation) {
+    stats->overruns += ctl->overruns();
+    stats->ticks += ctl->ticks();
+    stats->dropped += ctl->linkCounters().dropped();
+    stats->late += ctl->linkCounters().late;
+    stats->received += ctl->linkCounters().received;
+    stats->promp_late_used += ctl->prompCounters().late;
+    stats->delivered += ctl->linkCounters().delivered + ctl->linkCounters().late_delivered;  // in order and late: all reach the controller
+  }
+  return run;
+}
+
+template Run simulate<generated::multiple_tasks::Sizes>(const promp::PrimitiveSet<generated::multiple_tasks::Sizes>&, const char* const*,
+                                                        const Demonstration&, const DelayModel&, bool, ReplayStats*, Plant*, bool);
+template Run simulate<SmallSizes>(const promp::PrimitiveSet<SmallSizes>&, const char* const*, const Demonstration&, const DelayModel&, bool,
+                                  ReplayStats*, Plant*, bool);
+
+}  // namespace sim
+
+using namespace sim;
+
+ReplayTiming replayTiming() { return {kTick, kPacketPeriod, kTailStill}; }
+
+// The operator's reference at operator time t (demo at 100 Hz, held after its end).
+controller::ChannelVector operatorReferenceAt(const Demonstration& d, double t) {
+  const double u = t / kTick;
+  if (u <= 0) return d.reference.front();
+  const std::size_t i = static_cast<std::size_t>(u);
+  if (i + 1 >= d.reference.size()) return d.reference.back();
+  const double f = u - static_cast<double>(i);
+  return (1 - f) * d.reference[i] + f * d.reference[i + 1];
+}
+
+std::vector<double> packetTimes(const Demonstration& d) {
+  // The same floating-point accumulation as runOnce's packet loop.
+  std::vector<double> times;
+  const double T = d.time.back();
+  for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) times.push_back(t);
+  return times;
+}
+
+unsigned long long motionSeed(const DelayModel& dm, const std::string& motion_name) {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a: the same on every platform and standard library
+  for (const unsigned char c : motion_name) h = (h ^ c) * 1099511628211ull;
+  return dm.seed ^ h;
+}
+
+DatagramFate drawDatagramFate(tools::Rng& rng, const DelayModel& dm) {
+  DatagramFate f;
+  f.tau = std::max(0.0, dm.tau_f + dm.sigma() * rng.normal());
+  f.lost = rng.uniform() < dm.loss;
+  if (f.lost) return f;
+  f.duplicated = rng.uniform() < dm.duplicate;
+  if (f.duplicated) f.duplicate_extra = 0.005 * rng.uniform();
+  return f;
+}
+
+double sessionEnd(const Demonstration& d, const DelayModel& dm) { return d.time.back() + kTailStill + dm.tau_f + std::max(dm.tau_b, dm.trueTauB()) + 0.5; }
+
+int sessionTicks(const Demonstration& d, const DelayModel& dm) { return static_cast<int>(std::ceil(sessionEnd(d, dm) / kTick)); }
+
+}  // namespace prescient::hil
