@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "common/output.hpp"
+#include "promp/tables.hpp"
 #include "promp/training.hpp"
 #include "replay/replay.hpp"
 
@@ -15,24 +16,13 @@ std::unique_ptr<promp::PrimitiveSet<SmallSizes>> trainOneTaskSet(const std::stri
   namespace pt = promp::training;
   const pt::Spec spec = pt::parseSpec(dir + "/" + dataset + ".spec");
   const pt::TrainedSet t = pt::trainSet(spec, pt::loadDemos(spec, dir));
-  if (t.tasks.size() != 1 || t.basis != 25 || static_cast<int>(t.trajectories.size()) != controller::kChannels ||
-      t.stdSamples != 101 || t.maxObservations != 200 || t.horizon != 100 || t.maxAlphas > 10)
+  using S = SmallSizes;  // fillSet checks the table sizes; the engine's are checked here
+  if (static_cast<int>(t.tasks.size()) != S::kTasks || t.basis != S::kBasis || static_cast<int>(t.trajectories.size()) != S::kTrajectories ||
+      t.stdSamples != S::kStdSamples || t.maxObservations != S::kMaxObservations || t.horizon != S::kHorizon || t.maxAlphas > S::kMaxAlphas)
     throw codegen::CodegenError(dir + "/" + dataset + ".spec: the replay's in-memory set needs 1 task, m = 25, 20 trajectories");
   auto set = std::make_unique<promp::PrimitiveSet<SmallSizes>>();
-  set->basisWidth = t.basisWidth;
-  set->handCount = static_cast<int>(t.handDims.size() / 3);
-  for (std::size_t i = 0; i < t.handDims.size(); ++i) set->handDims[i] = t.handDims[i];
-  const pt::TrainedTask& k = t.tasks[0];
-  set->meanDuration[0] = k.meanDuration;
-  set->alphaCount[0] = static_cast<int>(k.alphas.size());
-  for (std::size_t a = 0; a < k.alphas.size(); ++a) set->alphas[0][a] = k.alphas[a];
-  for (int n = 0; n < controller::kChannels; ++n) {
-    for (int m = 0; m < 25; ++m) set->meanWeights[0][n][m] = k.mean[static_cast<std::size_t>(n)][m];
-    for (int i = 0; i < 25; ++i)
-      for (int j = 0; j < 25; ++j) set->covWeights[0][n][i * 25 + j] = k.cov[static_cast<std::size_t>(n)](i, j);
-    for (int s = 0; s < 101; ++s) set->phaseStd[0][n][s] = k.phaseStd[static_cast<std::size_t>(n)][s];
-  }
-  names = {k.name};
+  pt::fillSet(t, *set);
+  names = {t.tasks[0].name};
   return set;
 }
 
