@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "common/output.hpp"
+#include "common/stats.hpp"
 #include "prescient/ik/icub_nancy01.hpp"
 
 namespace prescient::hil {
@@ -24,11 +25,7 @@ double PlantMetrics::marginMin() const {
 }
 
 double PlantMetrics::marginQuantile(double p) const {
-  if (margins.empty()) return 0;
-  std::vector<double> s = margins;
-  const std::size_t k = std::min(s.size() - 1, static_cast<std::size_t>(std::floor(p * static_cast<double>(s.size()))));
-  std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(k), s.end());
-  return s[k];
+  return tools::quantile(margins, p);
 }
 
 int PlantMetrics::ticksOutside() const { return ticksBelow(0); }

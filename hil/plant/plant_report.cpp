@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/stats.hpp"
 #include "prescient/kinematics/icub_nancy01.hpp"
 
 namespace prescient::hil {
@@ -14,14 +15,7 @@ namespace {
 using namespace controller;
 namespace gen = generated::icub_nancy01;
 
-double handRms3(const ChannelVector& rms) { return std::sqrt(rms.segment<3>(kRHandX).squaredNorm() / 3.0); }
-
-double quantile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size()))));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
+using tools::quantile;
 
 std::string runLine(const char* run, const PlantMetrics& m) {
   char line[512];
@@ -104,12 +98,12 @@ std::string formatPlantReport(const std::vector<MotionReport>& reports, const Pl
     ++pool.motions;
     pool.add(r.plant_comp);
     pool.add(r.plant_nocomp);
-    kin_c += handRms3(r.rms_exec_comp);
-    sim_c += handRms3(r.rms_sim_comp);
-    kin_n += handRms3(r.rms_exec_nocomp);
-    sim_n += handRms3(r.rms_sim_nocomp);
-    for (const auto& [k, s] : {std::pair<double, double>{handRms3(r.rms_exec_comp), handRms3(r.rms_sim_comp)},
-                               {handRms3(r.rms_exec_nocomp), handRms3(r.rms_sim_nocomp)}})
+    kin_c += handRms(r.rms_exec_comp);
+    sim_c += handRms(r.rms_sim_comp);
+    kin_n += handRms(r.rms_exec_nocomp);
+    sim_n += handRms(r.rms_sim_nocomp);
+    for (const auto& [k, s] : {std::pair<double, double>{handRms(r.rms_exec_comp), handRms(r.rms_sim_comp)},
+                               {handRms(r.rms_exec_nocomp), handRms(r.rms_sim_nocomp)}})
       if (k > 0 && std::abs(s / k - 1) > worst_hand) {
         worst_hand = std::abs(s / k - 1);
         worst_hand_motion = r.info.file;
@@ -153,8 +147,8 @@ std::string formatAdversarial(const std::vector<MotionReport>& cases) {
   for (const auto& r : cases) {
     char line[512];
     std::snprintf(line, sizeof line, "%s: right-hand RMS kinematic %.2f / physics %.2f cm (comp), %.2f / %.2f cm (none); IK held ticks %d\n",
-                  r.info.file.c_str(), 100 * handRms3(r.rms_exec_comp), 100 * handRms3(r.rms_sim_comp), 100 * handRms3(r.rms_exec_nocomp),
-                  100 * handRms3(r.rms_sim_nocomp), r.held_ticks);
+                  r.info.file.c_str(), 100 * handRms(r.rms_exec_comp), 100 * handRms(r.rms_sim_comp), 100 * handRms(r.rms_exec_nocomp),
+                  100 * handRms(r.rms_sim_nocomp), r.held_ticks);
     o << line << runLine("comp", r.plant_comp) << runLine("none", r.plant_nocomp);
   }
   return o.str();
@@ -174,7 +168,7 @@ std::string plantCsv(const std::vector<MotionReport>& reports) {
         << m.slip_mm[1] << ',' << m.lift_mm[0] << ',' << m.lift_mm[1] << ',' << m.marginMin() << ',' << m.marginQuantile(0.01) << ','
         << m.ticksOutside() << ',' << m.ticksBelow(0.01) << ',' << m.ticks << ',' << m.no_contact_ticks << ',' << m.saturated_ticks << ','
         << m.trackRms() << ',' << m.track_max << ',' << (m.track_max_joint >= 0 ? gen::kJointTable[m.track_max_joint].name : "") << ','
-        << handRms3(run == 0 ? r.rms_exec_comp : r.rms_exec_nocomp) << ',' << handRms3(run == 0 ? r.rms_sim_comp : r.rms_sim_nocomp) << ','
+        << handRms(run == 0 ? r.rms_exec_comp : r.rms_exec_nocomp) << ',' << handRms(run == 0 ? r.rms_sim_comp : r.rms_sim_nocomp) << ','
         << m.wall_s << '\n';
     }
   }

@@ -186,6 +186,8 @@ std::string svgPlot(const Trace& trace, const std::string& title, double tau_b);
 std::string traceCsv(const Trace& trace);
 std::string svgHistogram(const std::vector<double>& tick_us, const std::string& title);
 
+/// RMS of the right hand's three coordinates of a per-channel RMS (SI units).
+double handRms(const controller::ChannelVector& rms);
 /// Hand RMS ratio compensated / uncompensated, averaged over motions, per coordinate (x, y, z of the right hand).
 Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports);
 /// The same for the causal floor (perfect prediction from the detected onset) / uncompensated.
@@ -208,6 +210,23 @@ controller::ChannelVector operatorReferenceAt(const Demonstration& d, double t);
 
 /// Operator times [s] of the packets the replay sends for `d`, in sequence order.
 std::vector<double> packetTimes(const Demonstration& d);
+
+/// One operator packet: `sequence`, stamped `operator_time_ns`, the channels of `y`, `echo`.
+link::Packet<controller::kChannels> operatorPacket(std::uint32_t sequence, std::int64_t operator_time_ns, const controller::ChannelVector& y,
+                                                   const link::Echo& echo = {});
+/// A packet encoded with the published test key (link/test_key.hpp): one datagram.
+std::vector<std::uint8_t> testKeyedDatagram(const link::Packet<controller::kChannels>& p);
+
+/// The operator's packet stream of `d` as the replay sends it (and the UDP
+/// operator, and the controller benchmark): packet k at operator time
+/// times[k] (packetTimes), sequence k, the operator's reference then.
+struct OperatorStream {
+  explicit OperatorStream(const Demonstration& d);
+  /// Packet k, stamped at times[k] rounded to the ns, carrying `echo`.
+  link::Packet<controller::kChannels> packet(std::size_t k, const link::Echo& echo = {}) const;
+  const Demonstration* demo;
+  std::vector<double> times;
+};
 
 /// Seed of the network draws of one motion (the same for both replay runs).
 unsigned long long motionSeed(const DelayModel& dm, const std::string& motion_name);

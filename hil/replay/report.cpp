@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/stats.hpp"
 #include "replay/replay.hpp"
 
 namespace prescient::hil {
@@ -46,11 +47,7 @@ std::string groupOf(const MotionReport& r) {
 }
 }  // namespace
 
-static double medianOf(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+static double medianOf(const std::vector<double>& v) { return tools::quantile(v, 0.5); }
 static double maxOf(const std::vector<double>& v) { return v.empty() ? 0 : *std::max_element(v.begin(), v.end()); }
 
 // Smoothness block of one group of motions: median / worst over the motions.
@@ -350,9 +347,7 @@ std::string svgPlot(const Trace& tr, const std::string& title, double tau_b) {
 std::string svgHistogram(const std::vector<double>& v, const std::string& title) {
   std::ostringstream o;
   const int W = 700, H = 300, left = 60, bins = 50;
-  std::vector<double> s = v;
-  std::sort(s.begin(), s.end());
-  const double hi = s.empty() ? 1 : s[std::min(s.size() - 1, static_cast<std::size_t>(0.999 * s.size()))];
+  const double hi = v.empty() ? 1 : tools::quantile(v, 0.999);
   std::vector<int> h(bins, 0);
   for (double x : v) h[static_cast<std::size_t>(std::min(bins - 1.0, std::floor(x / hi * bins)))]++;
   const int mx = *std::max_element(h.begin(), h.end());
@@ -363,10 +358,10 @@ std::string svgHistogram(const std::vector<double>& v, const std::string& title)
     o << "<rect x='" << left + b * (W - left - 20) / bins << "' y='" << 30 + (H - 40) - bh << "' width='" << (W - left - 20) / bins - 1
       << "' height='" << bh << "' fill='#1f77b4'/>\n";
   }
-  const double med = s.empty() ? 0 : s[s.size() / 2];
+  const double med = tools::quantile(v, 0.5);
   o << "<text x='" << left << "' y='" << H + 10 << "'>0 us</text><text x='" << W - 120 << "' y='" << H + 10 << "'>" << hi
     << " us (p99.9)</text>\n<text x='" << left << "' y='" << H + 35 << "'>" << v.size() << " ticks, median " << med << " us, max "
-    << (s.empty() ? 0 : s.back()) << " us</text>\n</svg>\n";
+    << tools::quantile(v, 1.0) << " us</text>\n</svg>\n";
   return o.str();
 }
 

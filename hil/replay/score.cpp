@@ -35,9 +35,9 @@ ChannelVector rmsOver(const Demonstration& d, const std::vector<ChannelVector>& 
 
 }  // namespace
 
-namespace sim {
-
 double handRms(const ChannelVector& rms) { return std::sqrt(rms.segment<3>(kRHandX).squaredNorm() / 3.0); }
+
+namespace sim {
 
 MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const Run& comp, const Run& none, const ReplayOptions& o,
                          double promp_hold) {

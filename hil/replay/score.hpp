@@ -14,7 +14,4 @@ MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const 
 /// The plotted time series of one motion (operator time grid) into `trace`.
 void traceMotion(Trace* trace, const Demonstration& demo, const Run& comp, const Run& none, const ReplayOptions& o);
 
-/// RMS of the right hand's three coordinates.
-double handRms(const controller::ChannelVector& rms);
-
 }  // namespace prescient::hil::sim

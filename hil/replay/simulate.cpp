@@ -50,10 +50,10 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
   Rng rng{motionSeed(dm, demo.name)};
   Rng rng_b{motionSeed(dm, demo.name) ^ 0x9e3779b97f4a7c15ull};
   std::multimap<double, std::vector<std::uint8_t>> net, back;  // in flight by arrival (equal arrivals: in send order)
-  const double T = demo.time.back();
   const double true_start = trueStart(demo);
   Run run;
-  std::uint32_t seq = 0;
+  const OperatorStream stream(demo);
+  std::size_t next_packet = 0;  // the operator's next packet
   const link::Key key = link::insecureTestKey();
   link::FeedbackReceiver operator_side;
   {
@@ -69,8 +69,6 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     plant->reset(kinematics::Pose{}, demo.joints.empty() ? ik::homePosture() : demo.joints.front());  // where the controller starts
     plant_kin = std::make_unique<kinematics::NancyKinematics>();
   }
-  double t_next = 0;  // operator time of the next packet
-  const double t_last = T + kTailStill + 1e-9;
   std::uint32_t reselections_before = 0;
   typename C::Output out;
   const int ticks = sessionTicks(demo, dm);
@@ -80,21 +78,14 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     const double now = j * kTick;
     const std::int64_t now_ns = static_cast<std::int64_t>(j) * (kNs / 100);
     // ---- the operator: feedback that has arrived, then the packets sent by now ----
-    for (; t_next <= t_last && t_next <= now; t_next += kPacketPeriod) {
-      const double t = t_next;
+    for (; next_packet < stream.times.size() && stream.times[next_packet] <= now; ++next_packet) {
+      const double t = stream.times[next_packet];
       while (!back.empty() && back.begin()->first <= t) {
         (void)operator_side.receive(back.begin()->second.data(), back.begin()->second.size(),
                                     static_cast<std::int64_t>(std::llround(back.begin()->first * 1e9)));
         back.erase(back.begin());
       }
-      link::Packet<kChannels> p;
-      p.sequence = seq++;
-      p.operator_time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-      const ChannelVector y = operatorReferenceAt(demo, t);
-      for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
-      p.echo = operator_side.echo();
-      std::vector<std::uint8_t> b(link::packetBytes(kChannels));
-      (void)link::encode(p, key, b.data(), b.size());
+      const std::vector<std::uint8_t> b = testKeyedDatagram(stream.packet(next_packet, operator_side.echo()));
       const DatagramFate fate = drawDatagramFate(rng, dm);
       if (fate.lost) continue;
       if (t >= true_start && (run.first_arrival_after_start < 0 || t + fate.tau < run.first_arrival_after_start))
@@ -191,11 +182,34 @@ controller::ChannelVector operatorReferenceAt(const Demonstration& d, double t) 
 }
 
 std::vector<double> packetTimes(const Demonstration& d) {
-  // The same floating-point accumulation as runOnce's packet loop.
+  // Accumulated, as the operator's clock ticks (sim::simulate, the UDP operator and the benchmarks send at exactly these).
   std::vector<double> times;
   const double T = d.time.back();
   for (double t = 0; t <= T + kTailStill + 1e-9; t += kPacketPeriod) times.push_back(t);
   return times;
+}
+
+link::Packet<controller::kChannels> operatorPacket(std::uint32_t sequence, std::int64_t operator_time_ns, const controller::ChannelVector& y,
+                                                   const link::Echo& echo) {
+  link::Packet<controller::kChannels> p;
+  p.sequence = sequence;
+  p.operator_time_ns = operator_time_ns;
+  for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = y[c];
+  p.echo = echo;
+  return p;
+}
+
+std::vector<std::uint8_t> testKeyedDatagram(const link::Packet<controller::kChannels>& p) {
+  std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
+  (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
+  return b;
+}
+
+OperatorStream::OperatorStream(const Demonstration& d) : demo(&d), times(packetTimes(d)) {}
+
+link::Packet<controller::kChannels> OperatorStream::packet(std::size_t k, const link::Echo& echo) const {
+  return operatorPacket(static_cast<std::uint32_t>(k), static_cast<std::int64_t>(std::llround(times[k] * 1e9)), operatorReferenceAt(*demo, times[k]),
+                        echo);
 }
 
 unsigned long long motionSeed(const DelayModel& dm, const std::string& motion_name) {

@@ -15,6 +15,7 @@
 #include <memory>
 
 #include "common/rng.hpp"
+#include "common/stats.hpp"
 #include "multiple_tasks/promp_tables.hpp"
 #include "udp/udp.hpp"
 #include "udp/udp_internal.hpp"
@@ -28,11 +29,9 @@ using controller::kChannels;
 Spread spreadOf(std::vector<double> v) {
   Spread s;
   if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  auto q = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))]; };
-  s.median = q(0.5);
-  s.p99 = q(0.99);
-  s.max = v.back();
+  s.median = tools::quantile(v, 0.5);
+  s.p99 = tools::quantile(v, 0.99);
+  s.max = tools::quantile(v, 1.0);
   return s;
 }
 
@@ -88,19 +87,16 @@ int operatorMain(const std::vector<std::string>& args) {
   tightTimers();
   const Demonstration demo = trimmed(readDemo(a.str("--motion-file")), a.num("--duration", -1));
   // The replay's packets: same times (same accumulation), same contents.
-  const std::vector<double> times = packetTimes(demo);
+  const OperatorStream stream(demo);
+  const std::vector<double>& times = stream.times;
   // The packets are made when sent: they echo the newest feedback packet
   // that reached the operator (issue 11), so they are encoded in the loop.
   std::vector<link::Packet<kChannels>> packets(times.size());
   std::vector<std::int64_t> stamp(times.size());
   const link::Key key = link::insecureTestKey();
   for (std::size_t k = 0; k < times.size(); ++k) {
-    link::Packet<kChannels>& p = packets[k];
-    p.sequence = static_cast<std::uint32_t>(k);
-    p.operator_time_ns = static_cast<std::int64_t>(std::llround(times[k] * 1e9));
-    const ChannelVector y = operatorReferenceAt(demo, times[k]);
-    for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
-    stamp[k] = p.operator_time_ns;
+    packets[k] = stream.packet(k);
+    stamp[k] = packets[k].operator_time_ns;
   }
   link::FeedbackReceiver feedback;
   {

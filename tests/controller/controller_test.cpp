@@ -14,6 +14,7 @@
 #include "multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
+#include "replay/replay.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace {
@@ -47,13 +48,9 @@ std::vector<Datagram> network(const hil::Demonstration& d, unsigned seed) {
   std::uint32_t seq = 0;
   // The operator keeps streaming, still, for 3 s after the recording.
   for (std::size_t i = 0; i < d.reference.size() + 300; i += 2) {
-    link::Packet<controller::kChannels> p;
-    p.sequence = seq++;
-    p.operator_time_ns = static_cast<std::int64_t>(i) * 10'000'000LL;
-    const auto& y = d.reference[std::min(i, d.reference.size() - 1)];
-    for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = y[c];
-    std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
-    (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
+    const link::Packet<controller::kChannels> p =
+        hil::operatorPacket(seq++, static_cast<std::int64_t>(i) * 10'000'000LL, d.reference[std::min(i, d.reference.size() - 1)]);
+    const std::vector<std::uint8_t> b = hil::testKeyedDatagram(p);
     net.push_back({p.operator_time_ns + static_cast<std::int64_t>(std::max(0.0, 0.75 + jitter(rng)) * 1e9), b});
   }
   std::stable_sort(net.begin(), net.end(), [](const Datagram& a, const Datagram& b) { return a.arrival_ns < b.arrival_ns; });
@@ -160,10 +157,8 @@ TEST(Controller, PacketsWithAnotherKeyNeverReachTheController) {
   ASSERT_EQ(link::Key::fromBytes(other_bytes, sizeof other_bytes, other), link::KeyStatus::kOk);
   C::Output out;
   for (int i = 0; i < 100; ++i) {
-    link::Packet<controller::kChannels> p;
-    p.sequence = static_cast<std::uint32_t>(i);
-    p.operator_time_ns = i * 20'000'000LL;
-    for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = demo().reference[0][c] + 0.1;  // a move, if it were followed
+    const link::Packet<controller::kChannels> p = hil::operatorPacket(
+        static_cast<std::uint32_t>(i), i * 20'000'000LL, demo().reference[0] + controller::ChannelVector::Constant(0.1));  // a move, if it were followed
     std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
     ASSERT_EQ(link::encode(p, other, b.data(), b.size()), b.size());
     EXPECT_EQ(ctl->receive(b.data(), b.size(), p.operator_time_ns + 1'000'000), link::ReceiveStatus::kUnauthentic);
@@ -220,12 +215,8 @@ TEST(Controller, ABurstOfPacketsIsObservedAtMostTheBudgetPerTickAndNothingIsLost
   const int packets = 50;
   const std::int64_t arrival = 1'800'000'000LL;
   for (int i = 0; i < packets; ++i) {
-    link::Packet<controller::kChannels> p;
-    p.sequence = static_cast<std::uint32_t>(i);
-    p.operator_time_ns = static_cast<std::int64_t>(i) * 20'000'000LL;
-    for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = demo().reference[static_cast<std::size_t>(2 * i)][c];
-    std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
-    (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
+    const std::vector<std::uint8_t> b = hil::testKeyedDatagram(hil::operatorPacket(
+        static_cast<std::uint32_t>(i), static_cast<std::int64_t>(i) * 20'000'000LL, demo().reference[static_cast<std::size_t>(2 * i)]));
     ASSERT_EQ(ctl->receive(b.data(), b.size(), arrival), link::ReceiveStatus::kAccepted) << i;
   }
   C::Output out;

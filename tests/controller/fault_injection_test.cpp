@@ -32,6 +32,7 @@
 #include "multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
+#include "replay/replay.hpp"
 
 namespace {
 
@@ -90,10 +91,7 @@ class Rig {
   void setRobotClock(std::int64_t at) { robot_offset_ = satAdd(at, -step_ * kTick); }
 
   link::ReceiveStatus send(std::int64_t operator_ns, const ChannelVector& y, std::int64_t arrival_ns) {
-    Packet p;
-    p.sequence = seq_++;
-    p.operator_time_ns = operator_ns;
-    for (int c = 0; c < kChannels; ++c) p.channels[c] = y[c];
+    const Packet p = hil::operatorPacket(seq_++, operator_ns, y);
     std::uint8_t b[link::packetBytes(kChannels)];
     (void)link::encode(p, link::insecureTestKey(), b, sizeof b);
     return ctl_->receive(b, sizeof b, arrival_ns);

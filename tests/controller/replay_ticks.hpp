@@ -33,15 +33,10 @@ class ReplayTicks {
 
   explicit ReplayTicks(const hil::Demonstration& demo) : dm_(delayModel()), tick_s_(hil::replayTiming().tick) {
     tools::Rng rng{hil::motionSeed(dm_, demo.name)};
-    std::uint32_t seq = 0;
-    for (const double t : hil::packetTimes(demo)) {
-      link::Packet<controller::kChannels> p;
-      p.sequence = seq++;
-      p.operator_time_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-      const controller::ChannelVector y = hil::operatorReferenceAt(demo, t);
-      for (int c = 0; c < controller::kChannels; ++c) p.channels[c] = y[c];
-      std::vector<std::uint8_t> b(link::packetBytes(controller::kChannels));
-      (void)link::encode(p, link::insecureTestKey(), b.data(), b.size());
+    const hil::OperatorStream stream(demo);
+    for (std::size_t k = 0; k < stream.times.size(); ++k) {
+      const double t = stream.times[k];
+      const std::vector<std::uint8_t> b = hil::testKeyedDatagram(stream.packet(k));
       const hil::DatagramFate fate = hil::drawDatagramFate(rng, dm_);
       if (fate.lost) continue;
       net_.push_back({t + fate.tau, b});
