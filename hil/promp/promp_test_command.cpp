@@ -48,24 +48,14 @@ int run(const std::vector<std::string>& args) {
   const pe::pt::Spec spec = pe::pt::parseSpec(dir + "/" + dataset + ".spec");
   const auto train = pe::pt::loadDemos(spec, dir);
   // The test split, grouped by task, from the datasets' manifest.
-  std::ifstream in(dir + "/manifest.csv");
-  if (!in) throw CodegenError(dir + "/manifest.csv: not found");
-  std::string line;
-  std::getline(in, line);
   std::map<std::string, pe::pt::LoadedTask> by_task;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string x;
-    while (std::getline(ss, x, ',')) f.push_back(x);
-    if (f.size() < 7 || f[0] != dataset || f[1] != "test") continue;
-    auto& t = by_task[f[2]];
-    t.name = f[2];
-    t.demos.push_back(pe::pt::readDemo(dir + "/" + f[5], f[5], spec.headerRows));
+  for (const prescient::hil::DemoInfo& info : prescient::hil::readManifest(dir, dataset, "test")) {
+    auto& t = by_task[info.task];
+    t.name = info.task;
+    t.demos.push_back(pe::pt::readDemo(dir + "/" + info.file, info.file, spec.headerRows));
   }
   std::vector<pe::pt::LoadedTask> test;
   for (auto& [name, t] : by_task) test.push_back(std::move(t));
-  if (test.empty()) throw CodegenError(dir + "/manifest.csv: no test motions of dataset '" + dataset + "'");
   const pe::Report r = dataset == "multiple_tasks" ? evaluate<prescient::generated::multiple_tasks::Sizes>(spec, train, test, obs_std, recognition_seconds)
                                                    : evaluate<prescient::hil::SmallSizes>(spec, train, test, obs_std, recognition_seconds);
   std::printf("Dataset '%s': ProMPs trained on the training split, evaluated on the %zu test motions (both hands)\n", dataset.c_str(),

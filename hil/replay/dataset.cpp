@@ -26,25 +26,32 @@ std::unique_ptr<promp::PrimitiveSet<SmallSizes>> trainOneTaskSet(const std::stri
   return set;
 }
 
-std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::string& dir, const std::string& dataset, const std::string& split) {
+std::vector<DemoInfo> readManifest(const std::string& dir, const std::string& dataset, const std::string& split) {
   const std::string manifest = dir + "/manifest.csv";
   std::ifstream in(manifest);
   if (!in) throw codegen::CodegenError(manifest + ": not found (build the 'datasets' target, or pass --data)");
   std::string line;
   std::getline(in, line);
-  std::vector<std::pair<DemoInfo, Demonstration>> out;
+  std::vector<DemoInfo> out;
   while (std::getline(in, line)) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     std::string x;
     while (std::getline(ss, x, ',')) f.push_back(x);
     if (f.size() < 7 || f[0] != dataset || f[1] != split) continue;
-    DemoInfo info{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])};
+    out.push_back(DemoInfo{f[0], f[1], f[2], f[3], std::stoi(f[4]), f[5], std::stod(f[6])});
+  }
+  if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
+  return out;
+}
+
+std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::string& dir, const std::string& dataset, const std::string& split) {
+  std::vector<std::pair<DemoInfo, Demonstration>> out;
+  for (const DemoInfo& info : readManifest(dir, dataset, split)) {
     Demonstration d = readDemo(dir + "/" + info.file);
     d.name = info.file;  // relative: the motion's network seed must not depend on where the datasets are
     out.push_back({info, std::move(d)});
   }
-  if (out.empty()) throw codegen::CodegenError(manifest + ": no " + split + " motions of dataset '" + dataset + "'");
   return out;
 }
 

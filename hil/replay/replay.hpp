@@ -149,6 +149,10 @@ struct ReplayStats {
 /// Multiple Tasks are trained in memory from their training demos).
 using SmallSizes = promp::PrimitiveSizes<1, controller::kChannels, 25, 10, 101, 200, 100>;
 
+/// The rows of one split ("train"/"test") of a dataset in the manifest.csv of
+/// a folder written by `prescient-hil datasets`, in order. Throws when none.
+std::vector<DemoInfo> readManifest(const std::string& dir, const std::string& dataset, const std::string& split);
+
 /// The demonstrations of one split ("train"/"test") of a dataset folder written
 /// by `prescient-hil datasets` (its manifest.csv). Throws when none.
 std::vector<std::pair<DemoInfo, Demonstration>> loadDatasetSplit(const std::string& dir, const std::string& dataset,
