@@ -78,6 +78,7 @@ add_subdirectory(src)
 # Host tools
 # ---------------------------------------------------------------------------
 if(PRESCIENT_HOST_TOOLS)
+  add_subdirectory(host)
   add_subdirectory(codegen)
   add_subdirectory(hil)
 endif()

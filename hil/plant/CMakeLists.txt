@@ -20,7 +20,7 @@ add_library(prescient_hil_plant STATIC
   ${CMAKE_CURRENT_SOURCE_DIR}/mjcf.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/mujoco_plant.cpp)
 target_include_directories(prescient_hil_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(prescient_hil_plant PUBLIC prescient_codegen_common prescient::runtime mujoco::mujoco PkgConfig::PLANT_TINYXML)
+target_link_libraries(prescient_hil_plant PUBLIC prescient_host_common prescient::runtime mujoco::mujoco PkgConfig::PLANT_TINYXML)
 target_compile_options(prescient_hil_plant PRIVATE ${PRESCIENT_WARN_FLAGS})
 target_sources(prescient-hil PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/mjcf_command.cpp)
 target_link_libraries(prescient-hil PRIVATE prescient_hil_plant)

@@ -18,7 +18,7 @@ namespace prescient::hil::promp_eval {
 
 namespace pt = prescient::promp::training;
 
-using pt::fillSet;  // codegen/promp/tables.hpp
+using pt::fillSet;  // host/promp/tables.hpp
 
 struct FoldResult {
   std::string task;

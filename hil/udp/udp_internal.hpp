@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
+#include "common/error.hpp"
+
 namespace prescient::hil::udp::detail {
 
-struct Error : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using Error = host::Error;  // the host tools' error (common/error.hpp)
 
 /// `--key value` pairs of a role's command line (every option takes a value).
 class Args {

@@ -1,4 +1,4 @@
-// Fuzz target: the ProMP training spec parser (codegen/promp/training.cpp).
+// Fuzz target: the ProMP training spec parser (host/promp/training.cpp).
 // Invariants: only CodegenError naming the file; a parsed spec has a finite
 // positive rate, positive basis/horizon/observation capacity, and a set name
 // usable as a C++ namespace (an identifier, not a keyword: F13).

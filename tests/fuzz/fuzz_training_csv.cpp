@@ -1,5 +1,5 @@
 // Fuzz target: the ProMP trainer's demonstration reader
-// (codegen/promp/training.cpp readDemo). The first input byte picks the
+// (host/promp/training.cpp readDemo). The first input byte picks the
 // header rows (0-2); the rest is the file. Invariants: only CodegenError
 // naming the file; a demo read is rectangular and finite, and with header
 // rows it returns one header name per column.

@@ -1,18 +1,17 @@
 #pragma once
-// Shared helpers of the code generators: errors, round-trip-exact numbers,
-// banners, and all-or-nothing output.
+// Shared helpers of the host tools (the generator, prescient-hil): the error
+// type, round-trip-exact numbers, banners, and all-or-nothing output.
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "common/error.hpp"
+
 namespace prescient::codegen {
 
-/// A bad input. what() is the single line printed to the user; it names the
-/// file and the element (or line) that is wrong.
-struct CodegenError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+/// A bad input: the host tools' one error type (common/error.hpp).
+using CodegenError = host::Error;
 
 /// Shortest decimal that parses back to exactly `v` (std::to_chars), always a
 /// valid C++ double literal ("1.0", "-2.5e-07"). Non-finite values throw.
