@@ -39,3 +39,11 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   add_dependencies(fault_injection_test datasets)
   target_compile_definitions(fault_injection_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
 endif()
+# One controller configuration, runtime only (also on the target, under qemu):
+# its object sizes against the 512 KiB budget; toolchain/footprint.sh reports
+# its sections and stack frames.
+add_executable(controller_footprint controller_footprint.cpp)
+target_link_libraries(controller_footprint PRIVATE prescient::runtime)
+target_compile_options(controller_footprint PRIVATE ${PRESCIENT_RUNTIME_FLAGS})
+add_test(NAME controller_footprint COMMAND controller_footprint)
+set_tests_properties(controller_footprint PROPERTIES TIMEOUT 60)

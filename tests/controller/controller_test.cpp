@@ -4,12 +4,15 @@
 // (the PX4 change-indicator pattern) that flags any behaviour change.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
 
 #include "common/demo_csv.hpp"
+#include "controller/replay_ticks.hpp"
 #include "common/output.hpp"
 #include "multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
@@ -337,6 +340,61 @@ TEST(Controller, GoldenCommandStream) {
   const int diffs = compareGolden(golden.str(), now.str(), &messages);
   for (const std::string& m : messages) ADD_FAILURE() << m;
   EXPECT_EQ(diffs, 0) << "the command stream changed; if intended, run with PRESCIENT_UPDATE_GOLDEN=1 and commit";
+}
+
+TEST(Controller, LazyAlphaSumsGiveTheEagerRecognitionOnEveryTestMotion) {
+  // Engine::Settings::lazyAlphaSums only changes the work: on each of the 41
+  // Multiple Tasks test motions (the tick benchmark's replays) every tick's
+  // mode, task, alpha and joint commands are bit-identical to the eager S18
+  // sums', with fewer S18 residuals evaluated.
+  const auto tests = hil::loadDatasetSplit(PRESCIENT_DATASETS_DIR, "multiple_tasks", "test");
+  ASSERT_EQ(tests.size(), 41u);
+  using prescient::test::ReplayTicks;
+  auto lazy = std::make_unique<ReplayTicks::C>();
+  auto eager = std::make_unique<ReplayTicks::C>();
+  std::vector<ReplayTicks::C::Output> expected;
+  std::uint64_t lazyResiduals = 0, eagerResiduals = 0, lazyPeak = 0, eagerPeak = 0;  // S18 residuals: all, and the most in one tick
+  int recognised = 0;
+  for (const auto& [info, d] : tests) {
+    const ReplayTicks motion(d);
+    expected.clear();
+    auto out = std::make_unique<ReplayTicks::C::Output>();
+    std::uint64_t before = 0;
+    ASSERT_TRUE(motion.run(
+        *eager, *out, [&](int) { before = eager->prompCounters().alphaResiduals; },
+        [&](int, const ReplayTicks::C::Output& o) {
+          expected.push_back(o);
+          eagerPeak = std::max<std::uint64_t>(eagerPeak, eager->prompCounters().alphaResiduals - before);
+        },
+        [](ReplayTicks::C::Settings& s) { s.promp.lazyAlphaSums = false; }));
+    int differing = 0;
+    ASSERT_TRUE(motion.run(
+        *lazy, *out, [&](int) { before = lazy->prompCounters().alphaResiduals; },
+        [&](int j, const ReplayTicks::C::Output& o) {
+          lazyPeak = std::max<std::uint64_t>(lazyPeak, lazy->prompCounters().alphaResiduals - before);
+          const auto& e = expected[static_cast<std::size_t>(j)];
+          const bool same = o.mode == e.mode && o.task == e.task &&
+                            std::memcmp(&o.alpha, &e.alpha, sizeof o.alpha) == 0 &&
+                            std::memcmp(o.q.data(), e.q.data(), sizeof(double) * gen::kDofs) == 0;
+          if (!same && differing++ == 0)
+            ADD_FAILURE() << info.file << " tick " << j << ": task " << o.task << " vs " << e.task << ", alpha " << o.alpha
+                          << " vs " << e.alpha;
+        },
+        [](ReplayTicks::C::Settings& s) {
+          s.promp.lazyAlphaSums = true;
+        }));
+    EXPECT_EQ(differing, 0) << info.file;
+    EXPECT_EQ(lazy->prompCounters().recognised, eager->prompCounters().recognised) << info.file;
+    EXPECT_EQ(lazy->prompCounters().reselections, eager->prompCounters().reselections) << info.file;
+    lazyResiduals += lazy->prompCounters().alphaResiduals;
+    eagerResiduals += eager->prompCounters().alphaResiduals;
+    recognised += static_cast<int>(eager->prompCounters().recognised);
+  }
+  EXPECT_GT(recognised, 0);
+  EXPECT_LT(lazyResiduals, eagerResiduals);  // (the peak per tick is not lower: printed, docs/BENCHMARKS.md)
+  std::printf("S18 residuals over the 41 motions: lazy %llu (at most %llu in a tick), eager %llu (at most %llu)\n",
+              static_cast<unsigned long long>(lazyResiduals), static_cast<unsigned long long>(lazyPeak),
+              static_cast<unsigned long long>(eagerResiduals), static_cast<unsigned long long>(eagerPeak));
 }
 
 TEST(Controller, GoldenComparisonFailsOnAnEmptyOrTruncatedGolden) {

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <vector>
 
 #include "common/rng.hpp"
@@ -56,10 +57,20 @@ class ReplayTicks {
   /// Initialises `ctl` (the replay's compensated settings) and runs every
   /// tick: before(j) and after(j, out) around each tick() call (the packets
   /// of tick j are received before before(j)). False if init() or a tick fails.
+  /// PRESCIENT_LAZY_ALPHA=1 (0) in the environment: the lazy (eager) S18
+  /// sums (Engine::Settings::lazyAlphaSums), to measure both.
   template <class Before, class After>
   bool run(C& ctl, C::Output& out, Before&& before, After&& after) const {
-    if (ctl.init(generated::multiple_tasks::kSet, hil::replaySettings<generated::multiple_tasks::Sizes>(dm_, true),
-                 kinematics::Pose{}, ik::homePosture()) != controller::Status::kOk)
+    return run(ctl, out, before, after, [](C::Settings& s) {
+      if (const char* e = std::getenv("PRESCIENT_LAZY_ALPHA")) s.promp.lazyAlphaSums = std::atoi(e) != 0;
+    });
+  }
+  /// Same, with `tweak(settings)` applied to the replay's settings before init().
+  template <class Before, class After, class Tweak>
+  bool run(C& ctl, C::Output& out, Before&& before, After&& after, Tweak&& tweak) const {
+    C::Settings settings = hil::replaySettings<generated::multiple_tasks::Sizes>(dm_, true);
+    tweak(settings);
+    if (ctl.init(generated::multiple_tasks::kSet, settings, kinematics::Pose{}, ik::homePosture()) != controller::Status::kOk)
       return false;
     std::size_t next = 0;
     bool ok = true;

@@ -506,3 +506,96 @@ TEST(EngineInit, RejectsBadSettingsAndTables) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(LazyAlphaSums, SameChoicesAndSameSumsAsTheEagerOnes) {
+  // lazyAlphaSums leaves the S18 sums far from the best behind and catches
+  // them up from the stored observations only when a choice could need them.
+  // Against the eager engine on the same stream, observation by observation:
+  // the same mode, task, alpha, restarts and counters; every current sum is
+  // bit-identical, every lagging one a lower bound. Variants: the raw and the
+  // normalised distance, joint and task-first choice, late observations, a
+  // storage that fills (O reached before T_obs), noisy motions off the tasks.
+  const auto set = test::makeSyntheticSet<Sizes>(4321);
+  auto lazy = std::make_unique<E>();
+  auto eager = std::make_unique<E>();
+  std::mt19937 rng(2024);
+  std::uint64_t lazyResiduals = 0, eagerResiduals = 0;
+  int caughtUp = 0, lagging = 0;
+  for (int trial = 0; trial < 48; ++trial) {
+    E::Settings s = syntheticSettings();
+    s.earlySeconds = 0.1;
+    s.earlyMinDisplacement = 0.005;
+    s.alphaUpdateSeconds = 2.0;
+    s.normalisedDistance = trial % 2 == 0;
+    s.jointAlpha = trial % 4 < 2;
+    s.maxMeanDistance = s.normalisedDistance ? 1e3 : 1.0;
+    s.catchUpPerObservation = 2;
+    s.onsetWindowSeconds = 0.1;
+    if (trial % 8 == 7) s.recognitionSeconds = 2.5;  // O = 64 observations are stored before T_obs
+    s.lazyAlphaSums = true;
+    if (trial % 3 == 0) s.lazyAlphaRatio = 1.0;     // the tightest bound: the most catching up
+    if (trial % 4 == 3) s.lazyAlphaBudget = 8;      // a small per-call budget: current sums wait too
+    E::Settings e = s;
+    e.lazyAlphaSums = false;
+    ASSERT_EQ(lazy->init(*set, s), Status::kOk);
+    ASSERT_EQ(eager->init(*set, e), Status::kOk);
+    const int k = trial % Sizes::kTasks;
+    const int a = int(rng() % unsigned(set->alphaCount[k]));
+    const double duration = set->alphas[k][a] * set->meanDuration[k] * (trial % 5 == 4 ? 1.3 : 1.0);
+    W w = test::sampleWeights<Sizes>(*set, k, rng);
+    if (trial % 6 == 5) w += 0.3 * test::sampleWeights<Sizes>(*set, (k + 1) % Sizes::kTasks, rng);  // between two tasks
+    const int n = int((kStill + 3.0) / kDt);
+    std::normal_distribution<double> jitter(0.0, 2.0), noise(0.0, 0.003);
+    std::vector<std::pair<double, int>> arrivals;
+    for (int i = 0; i < n; ++i) arrivals.push_back({i + (trial % 2 ? std::abs(jitter(rng)) : 0.0), i});
+    std::sort(arrivals.begin(), arrivals.end());
+    std::vector<E::Vector> ys(n);
+    for (int i = 0; i < n; ++i) {
+      ys[i] = test::evaluate<Sizes>(*set, w, i * kDt, kStill, duration);
+      for (int c = 0; c < Sizes::kTrajectories; ++c) ys[i](c) += noise(rng);
+    }
+    bool wasCurrent[Sizes::kTasks][Sizes::kMaxAlphas];
+    for (auto& row : wasCurrent) std::fill(std::begin(row), std::end(row), true);
+    int newest = -1;
+    for (const auto& [arrival, i] : arrivals) {
+      (void)arrival;
+      const bool inOrder = i > newest;
+      if (inOrder) newest = i;
+      const Status sl = inOrder ? lazy->observe(i * kDt, ys[i]) : lazy->observeLate(i * kDt, ys[i]);
+      const Status se = inOrder ? eager->observe(i * kDt, ys[i]) : eager->observeLate(i * kDt, ys[i]);
+      ASSERT_EQ(sl, se);
+      lazy->idle();
+      eager->idle();
+      ASSERT_EQ(lazy->mode(), eager->mode()) << "trial " << trial << " observation " << i;
+      ASSERT_EQ(lazy->task(), eager->task()) << "trial " << trial << " observation " << i;
+      ASSERT_EQ(lazy->alphaIndex(), eager->alphaIndex()) << "trial " << trial << " observation " << i;
+      ASSERT_EQ(lazy->counters().reselections, eager->counters().reselections);
+      ASSERT_EQ(lazy->counters().conditioned, eager->counters().conditioned);
+      ASSERT_EQ(lazy->counters().fallbacks, eager->counters().fallbacks);
+      ASSERT_TRUE(lazy->conditionedMeans() == eager->conditionedMeans()) << "trial " << trial << " observation " << i;
+      for (int kk = 0; kk < Sizes::kTasks; ++kk)
+        for (int aa = 0; aa < set->alphaCount[kk]; ++aa) {
+          const bool current = lazy->alphaSumCurrent(kk, aa);
+          if (current) {
+            ASSERT_EQ(lazy->alphaDistance(kk, aa), eager->alphaDistance(kk, aa)) << "trial " << trial << " (" << kk << ", " << aa << ")";
+            if (!wasCurrent[kk][aa]) ++caughtUp;
+          } else {
+            ASSERT_LE(lazy->alphaDistance(kk, aa), eager->alphaDistance(kk, aa));
+            ++lagging;
+          }
+          wasCurrent[kk][aa] = current;
+        }
+    }
+    lazyResiduals += lazy->counters().alphaResiduals;
+    eagerResiduals += eager->counters().alphaResiduals;
+  }
+  std::printf("[lazy S18] residuals lazy %llu, eager %llu; %d lagging sum-observations, %d catch-ups\n",
+              static_cast<unsigned long long>(lazyResiduals), static_cast<unsigned long long>(eagerResiduals), lagging, caughtUp);
+  EXPECT_LT(lazyResiduals, eagerResiduals);
+  EXPECT_GT(lagging, 0) << "no sum was ever left behind: the lazy path was not exercised";
+  EXPECT_GT(caughtUp, 0) << "no lagging sum was ever caught up: the catch-up path was not exercised";
+}
+
+}  // namespace

@@ -225,6 +225,13 @@ class Controller {
   /// The 10 ms tick at robot time `now_ns`.
   [[nodiscard]] Status tick(std::int64_t now_ns, Output& out) noexcept;
 
+  /// Idle-time cache warming before a tick (issue 15, the real-time loop's
+  /// cold tick): reads one byte per cache line of this object and of the
+  /// ProMP tables the next tick uses (Engine::warm()). Changes no state;
+  /// bounded (sizeof(*this) / 64 + the tables' lines). The digest is only there
+  /// so the loads cannot be dropped.
+  std::uint64_t warm() const noexcept { return Engine::touchLines(this, sizeof(*this)) + engine_.warm(); }
+
   const link::ReceiverCounters& linkCounters() const noexcept { return receiver_.counters(); }
   /// Packets the reference guard clamped or dropped, by class and channel.
   const ReferenceGuardCounters& guardCounters() const noexcept { return guard_.counters(); }

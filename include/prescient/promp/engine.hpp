@@ -9,6 +9,13 @@
 //   recognising: + K A basis evaluations + K A N m multiply-adds       (S18 distances)
 //                (also while an early prediction's task is provisional; once the
 //                task is fixed and alpha^ is still re-estimated: A of each)
+//                With lazyAlphaSums (off by default) only the (task, alpha) sums
+//                near the best are kept current; the others lag behind and are
+//                caught up from the stored observations when a choice could
+//                need them (see argminAlpha(): the same choices, bit for bit).
+//                Worst case of one choice: every lagging sum caught up, K A x
+//                its lag residuals; on the 41 Multiple Tasks test motions half
+//                the S18 work in all, but a worse peak (docs/BENCHMARKS.md, "Tick cost").
 //   onset:       two pushes; the onset window's other observations (at most
 //                kRecent - 2) one per later observe(), all of them before a
 //                (task, alpha) is chosen
@@ -20,6 +27,7 @@
 // query(): (1 + H) basis evaluations + (1 + H) N m multiply-adds.
 #include <Eigen/Core>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include "prescient/promp/basis.hpp"
@@ -66,6 +74,16 @@ class Engine {
     bool normalisedDistance = false;     ///< S17/S18 residuals in units of the learned per-phase std + observationStd, not raw units of y
     bool jointAlpha = false;             ///< (task, alpha) = argmin of the S18 distances over both, not the task by S17 first
     bool posteriorDivergence = false;    ///< S29 against the conditioned prediction (its std) instead of the learned prior
+    // Work, not results: the S18 sums far from the best are left behind and
+    // caught up only when a choice could depend on them (the same choices and
+    // the same sums, bit for bit, as false: tests/promp/test_engine.cpp and
+    // tests/controller/controller_test.cpp compare both). Off by default: on
+    // the 41 Multiple Tasks test motions it halves the S18 work (115k vs 212k
+    // residuals) but a choice's forced catch-up raises the worst tick (261 vs
+    // 180 residuals; docs/BENCHMARKS.md, "Tick cost").
+    bool lazyAlphaSums = false;
+    double lazyAlphaRatio = 1.5;  ///< a sum stays current while <= this x the best sum at the last choice
+    int lazyAlphaBudget = 64;     ///< S18 residuals per observe() / idle() call: past it the current sums wait too (caught up by later calls, or by a choice that needs them)
   };
 
   struct Prediction {
@@ -90,6 +108,7 @@ class Engine {
     std::uint32_t reselections = 0;  ///< provisional task or alpha^ changed (conditioning restarted)
     std::uint32_t late = 0;          ///< late (out-of-order) observations used (S17/S18 sums, S19-S23)
     std::uint32_t lateIgnored = 0;   ///< late observations from before the motion's start, or with no motion under way
+    std::uint32_t alphaResiduals = 0;  ///< S18 residuals evaluated (work counter: lazyAlphaSums saves these)
   };
 
   /// Binds the tables (which must outlive the engine) and the settings; resets the state.
@@ -114,6 +133,7 @@ class Engine {
   /// One observation y(t - tau_f), stamped with the operator time (s).
   [[nodiscard]] Status observe(double operatorTime, const Vector& y) noexcept {
     if (!initialised_) return Status::kNotInitialised;
+    workLeft_ = settings_.lazyAlphaSums ? settings_.lazyAlphaBudget : INT32_MAX;
     if (!std::isfinite(operatorTime) || !y.allFinite()) {
       ++counters_.rejectedNonFinite;
       return Status::kRejectedNonFinite;
@@ -196,6 +216,7 @@ class Engine {
   /// Bounded work as observe() for one observation.
   [[nodiscard]] Status observeLate(double operatorTime, const Vector& y) noexcept {
     if (!initialised_) return Status::kNotInitialised;
+    workLeft_ = settings_.lazyAlphaSums ? settings_.lazyAlphaBudget : INT32_MAX;
     if (!std::isfinite(operatorTime) || !y.allFinite()) {
       ++counters_.rejectedNonFinite;
       return Status::kRejectedNonFinite;
@@ -227,8 +248,37 @@ class Engine {
   /// when, never what, the engine computes (the sums and updates commute).
   void idle() noexcept {
     if (!initialised_) return;
-    if (mode_ == Mode::kRecognising || mode_ == Mode::kPredicting) drainOnset(1);
+    workLeft_ = settings_.lazyAlphaSums ? settings_.lazyAlphaBudget : INT32_MAX;
+    if (mode_ == Mode::kRecognising || mode_ == Mode::kPredicting) {
+      drainOnset(1);
+      advanceLagging();
+    }
     if (mode_ == Mode::kPredicting) catchUp();
+  }
+
+  /// Reads (one load per 64-byte line) the tables and state the next
+  /// observe()/query() will use, so they are in the cache when it comes: for
+  /// idle time before a tick (a real-time loop's wake-up ahead of its
+  /// deadline). Changes nothing; returns a digest only so the loads stay.
+  /// Recognising: every task's mean weights and learned std; predicting: the
+  /// task's, and the conditioned posterior; always the engine object itself.
+  std::uint64_t warm() const noexcept {
+    std::uint64_t d = touchLines(this, sizeof(*this));
+    if (!initialised_) return d;
+    if (mode_ == Mode::kPredicting && task_ >= 0) {
+      d += touchLines(&set_->meanWeights[task_][0][0], sizeof(set_->meanWeights[0]));
+      d += touchLines(&set_->phaseStd[task_][0][0], sizeof(set_->phaseStd[0]));
+    } else {
+      d += touchLines(&set_->meanWeights[0][0][0], sizeof(set_->meanWeights));
+      if (settings_.normalisedDistance) d += touchLines(&set_->phaseStd[0][0][0], sizeof(set_->phaseStd));
+    }
+    return d;
+  }
+  static std::uint64_t touchLines(const void* p, std::size_t bytes) noexcept {
+    const volatile unsigned char* c = static_cast<const unsigned char*>(p);
+    std::uint64_t d = 0;
+    for (std::size_t i = 0; i < bytes; i += 64) d += c[i];
+    return d;
   }
 
   /// Same, with the operator time stamp in nanoseconds.
@@ -296,6 +346,12 @@ class Engine {
     return distanceSamples_ > 0 ? distance(k) / (double(distanceSamples_) * N) : 0.0;
   }
   int observationsInMotion() const noexcept { return distanceSamples_; }
+  /// S18 distance sum of (task k, alpha index a) so far; with lazyAlphaSums it
+  /// may lag behind (alphaSumCurrent() false), then a lower bound of the sum.
+  double alphaDistance(int k, int a) const noexcept { return (k >= 0 && k < K && a >= 0 && a < A) ? alphaDistance_[k][a] : 0.0; }
+  bool alphaSumCurrent(int k, int a) const noexcept {
+    return k >= 0 && k < K && a >= 0 && a < A && alphaDone_[k][a] >= alphaPushes_;
+  }
   /// Operator time of the motion's start t0 (s).
   double motionStart() const noexcept { return t0_; }
   /// Expected duration alpha^ x mean duration (s) of the recognised task.
@@ -333,7 +389,8 @@ class Engine {
            s.observationStd.allFinite() && (s.observationStd.array() > 0.0).all() && std::isfinite(s.earlySeconds) &&
            s.onsetWindowSeconds >= 0.0 && s.onsetWindowSeconds <= 10.0 &&
            s.earlyMinDisplacement >= 0.0 && s.alphaUpdateSeconds >= 0.0 && s.switchHysteresis >= 0.0 &&
-           s.switchHysteresis < 1.0;
+           s.switchHysteresis < 1.0 && s.lazyAlphaRatio >= 1.0 && std::isfinite(s.lazyAlphaRatio) &&
+           s.lazyAlphaBudget >= 0;
   }
 
   void resetMotion() noexcept {
@@ -343,9 +400,14 @@ class Engine {
     pendingNext_ = -1;
     final_ = false;
     distanceSamples_ = 0;
+    alphaPushes_ = 0;
+    alphaBound_ = HUGE_VAL;  // no choice yet: every sum current
     for (int k = 0; k < K; ++k) {
       distance_[k] = 0.0;
-      for (int a = 0; a < A; ++a) alphaDistance_[k][a] = 0.0;
+      for (int a = 0; a < A; ++a) {
+        alphaDistance_[k][a] = 0.0;
+        alphaDone_[k][a] = 0;
+      }
     }
     task_ = -1;
     alphaIndex_ = -1;
@@ -429,8 +491,17 @@ class Engine {
 
   /// (S17) + (S18): stores the observation and adds |y - Phi mu| to every task's
   /// distance at its mean duration and at every alpha of S_alpha_k.
+  ///
+  /// The sums add the observations in push order, which is also their storage
+  /// order (obsY_, obsT_): sum (k, a) holds the first alphaDone_[k][a] pushes.
+  /// A sum behind alphaPushes_ is lazy: a lower bound of its eager value
+  /// (every residual is >= 0), caught up from storage in the same order (so
+  /// to the same bits) when argminAlpha() needs it. While a sum is current it
+  /// stays current if it is the chosen pair's, or lazyAlphaSums is off, or it
+  /// is within lazyAlphaRatio x the best sum at the last choice.
   void push(double tStar, const Vector& y) noexcept {
-    if (obsCount_ < O) {
+    const bool stored = obsCount_ < O;
+    if (stored) {
       obsY_.col(obsCount_) = y;
       obsT_[obsCount_] = tStar;
       ++obsCount_;
@@ -438,9 +509,94 @@ class Engine {
     accumulateDistance(tStar, y);
     // Once the task is fixed only its alpha^ can still change: its S18 sums alone.
     const int kFrom = final_ ? task_ : 0, kTo = final_ ? task_ + 1 : K;
+    const int before = alphaPushes_;
+    ++alphaPushes_;
     for (int k = kFrom; k < kTo; ++k)
-      for (int a = 0; a < set_->alphaCount[k]; ++a)
-        alphaDistance_[k][a] += residual(k, tStar / (set_->alphas[k][a] * set_->meanDuration[k]), y);  // (S18)
+      for (int a = 0; a < set_->alphaCount[k]; ++a) {
+        if (!stored) catchUpAlpha(k, a, before);  // (never on the 41 motions: O is not reached) no storage to catch up from later
+        else if (alphaDone_[k][a] != before) continue;  // lagging: stays lazy
+        else if (settings_.lazyAlphaSums && !(alphaDistance_[k][a] <= alphaBound_) && !(k == task_ && a == alphaIndex_))
+          continue;  // far from the best: becomes lazy
+        else if (workLeft_ <= 0 && !(k == task_ && a == alphaIndex_))
+          continue;  // this call's budget is spent: waits for a later call (or a choice that needs it)
+        alphaDistance_[k][a] += alphaResidual(k, a, tStar, y);  // (S18)
+        ++alphaDone_[k][a];
+      }
+    advanceLagging();
+  }
+
+  /// Rows of the S18 sums that can still matter: all tasks until the task is
+  /// fixed, then its own.
+  int alphaRowsFrom() const noexcept { return final_ ? task_ : 0; }
+  int alphaRowsTo() const noexcept { return final_ ? task_ + 1 : K; }
+
+  /// Spare work: up to `budget` residuals into the lagging sums that are
+  /// below alphaBound_ (those a later choice is the likeliest to need), the
+  /// least first, so the catch-up a choice may force stays small. Changes
+  /// when, never what, a sum adds (the same residuals in the same order).
+  void advanceLagging() noexcept {
+    if (!settings_.lazyAlphaSums) return;
+    const int kFrom = alphaRowsFrom(), kTo = alphaRowsTo();
+    while (workLeft_ > 0) {
+      int bk = -1, ba = 0;
+      for (int k = kFrom; k < kTo; ++k)
+        for (int a = 0; a < set_->alphaCount[k]; ++a)
+          if (alphaDone_[k][a] < alphaPushes_ && alphaDone_[k][a] < obsCount_ && alphaDistance_[k][a] <= alphaBound_ &&
+              (bk < 0 || alphaDistance_[k][a] < alphaDistance_[bk][ba]))
+            bk = k, ba = a;
+      if (bk < 0) return;
+      while (workLeft_ > 0 && alphaDone_[bk][ba] < alphaPushes_ && alphaDone_[bk][ba] < obsCount_ && alphaDistance_[bk][ba] <= alphaBound_)
+        catchUpAlpha(bk, ba, alphaDone_[bk][ba] + 1);
+    }
+  }
+
+  /// (S18) residual of observation (tStar, y) at alpha index a of task k.
+  template <class Y>
+  double alphaResidual(int k, int a, double tStar, const Eigen::MatrixBase<Y>& y) noexcept {
+    ++counters_.alphaResiduals;
+    --workLeft_;
+    return residual(k, tStar / (set_->alphas[k][a] * set_->meanDuration[k]), y);
+  }
+
+  /// Adds the stored observations sum (k, a) is missing, up to push `upTo`
+  /// (exclusive; always stored: an observation that cannot be stored first
+  /// brings every sum up to date), in push order.
+  void catchUpAlpha(int k, int a, int upTo) noexcept {
+    if (upTo > obsCount_) upTo = obsCount_;  // (never: see above; keeps the storage index in range)
+    for (int& i = alphaDone_[k][a]; i < upTo; ++i)
+      alphaDistance_[k][a] += alphaResidual(k, a, obsT_[i], obsY_.col(i));
+  }
+
+  /// (S18) the first (k, a) in row order with the least sum over tasks
+  /// [kFrom, kTo): exactly the eager argmin. The least sum is caught up while
+  /// it is a lagging one; once the least is current, every other sum is >= it
+  /// (a lagging sum only grows) and every earlier one is > it, so no other
+  /// pair can win or tie ahead of it. Sets the bound of the current sums.
+  /// A lagging least is only caught up until it is no longer the least (a
+  /// partial catch-up often settles it). Each pass either makes a sum current
+  /// or leaves it above another's value, so the passes are bounded by the
+  /// residuals the sums lack (at most K A O).
+  void argminAlpha(int kFrom, int kTo, int& bk, int& ba) noexcept {
+    for (long pass = 0; pass <= long(K) * A * (O + 1); ++pass) {
+      bk = kFrom;
+      ba = 0;
+      double second = HUGE_VAL;  // least value but the least's (first in row order on ties)
+      for (int k = kFrom; k < kTo; ++k)
+        for (int a = 0; a < set_->alphaCount[k]; ++a) {
+          if (k == kFrom && a == 0) continue;
+          if (alphaDistance_[k][a] < alphaDistance_[bk][ba]) {
+            second = alphaDistance_[bk][ba];
+            bk = k, ba = a;
+          } else if (alphaDistance_[k][a] < second) {
+            second = alphaDistance_[k][a];
+          }
+        }
+      if (alphaDone_[bk][ba] >= alphaPushes_) break;
+      // Past `second` (or tied with it: then row order decides, so re-check) it may lose the lead.
+      while (alphaDone_[bk][ba] < alphaPushes_ && alphaDistance_[bk][ba] < second) catchUpAlpha(bk, ba, alphaDone_[bk][ba] + 1);
+      if (alphaDone_[bk][ba] < alphaPushes_ && alphaDistance_[bk][ba] == second) catchUpAlpha(bk, ba, alphaDone_[bk][ba] + 1);
+    }
+    alphaBound_ = settings_.lazyAlphaRatio * alphaDistance_[bk][ba];
   }
 
   void accumulateDistance(double tStar, const Vector& y) noexcept {
@@ -485,20 +641,16 @@ class Engine {
 
   /// (S17) + (S18) on the distances so far: the best task (when `task` is
   /// false, the current one) and its alpha.
-  void bestPair(bool task, int& bk, int& ba) const noexcept {
-    bk = task ? 0 : task_;
-    ba = 0;
+  void bestPair(bool task, int& bk, int& ba) noexcept {
     if (task && settings_.jointAlpha) {
-      for (int k = 0; k < K; ++k)
-        for (int a = 0; a < set_->alphaCount[k]; ++a)
-          if (alphaDistance_[k][a] < alphaDistance_[bk][ba]) bk = k, ba = a;
+      argminAlpha(0, K, bk, ba);
       return;
     }
+    bk = task ? 0 : task_;
     if (task)
       for (int k = 0; k < K; ++k)
         if (distance_[k] < distance_[bk]) bk = k;  // (S17) k^ = argmin_k
-    for (int a = 0; a < set_->alphaCount[bk]; ++a)
-      if (alphaDistance_[bk][a] < alphaDistance_[bk][ba]) ba = a;  // (S18) alpha^ = argmin
+    argminAlpha(bk, bk + 1, bk, ba);  // (S18) alpha^ = argmin
   }
 
   double taskDistance(int k, int a) const noexcept {
@@ -510,6 +662,7 @@ class Engine {
   /// conditioning from the new prior. Returns true when it restarted. A
   /// candidate farther than maxMeanDistance is never adopted.
   bool reselect(bool task) noexcept {
+    if (task_ >= 0) catchUpAlpha(task_, alphaIndex_, alphaPushes_);  // (a no-op: the chosen pair's sum stays current)
     int k, a;
     bestPair(task, k, a);
     if (meanDistance(k) > settings_.maxMeanDistance) return false;
@@ -635,6 +788,10 @@ class Engine {
 
   double distance_[K] = {};
   double alphaDistance_[K][A] = {};
+  int alphaDone_[K][A] = {};  ///< pushes included in alphaDistance_ (the first ones, in push order)
+  int alphaPushes_ = 0;       ///< pushes so far this motion
+  int workLeft_ = 0;          ///< S18 residuals left in this call's lazyAlphaBudget
+  double alphaBound_ = HUGE_VAL;  ///< sums above it are left lazy (lazyAlphaRatio x the best at the last choice)
   int distanceSamples_ = 0;
 
   int task_ = -1;
