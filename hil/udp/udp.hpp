@@ -38,6 +38,10 @@ struct SessionOptions {
   double duration = -1;         // > 0: stream only the first `duration` s of the motion
   double start_margin = 1.0;    // children start-up time before the common epoch [s]
   bool realtime = true;         // try SCHED_FIFO + mlockall in the robot (reported either way)
+  // The robot wakes this long before each deadline, warms its caches
+  // (Controller::warm(): the controller object and the ProMP tables in use)
+  // and spins to the deadline, so the tick does not start cold (issue 15). 0: off.
+  double warm_us = 0;
   bool udp_baseline = false;    // no-compensation baseline from a second UDP session
   std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in
   std::string out_dir;          // children's logs and series; report.txt

@@ -1,7 +1,7 @@
 // `prescient-hil udp --dataset multiple_tasks --motion <index|name|file> --tau-f 750ms --tau-b 750ms
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b] [--duration s]
 //    [--tau-b-link MEAN[,STD]] [--measure-tau-b]  (the relay delays the robot's feedback by the true return delay)
-//    [--baseline replay|udp] [--no-rt] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
+//    [--baseline replay|udp] [--no-rt] [--warm 500us] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
 // The real link over UDP (see udp/udp.hpp): operator, delay relay and robot as
 // three processes on loopback; prints the Table S2-style report of the
 // session, its comparison with the in-process replay, link counters, deadline
@@ -72,6 +72,7 @@ int runUdp(const std::vector<std::string>& args) {
       if (v != "replay" && v != "udp") throw codegen::CodegenError("--baseline: replay or udp, not '" + v + "'");
       o.udp_baseline = v == "udp";
     } else if (a == "--no-rt") o.realtime = false;
+    else if (a == "--warm") o.warm_us = parseSeconds(a, value()) * 1e6;
     else if (a == "--start-margin") o.start_margin = parseSeconds(a, value());
     else if (a == "--data") o.data_dir = value();
     else if (a == "--out") o.out_dir = value();

@@ -322,6 +322,7 @@ int robotMain(const std::vector<std::string>& args) {
   const sockaddr_in relay = loopback(static_cast<int>(a.i64("--relay-port")));
   const bool compensation = a.i64("--compensation") != 0;
   const bool realtime = a.i64("--realtime") != 0;
+  const std::int64_t warm_ns = static_cast<std::int64_t>(a.num("--warm-us", 0) * 1e3);
   const std::string out_prefix = a.str("--out");
   const double crash_at = a.num("--crash-at", -1);
   tightTimers();
@@ -355,6 +356,7 @@ int robotMain(const std::vector<std::string>& args) {
     scheduling += " (--no-rt)";
   }
   if (!stamps) scheduling += ", no kernel arrival stamps (arrival = wake-up)";
+  if (warm_ns > 0) scheduling += ", caches warmed " + fmt(static_cast<double>(warm_ns) * 1e-3) + " us before each deadline";
   const double slack = static_cast<double>(epoch - monoNs()) * 1e-9;
   checkBeforeEpoch("udp-robot", epoch);
 
@@ -363,10 +365,18 @@ int robotMain(const std::vector<std::string>& args) {
   int held = 0, task = -1;
   double min_distance = 1e9, fallback_time = -1;
   std::uint32_t fallbacks_before = 0;
+  std::uint64_t warm_digest = 0;
   constexpr int kMaxReceivePerTick = 64;
   for (int j = 0; j <= ticks; ++j) {
     const std::int64_t deadline = epoch + static_cast<std::int64_t>(j) * kTickNs;
-    sleepUntil(deadline);
+    if (warm_ns > 0) {  // wake early, warm the caches, spin to the deadline (the tick starts warm)
+      sleepUntil(deadline - warm_ns);
+      warm_digest += ctl->warm();
+      while (monoNs() < deadline) {
+      }
+    } else {
+      sleepUntil(deadline);
+    }
     const std::int64_t wake = monoNs();
     const std::int64_t offset = realtimeOffsetNs();
     for (int k = 0; k < kMaxReceivePerTick; ++k) {
@@ -443,6 +453,7 @@ int robotMain(const std::vector<std::string>& args) {
       {"held", fmt(held)},
       {"min_distance", fmt(min_distance)},
       {"scheduling", scheduling},
+      {"warm_digest", fmt(warm_digest)},
       {"startup_slack_s", fmt(slack)},
       {"feedback_sent", fmt(static_cast<std::uint64_t>(feedback_sent))},
       {"tau_b_final", fmt(tau_b_s.back())},

@@ -283,7 +283,7 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
                                          "--jitter", fmt(dm.jitter), "--tau-b", fmt(dm.tau_b), "--estimate-tau-b",
                                          dm.estimate_tau_b ? "1" : "0", "--measure-tau-b", dm.measure_tau_b ? "1" : "0", "--relay-port",
                                          fmt(relay_port), "--compensation", compensation ? "1" : "0", "--realtime",
-                                         o.realtime ? "1" : "0", "--out", prefix + "-robot"};
+                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--out", prefix + "-robot"};
   std::vector<std::string> relay_args = {"--fd", "3", "--to-port", fmt(robot_port), "--back-port", fmt(operator_port),
                                          "--tau-b-link", fmt(dm.trueTauB()), "--tau-b-link-std", fmt(dm.tau_b_link_std), "--epoch-ns", fmt(epoch), "--until-ns", fmt(until),
                                          "--tau-f", fmt(dm.tau_f), "--jitter", fmt(dm.jitter), "--loss", fmt(dm.loss), "--duplicate",
