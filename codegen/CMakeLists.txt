@@ -22,6 +22,7 @@ endforeach()
 # check-generated: regenerate the committed robot tables into the build tree and
 # compare byte for byte (also a ctest test: codegen_robot_test). Needs ../shared.
 set(_nancy_urdf ${PRESCIENT_SHARED_DIR}/robots/icub-models/iCub/robots/iCubNancy01/model.urdf)
+set(_genova_urdf ${PRESCIENT_SHARED_DIR}/robots/icub-models/iCub/robots/iCubGenova03/model.urdf)
 add_custom_target(check-generated
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/check-generated
   COMMAND prescient-codegen robot --urdf ${_nancy_urdf}
@@ -32,5 +33,13 @@ add_custom_target(check-generated
   COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/icub_nancy01/report.md
           ${PROJECT_SOURCE_DIR}/generated/icub_nancy01/report.md
   COMMAND ${CMAKE_COMMAND} -E echo "check-generated: generated/icub_nancy01 is byte-identical to a fresh generation"
+  COMMAND prescient-codegen robot --urdf ${_genova_urdf}
+          --package-root ${PRESCIENT_SHARED_DIR}/robots/icub-models
+          --out ${CMAKE_BINARY_DIR}/check-generated/icub_genova03
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/icub_genova03/robot.hpp
+          ${PROJECT_SOURCE_DIR}/generated/icub_genova03/robot.hpp
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/icub_genova03/report.md
+          ${PROJECT_SOURCE_DIR}/generated/icub_genova03/report.md
+  COMMAND ${CMAKE_COMMAND} -E echo "check-generated: generated/icub_genova03 is byte-identical to a fresh generation"
   DEPENDS prescient-codegen
-  COMMENT "Regenerating generated/icub_nancy01 and comparing byte for byte")
+  COMMENT "Regenerating generated/icub_nancy01 and generated/icub_genova03 and comparing byte for byte")

@@ -30,8 +30,8 @@ struct Emitter {
 std::string element(const char* tag, const std::string& name) { return "<" + std::string(tag) + " name=" + cppStringLiteral(name) + ">"; }
 
 // kJoint + the joint name in CamelCase ("l_hip_pitch" -> "kJointLHipPitch").
-std::string jointConstant(const std::string& n) {
-  std::string c = "kJoint";
+std::string camelConstant(const char* prefix, const std::string& n) {
+  std::string c = prefix;
   bool up = true;
   for (char ch : n) {
     if (ch == '_') { up = true; continue; }
@@ -40,6 +40,7 @@ std::string jointConstant(const std::string& n) {
   }
   return c;
 }
+std::string jointConstant(const std::string& n) { return camelConstant("kJoint", n); }
 
 // Names go into string literals, // comments and report.md; names of constants
 // and the namespace must be identifiers. Anything else is rejected (F9: a '"'
@@ -67,6 +68,12 @@ void checkNames(const GenRobot& r) {
     if (!isCppIdentifier(c) || fr.role.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
       throw CodegenError(r.frame_table + ": frame role " + cppStringLiteral(fr.role) + ": must be letters, digits and '_' (it names the constant " + c + ")");
     if (!constants.insert(c).second) throw CodegenError(r.frame_table + ": frame role " + cppStringLiteral(fr.role) + " listed twice");
+  }
+  for (const GenChannel& ch : r.channels) {
+    const std::string c = camelConstant("kChannel", ch.name);
+    if (!isCppIdentifier(c) || ch.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_") != std::string::npos)
+      throw CodegenError(r.channel_table + ": channel " + cppStringLiteral(ch.name) + ": must be letters, digits and '_' (it names the constant " + c + ")");
+    if (!constants.insert(c).second) throw CodegenError(r.channel_table + ": channel " + cppStringLiteral(ch.name) + " gives the constant " + c + " twice");
   }
 }
 
@@ -133,6 +140,38 @@ std::string emitRobotHeader(const GenRobot& r, const std::string& ns, const std:
   for (std::size_t i = 0; i < npairs; ++i)
     o << (i % 8 == 0 ? "    " : " ") << "{" << r.pairs[i].first << ", " << r.pairs[i].second << "}," << (i % 8 == 7 || i + 1 == npairs ? "\n" : "");
   if (npairs == 0) o << "    {-1, -1},\n";
+  o << "};\n\n";
+  // The controller's configuration: reference channels, posture weights, sole rectangles.
+  const std::size_t nch = r.channels.size();
+  o << "// Reference channels (" << (r.channel_table.empty() ? std::string("no channel table") : "the channel table") << "), the\n"
+    << "// packets' and the ProMPs' channel space: {name, unit, kind, joint index in q or -1}.\n"
+    << "inline constexpr int kChannels = " << nch << ";\n";
+  for (std::size_t i = 0; i < nch; ++i) o << "inline constexpr int " << camelConstant("kChannel", r.channels[i].name) << " = " << i << ";\n";
+  o << "inline constexpr model::Channel kChannelTable[kChannels > 0 ? kChannels : 1] = {\n";
+  for (const GenChannel& c : r.channels)
+    o << "    {" << quoted(c.name) << ", " << quoted(c.unit) << ", model::ChannelKind::" << (c.cartesian ? "kCartesian" : "kPostural") << ", "
+      << c.joint << "},  // " << c.source << "\n";
+  if (nch == 0) o << "    {\"\", \"\", model::ChannelKind::kCartesian, -1},\n";
+  o << "};\n\n// IK posture weight of each joint, by role (the posture table; 0: no role).\n"
+    << "inline constexpr double kPostureWeightTable[kDofs > 0 ? kDofs : 1] = {\n";
+  for (std::size_t j = 0; j < r.joints.size(); ++j)
+    o << "    " << e.num(r.posture_weights.empty() ? 0.0 : r.posture_weights[j], element("joint", r.joints[j].name) + " (posture table)", "weight")
+      << ",  // " << r.joints[j].name << "\n";
+  if (r.joints.empty()) o << "    0.0,\n";
+  o << "};\n\n// Support rectangle of each sole in its sole frame [m] (x forward, y left): the\n"
+    << "// extent of the collision-mesh vertices of the sole's body. {x_min, x_max, y_min, y_max}\n"
+    << "inline constexpr bool kHasSoles = " << (r.soles.size() == 2 ? "true" : "false") << ";\n"
+    << "inline constexpr model::SoleRectangle kSoleTable[2] = {\n";
+  for (int f = 0; f < 2; ++f) {
+    if (r.soles.size() == 2) {
+      const GenSole& so = r.soles[static_cast<std::size_t>(f)];
+      const std::string el = "frame " + so.role + " (collision mesh)";
+      o << "    {" << e.num(so.x_min, el, "sole x") << ", " << e.num(so.x_max, el, "sole x") << ", " << e.num(so.y_min, el, "sole y") << ", "
+        << e.num(so.y_max, el, "sole y") << "},  // " << so.role << "\n";
+    } else {
+      o << "    {0.0, 0.0, 0.0, 0.0},\n";
+    }
+  }
   o << "};\n\n"
     << "/// Traits of this robot for the runtime's templates (Kinematics<Robot>, ...).\n"
     << "struct Robot {\n"
@@ -141,7 +180,9 @@ std::string emitRobotHeader(const GenRobot& r, const std::string& ns, const std:
     << "  static constexpr int kBodies = " << ns << "::kBodies;\n"
     << "  static constexpr int kFrames = " << ns << "::kFrames;\n"
     << "  static constexpr int kCapsules = " << ns << "::kCapsules;\n"
-    << "  static constexpr int kCollisionPairs = " << ns << "::kCollisionPairs;\n";
+    << "  static constexpr int kCollisionPairs = " << ns << "::kCollisionPairs;\n"
+    << "  static constexpr int kChannels = " << ns << "::kChannels;\n"
+    << "  static constexpr bool kHasSoles = " << ns << "::kHasSoles;\n";
   for (const GenFrame& f : r.frames) o << "  static constexpr int kFrame" << f.role << " = " << ns << "::kFrame" << f.role << ";\n";
   o
     << "  static constexpr const model::Body* bodies() { return kBodyTable; }\n"
@@ -149,6 +190,9 @@ std::string emitRobotHeader(const GenRobot& r, const std::string& ns, const std:
     << "  static constexpr const model::Frame* frames() { return kFrameTable; }\n"
     << "  static constexpr const model::Capsule* capsules() { return kCapsuleTable; }\n"
     << "  static constexpr const model::CollisionPair* collisionPairs() { return kCollisionPairTable; }\n"
+    << "  static constexpr const model::Channel* channels() { return kChannelTable; }\n"
+    << "  static constexpr const double* postureWeights() { return kPostureWeightTable; }\n"
+    << "  static constexpr const model::SoleRectangle* soles() { return kSoleTable; }\n"
     << "};\n\n"
     << "}  // namespace prescient::generated::" << ns << "\n";
   return o.str();
@@ -182,6 +226,26 @@ std::string emitRobotReport(const GenRobot& r) {
     std::snprintf(buf, sizeof buf, "| %zu | %s | %.1f | %.1f | %.0f | %.1f |\n", i, j.name.c_str(), j.lower * 180 / M_PI, j.upper * 180 / M_PI,
                   j.max_velocity * 180 / M_PI, j.home * 180 / M_PI);
     o << buf;
+  }
+  if (!r.channels.empty()) {
+    o << "\n## Reference channels\n\n| # | channel | unit | source |\n|---|---|---|---|\n";
+    for (std::size_t i = 0; i < r.channels.size(); ++i)
+      o << "| " << i << " | " << r.channels[i].name << " | " << r.channels[i].unit << " | " << r.channels[i].source << " |\n";
+  }
+  if (!r.posture_roles.empty()) {
+    o << "\n## Posture weights by role\n\n| role | weight | joints |\n|---|---|---|\n";
+    for (std::size_t i = 0; i < r.posture_roles.size(); ++i) {
+      std::snprintf(buf, sizeof buf, "| %s | %g | ", r.posture_roles[i].first.c_str(), r.posture_roles[i].second);
+      o << buf << r.posture_role_joints[i] << " |\n";
+    }
+  }
+  if (r.soles.size() == 2) {
+    o << "\n## Sole rectangles (sole frame, from the collision mesh)\n\n| sole | x [cm] | y [cm] | vertices |\n|---|---|---|---|\n";
+    for (const GenSole& so : r.soles) {
+      std::snprintf(buf, sizeof buf, "| %s | %.2f .. %.2f | %.2f .. %.2f | %d |\n", so.role.c_str(), so.x_min * 100, so.x_max * 100, so.y_min * 100,
+                    so.y_max * 100, so.vertices);
+      o << buf;
+    }
   }
   return o.str();
 }

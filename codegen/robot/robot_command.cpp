@@ -1,6 +1,9 @@
 // `prescient-codegen robot --urdf <model.urdf> --package-root <dir> --out <dir>
-//   [--name <ns>] [--joint-table <tsv>] [--frame-table <tsv>] [--floating-base <link>]
-//   [--pair-samples N] [--seed S]`
+//   [--name <ns>] [--joint-table <tsv>] [--frame-table <tsv>] [--channel-table <tsv>]
+//   [--posture-table <tsv>] [--floating-base <link>] [--pair-samples N] [--seed S]`
+// The channel and posture tables (the controller's configuration) default to
+// the iCub ones with the default joint table; with another joint table they
+// are read only when given (without a channel table the header has no channels).
 #include <cctype>
 #include <charconv>
 #include <cstdio>
@@ -19,6 +22,7 @@ int runRobot(const std::vector<std::string>& args) {
   o.joint_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_joints.tsv";
   o.frame_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_frames.tsv";
   std::string out, name;
+  bool joint_table_given = false, channel_table_given = false, posture_table_given = false;
   // A whole non-negative decimal number, at most `max`.
   auto count = [](const std::string& opt, const std::string& v, long long max) -> long long {
     long long x = -1;
@@ -37,7 +41,9 @@ int runRobot(const std::vector<std::string>& args) {
     else if (a == "--package-root") o.package_root = value();
     else if (a == "--out") out = value();
     else if (a == "--name") name = value();
-    else if (a == "--joint-table") o.joint_table = value();
+    else if (a == "--joint-table") { o.joint_table = value(); joint_table_given = true; }
+    else if (a == "--channel-table") { o.channel_table = value(); channel_table_given = true; }
+    else if (a == "--posture-table") { o.posture_table = value(); posture_table_given = true; }
     else if (a == "--frame-table") o.frame_table = value();
     else if (a == "--floating-base") o.floating_base = value();
     else if (a == "--pair-samples") o.pair_samples = static_cast<int>(count(a, value(), 10000000));
@@ -46,6 +52,8 @@ int runRobot(const std::vector<std::string>& args) {
   }
   if (o.urdf.empty() || out.empty())
     throw CodegenError("usage: prescient-codegen robot --urdf <model.urdf> --package-root <dir> --out generated/<name>/");
+  if (!joint_table_given && !channel_table_given) o.channel_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_channels.tsv";
+  if (!joint_table_given && !posture_table_given) o.posture_table = PRESCIENT_CODEGEN_DATA_DIR "/icub_posture.tsv";
   if (o.package_root.empty()) o.package_root = std::filesystem::path(o.urdf).parent_path().string();
   const bool name_given = !name.empty();
   if (name.empty()) name = std::filesystem::path(out).lexically_normal().filename().string();

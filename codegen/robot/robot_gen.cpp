@@ -142,6 +142,31 @@ std::vector<std::vector<std::string>> readTable(const std::string& path, std::si
   return rows;
 }
 
+// Rows of whitespace-separated columns, at least `min_columns`; '#' starts a comment.
+std::vector<std::vector<std::string>> readRows(const std::string& path, std::size_t min_columns) {
+  std::ifstream in(path);
+  if (!in) throw CodegenError(path + ": cannot open table");
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream ss(line);
+    std::vector<std::string> cols;
+    std::string c;
+    while (ss >> c) cols.push_back(c);
+    if (cols.empty()) continue;
+    if (cols.size() < min_columns)
+      throw CodegenError(path + ":" + std::to_string(lineno) + ": expected at least " + std::to_string(min_columns) + " columns, got " +
+                         std::to_string(cols.size()));
+    cols.push_back(std::to_string(lineno));
+    rows.push_back(cols);
+  }
+  return rows;
+}
+
 double parseNumber(const std::string& path, const std::vector<std::string>& row, std::size_t col) {
   char* end = nullptr;
   const double v = std::strtod(row[col].c_str(), &end);
@@ -160,6 +185,75 @@ std::string relativeName(const std::string& path, const std::string& root) {
 }
 
 using tools::Rng;
+
+// The runtime's Cartesian channel layout (controller/reference_channels.hpp):
+// the channel table starts with exactly these sources, in this order.
+const char* const kCartesianSources[] = {"com.x", "com.y", "Root.z", "LeftHand.x", "LeftHand.y", "LeftHand.z",
+                                         "RightHand.x", "RightHand.y", "RightHand.z"};
+constexpr std::size_t kCartesianChannels = sizeof kCartesianSources / sizeof kCartesianSources[0];
+
+// Channel table (name unit source) and posture table (role weight joint...),
+// checked against the joint table; joints of no role get weight 0.
+void readControllerTables(const RobotGenOptions& o, GenRobot& robot) {
+  namespace fs = std::filesystem;
+  robot.posture_weights.assign(robot.joints.size(), 0.0);
+  auto jointIndex = [&](const std::string& name) {
+    for (std::size_t j = 0; j < robot.joints.size(); ++j)
+      if (robot.joints[j].name == name) return static_cast<int>(j);
+    return -1;
+  };
+  if (!o.channel_table.empty()) {
+    robot.channel_table = o.channel_table;
+    std::set<std::string> names;
+    std::set<int> joints;
+    for (const auto& row : readTable(o.channel_table, 3)) {
+      const std::string where = o.channel_table + ":" + row.back() + ": channel '" + row[0] + "'";
+      GenChannel c{row[0], row[1], row[2], false, -1};
+      if (!isPlainName(c.name) || !isPlainName(c.unit)) throw CodegenError(where + ": name and unit must be printable ASCII without '\"' or '\\'");
+      if (!names.insert(c.name).second) throw CodegenError(where + ": listed twice");
+      const std::size_t i = robot.channels.size();
+      if (i < kCartesianChannels) {
+        if (c.source != kCartesianSources[i])
+          throw CodegenError(where + ": source '" + c.source + "': channel " + std::to_string(i + 1) + " must be " + kCartesianSources[i] +
+                             " (the runtime's Cartesian channel layout: com.x com.y Root.z LeftHand.xyz RightHand.xyz, then joints)");
+        c.cartesian = true;
+      } else {
+        c.joint = jointIndex(c.source);
+        if (c.joint < 0) throw CodegenError(where + ": source '" + c.source + "' is not a joint of the joint table " + o.joint_table);
+        if (!joints.insert(c.joint).second) throw CodegenError(where + ": joint '" + c.source + "' drives another channel already");
+      }
+      robot.channels.push_back(c);
+    }
+    if (robot.channels.size() < kCartesianChannels)
+      throw CodegenError(o.channel_table + ": " + std::to_string(robot.channels.size()) + " channels, the runtime's Cartesian layout needs the first " +
+                         std::to_string(kCartesianChannels));
+    robot.inputs.push_back({"codegen/robot/" + fs::path(o.channel_table).filename().string(), sha256File(o.channel_table)});
+  }
+  if (!o.posture_table.empty()) {
+    robot.posture_table = o.posture_table;
+    std::set<std::string> roles;
+    std::vector<bool> listed(robot.joints.size(), false);
+    for (const auto& row : readRows(o.posture_table, 3)) {
+      const std::string where = o.posture_table + ":" + row.back() + ": role '" + row[0] + "'";
+      if (!isPlainName(row[0])) throw CodegenError(where + ": name must be printable ASCII without '\"' or '\\'");
+      if (!roles.insert(row[0]).second) throw CodegenError(where + ": listed twice");
+      const double w = parseNumber(o.posture_table, row, 1);
+      if (!(w >= 0)) throw CodegenError(where + ": weight must be >= 0");
+      robot.posture_roles.push_back({row[0], w});
+      std::string names;
+      for (std::size_t k = 2; k + 1 < row.size(); ++k) names += (names.empty() ? "" : " ") + row[k];
+      robot.posture_role_joints.push_back(names);
+      for (std::size_t k = 2; k + 1 < row.size(); ++k) {
+        const int j = jointIndex(row[k]);
+        if (j < 0) throw CodegenError(where + ": '" + row[k] + "' is not a joint of the joint table " + o.joint_table);
+        if (listed[static_cast<std::size_t>(j)]) throw CodegenError(where + ": joint '" + row[k] + "' has a role already");
+        listed[static_cast<std::size_t>(j)] = true;
+        robot.posture_weights[static_cast<std::size_t>(j)] = w;
+      }
+    }
+    robot.inputs.push_back({"codegen/robot/" + fs::path(o.posture_table).filename().string(), sha256File(o.posture_table)});
+  }
+}
 
 // Links on a path from the floating base (iCub: 12); the tree is walked recursively.
 constexpr int kMaxTreeDepth = 1000;
@@ -352,10 +446,12 @@ GenRobot buildRobot(const RobotGenOptions& o) {
   robot.inputs.push_back({relativeName(file, o.package_root), sha256File(file)});
   robot.inputs.push_back({"codegen/robot/" + fs::path(o.joint_table).filename().string(), sha256File(o.joint_table)});
   robot.inputs.push_back({"codegen/robot/" + fs::path(o.frame_table).filename().string(), sha256File(o.frame_table)});
+  readControllerTables(o, robot);
 
   // Capsules: one per link with a collision mesh, in link-name order.
   std::vector<std::string> link_names;
   for (const auto& [name, place] : places) link_names.push_back(name);  // std::map: sorted
+  std::map<int, std::vector<Eigen::Vector3d>> body_vertices;  // collision-mesh vertices by body (body frame)
   for (const std::string& name : link_names) {
     const auto link = model->getLink(name);
     if (link->collision_array.empty()) continue;
@@ -384,11 +480,41 @@ GenRobot buildRobot(const RobotGenOptions& o) {
       robot.inputs.push_back({rel, sha256File(path)});
       mesh_names += (mesh_names.empty() ? "" : ",") + rel;
     }
+    auto& bv = body_vertices[places[name].body];
+    bv.insert(bv.end(), pts.begin(), pts.end());
     GenCapsule c = fitCapsule(pts);
     c.link = name;
     c.mesh = mesh_names;
     c.body = places[name].body;
     robot.capsules.push_back(c);
+  }
+
+  // Sole rectangles: the x-y extent, in each sole frame, of every collision-mesh
+  // vertex of the sole's body (the foot's footprint, x forward, y left).
+  {
+    const GenFrame* sole_frames[2] = {nullptr, nullptr};
+    for (const GenFrame& f : robot.frames) {
+      if (f.role == "LeftSole") sole_frames[0] = &f;
+      if (f.role == "RightSole") sole_frames[1] = &f;
+    }
+    if (sole_frames[0] && sole_frames[1]) {
+      for (const GenFrame* f : sole_frames) {
+        const auto it = body_vertices.find(f->body);
+        if (it == body_vertices.end() || it->second.empty())
+          throw CodegenError(file + ": <link name=\"" + f->link + "\">: frame '" + f->role +
+                             "' is on a body without a collision mesh (its support rectangle comes from the mesh)");
+        GenSole r{f->role, 1e300, -1e300, 1e300, -1e300, static_cast<int>(it->second.size())};
+        const Eigen::Isometry3d inv = f->offset.inverse();
+        for (const Eigen::Vector3d& v : it->second) {
+          const Eigen::Vector3d p = inv * v;
+          r.x_min = std::min(r.x_min, p.x());
+          r.x_max = std::max(r.x_max, p.x());
+          r.y_min = std::min(r.y_min, p.y());
+          r.y_max = std::max(r.y_max, p.y());
+        }
+        robot.soles.push_back(r);
+      }
+    }
   }
 
   // Self-collision pairs: all capsule pairs minus same-body, adjacent (one is the

@@ -41,6 +41,20 @@ struct GenFrame {
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
 };
 
+struct GenChannel {         // one row of the channel table
+  std::string name;
+  std::string unit;
+  std::string source;        // com.x, com.y, Root.z, LeftHand.x ... RightHand.z, or a joint name
+  bool cartesian = false;
+  int joint = -1;            // index in q of a postural channel's joint, else -1
+};
+
+struct GenSole {             // support rectangle of a sole, in its sole frame [m]
+  std::string role;          // LeftSole / RightSole
+  double x_min = 0, x_max = 0, y_min = 0, y_max = 0;
+  int vertices = 0;          // collision-mesh vertices of the sole's body it spans
+};
+
 struct GenCapsule {
   std::string link;
   std::string mesh;          // mesh name relative to the package root
@@ -71,6 +85,13 @@ struct GenRobot {
   std::vector<GenCapsule> capsules;
   std::vector<std::pair<int, int>> pairs;
   PairReport pair_report;
+  // The controller's configuration (empty without a channel table).
+  std::string channel_table, posture_table;
+  std::vector<GenChannel> channels;
+  std::vector<double> posture_weights;        // per joint (0 for joints of no role)
+  std::vector<std::pair<std::string, double>> posture_roles;  // role, weight (report)
+  std::vector<std::string> posture_role_joints;               // each role's joints, space-separated (report)
+  std::vector<GenSole> soles;                 // LeftSole, RightSole (when both frames exist)
   std::vector<std::pair<std::string, std::string>> inputs;  // portable name, sha256
 };
 
@@ -79,6 +100,8 @@ struct RobotGenOptions {
   std::string package_root;
   std::string joint_table;
   std::string frame_table;
+  std::string channel_table;     // reference channels (empty: no controller configuration)
+  std::string posture_table;     // IK posture weights by role (empty: all 0)
   std::string floating_base = "root_link";
   double pair_distance = 0.05;   // pairs never closer than this are dropped [m]
   int pair_samples = 50000;      // random configurations for pair pruning

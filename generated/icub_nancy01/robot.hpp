@@ -5,6 +5,10 @@
 //   sha256 3ecea7f9137b5529217d7642439a880ad7965d022e9b7d565b5ca357635d4d7f
 // Input: codegen/robot/icub_frames.tsv
 //   sha256 3e4bdf54aafa61b8e925bf376f0a845c48cb10f6f26729d98895d59fcbf20f5d
+// Input: codegen/robot/icub_channels.tsv
+//   sha256 f28da0163f93f7181f0bb59bdea40f7dc8ceb0b422dc35224f16441a9818058e
+// Input: codegen/robot/icub_posture.tsv
+//   sha256 643157848f716f7c1f71f108571086fff286b471e7bed6f1d1b0234cb90485ba
 // Input: iCub/meshes/upmc/collision/icub_simple_collision_chest.dae
 //   sha256 9a6887b720490227d45ab0116a95432bf8dbc8dcf7f2203b6cf1efa19a479e7a
 // Input: iCub/meshes/upmc/collision/icub_simple_collision_head.dae
@@ -371,6 +375,96 @@ inline constexpr model::CollisionPair kCollisionPairTable[kCollisionPairs > 0 ? 
     {21, 27}, {22, 25}, {22, 27}, {23, 25}, {23, 27}, {24, 25}, {24, 26}, {24, 27},
 };
 
+// Reference channels (the channel table), the
+// packets' and the ProMPs' channel space: {name, unit, kind, joint index in q or -1}.
+inline constexpr int kChannels = 20;
+inline constexpr int kChannelComX = 0;
+inline constexpr int kChannelComY = 1;
+inline constexpr int kChannelWaistZ = 2;
+inline constexpr int kChannelLHandX = 3;
+inline constexpr int kChannelLHandY = 4;
+inline constexpr int kChannelLHandZ = 5;
+inline constexpr int kChannelRHandX = 6;
+inline constexpr int kChannelRHandY = 7;
+inline constexpr int kChannelRHandZ = 8;
+inline constexpr int kChannelLShoulderYaw = 9;
+inline constexpr int kChannelLElbow = 10;
+inline constexpr int kChannelLWristProsup = 11;
+inline constexpr int kChannelRShoulderYaw = 12;
+inline constexpr int kChannelRElbow = 13;
+inline constexpr int kChannelRWristProsup = 14;
+inline constexpr int kChannelNeckPitch = 15;
+inline constexpr int kChannelNeckYaw = 16;
+inline constexpr int kChannelTorsoPitch = 17;
+inline constexpr int kChannelTorsoYaw = 18;
+inline constexpr int kChannelTorsoRoll = 19;
+inline constexpr model::Channel kChannelTable[kChannels > 0 ? kChannels : 1] = {
+    {"com_x", "m", model::ChannelKind::kCartesian, -1},  // com.x
+    {"com_y", "m", model::ChannelKind::kCartesian, -1},  // com.y
+    {"waist_z", "m", model::ChannelKind::kCartesian, -1},  // Root.z
+    {"l_hand_x", "m", model::ChannelKind::kCartesian, -1},  // LeftHand.x
+    {"l_hand_y", "m", model::ChannelKind::kCartesian, -1},  // LeftHand.y
+    {"l_hand_z", "m", model::ChannelKind::kCartesian, -1},  // LeftHand.z
+    {"r_hand_x", "m", model::ChannelKind::kCartesian, -1},  // RightHand.x
+    {"r_hand_y", "m", model::ChannelKind::kCartesian, -1},  // RightHand.y
+    {"r_hand_z", "m", model::ChannelKind::kCartesian, -1},  // RightHand.z
+    {"l_shoulder_yaw", "rad", model::ChannelKind::kPostural, 8},  // l_shoulder_yaw
+    {"l_elbow", "rad", model::ChannelKind::kPostural, 9},  // l_elbow
+    {"l_wrist_prosup", "rad", model::ChannelKind::kPostural, 10},  // l_wrist_prosup
+    {"r_shoulder_yaw", "rad", model::ChannelKind::kPostural, 15},  // r_shoulder_yaw
+    {"r_elbow", "rad", model::ChannelKind::kPostural, 16},  // r_elbow
+    {"r_wrist_prosup", "rad", model::ChannelKind::kPostural, 17},  // r_wrist_prosup
+    {"neck_pitch", "rad", model::ChannelKind::kPostural, 3},  // neck_pitch
+    {"neck_yaw", "rad", model::ChannelKind::kPostural, 5},  // neck_yaw
+    {"torso_pitch", "rad", model::ChannelKind::kPostural, 0},  // torso_pitch
+    {"torso_yaw", "rad", model::ChannelKind::kPostural, 2},  // torso_yaw
+    {"torso_roll", "rad", model::ChannelKind::kPostural, 1},  // torso_roll
+};
+
+// IK posture weight of each joint, by role (the posture table; 0: no role).
+inline constexpr double kPostureWeightTable[kDofs > 0 ? kDofs : 1] = {
+    0.72,  // torso_pitch
+    0.72,  // torso_roll
+    0.72,  // torso_yaw
+    1.0,  // neck_pitch
+    1.0,  // neck_roll
+    1.0,  // neck_yaw
+    0.0,  // l_shoulder_pitch
+    0.0,  // l_shoulder_roll
+    0.11,  // l_shoulder_yaw
+    0.11,  // l_elbow
+    0.11,  // l_wrist_prosup
+    0.11,  // l_wrist_pitch
+    0.11,  // l_wrist_yaw
+    0.0,  // r_shoulder_pitch
+    0.0,  // r_shoulder_roll
+    0.11,  // r_shoulder_yaw
+    0.11,  // r_elbow
+    0.11,  // r_wrist_prosup
+    0.11,  // r_wrist_pitch
+    0.11,  // r_wrist_yaw
+    0.0,  // l_hip_pitch
+    0.0,  // l_hip_roll
+    0.0,  // l_hip_yaw
+    0.0,  // l_knee
+    0.0,  // l_ankle_pitch
+    0.0,  // l_ankle_roll
+    0.0,  // r_hip_pitch
+    0.0,  // r_hip_roll
+    0.0,  // r_hip_yaw
+    0.0,  // r_knee
+    0.0,  // r_ankle_pitch
+    0.0,  // r_ankle_roll
+};
+
+// Support rectangle of each sole in its sole frame [m] (x forward, y left): the
+// extent of the collision-mesh vertices of the sole's body. {x_min, x_max, y_min, y_max}
+inline constexpr bool kHasSoles = true;
+inline constexpr model::SoleRectangle kSoleTable[2] = {
+    {-0.04315802939601487, 0.11329385071748008, -0.02999983865192278, 0.031039461158394538},  // LeftSole
+    {-0.04315835245998212, 0.11329355917053177, -0.031039332372967847, 0.02999986184007569},  // RightSole
+};
+
 /// Traits of this robot for the runtime's templates (Kinematics<Robot>, ...).
 struct Robot {
   static constexpr const char* kName = kRobotName;
@@ -379,6 +473,8 @@ struct Robot {
   static constexpr int kFrames = icub_nancy01::kFrames;
   static constexpr int kCapsules = icub_nancy01::kCapsules;
   static constexpr int kCollisionPairs = icub_nancy01::kCollisionPairs;
+  static constexpr int kChannels = icub_nancy01::kChannels;
+  static constexpr bool kHasSoles = icub_nancy01::kHasSoles;
   static constexpr int kFrameLeftHand = icub_nancy01::kFrameLeftHand;
   static constexpr int kFrameRightHand = icub_nancy01::kFrameRightHand;
   static constexpr int kFrameLeftSole = icub_nancy01::kFrameLeftSole;
@@ -391,6 +487,9 @@ struct Robot {
   static constexpr const model::Frame* frames() { return kFrameTable; }
   static constexpr const model::Capsule* capsules() { return kCapsuleTable; }
   static constexpr const model::CollisionPair* collisionPairs() { return kCollisionPairTable; }
+  static constexpr const model::Channel* channels() { return kChannelTable; }
+  static constexpr const double* postureWeights() { return kPostureWeightTable; }
+  static constexpr const model::SoleRectangle* soles() { return kSoleTable; }
 };
 
 }  // namespace prescient::generated::icub_nancy01

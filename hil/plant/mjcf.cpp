@@ -358,15 +358,17 @@ Mjcf buildMjcf(const MjcfOptions& o) {
   // rest on a few hull vertices that jump as the foot tilts), and the box is
   // exactly the support rectangle the IK's CoM constraint assumes, so the
   // CoP margin is measured against the same polygon.
-  for (const std::string& sole : {o.left_sole, o.right_sole}) {
+  for (int f = 0; f < 2; ++f) {
+    const std::string& sole = f == 0 ? o.left_sole : o.right_sole;
+    const double(&r)[4] = o.sole[f];
     TiXmlElement* b = findDeep(world, "body", sole);
     if (!b) throw CodegenError(U + ": no link '" + sole + "' (the sole frame)");
     TiXmlElement g("geom");
     g.SetAttribute("name", sole + "_box");
     g.SetAttribute("type", "box");
-    const double hx = 0.5 * (o.sole_x_max - o.sole_x_min), hy = 0.5 * (o.sole_y_max - o.sole_y_min);
+    const double hx = 0.5 * (r[1] - r[0]), hy = 0.5 * (r[3] - r[2]);
     g.SetAttribute("size", fmt(hx) + " " + fmt(hy) + " " + fmt(0.5 * kSoleThickness));
-    g.SetAttribute("pos", fmt(0.5 * (o.sole_x_max + o.sole_x_min)) + " " + fmt(0.5 * (o.sole_y_max + o.sole_y_min)) + " " +
+    g.SetAttribute("pos", fmt(0.5 * (r[1] + r[0])) + " " + fmt(0.5 * (r[3] + r[2])) + " " +
                               fmt(0.5 * kSoleThickness));
     g.SetAttribute("contype", "1");
     g.SetAttribute("conaffinity", "0");

@@ -50,9 +50,10 @@ struct MjcfOptions {
   std::vector<std::string> joints;       // actuator order (e.g. the generated joint table)
   std::vector<double> home;              // posture for the damping rule, in `joints` order (empty: zeros)
   std::string left_sole = "l_sole", right_sole = "r_sole";
-  // Each sole's box, in the sole frame (x forward, y left, z up) [m]: the
-  // support rectangle the IK assumes (ik::Settings' sole_* defaults).
-  double sole_x_min = -0.043, sole_x_max = 0.113, sole_y_min = -0.030, sole_y_max = 0.031;
+  // Each sole's box (left, right), in its sole frame (x forward, y left, z up)
+  // {x_min, x_max, y_min, y_max} [m]: the support rectangle the IK assumes
+  // (ik::Settings::sole, the generated robot's, from its foot meshes).
+  double sole[2][4] = {{-0.043, 0.113, -0.030, 0.031}, {-0.043, 0.113, -0.031, 0.030}};
 };
 
 struct Mjcf {

@@ -51,10 +51,12 @@ plant::MjcfOptions nancyMjcfOptions(const std::string& urdf) {
   o.left_sole = gen::kFrameTable[gen::kFrameLeftSole].name;
   o.right_sole = gen::kFrameTable[gen::kFrameRightSole].name;
   const ik::Settings<gen::kDofs> s = ik::icubSettings();
-  o.sole_x_min = s.sole_x_min;
-  o.sole_x_max = s.sole_x_max;
-  o.sole_y_min = s.sole_y_min;
-  o.sole_y_max = s.sole_y_max;
+  for (int f = 0; f < 2; ++f) {
+    o.sole[f][0] = s.sole[f].x_min;
+    o.sole[f][1] = s.sole[f].x_max;
+    o.sole[f][2] = s.sole[f].y_min;
+    o.sole[f][3] = s.sole[f].y_max;
+  }
   return o;
 }
 

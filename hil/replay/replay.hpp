@@ -228,9 +228,9 @@ double sessionEnd(const Demonstration& d, const DelayModel& dm);
 int sessionTicks(const Demonstration& d, const DelayModel& dm);
 
 /// The controller settings the replay runs with.
-template <class Sizes>
-typename controller::Controller<Sizes>::Settings replaySettings(const DelayModel& dm, bool compensation) {
-  typename controller::Controller<Sizes>::Settings s;
+template <class Sizes, class Robot = kinematics::NancyRobot>
+typename controller::Controller<Sizes, Robot>::Settings replaySettings(const DelayModel& dm, bool compensation) {
+  typename controller::Controller<Sizes, Robot>::Settings s;
   s.compensation = compensation;
   s.tau_b_s = dm.tau_b;
   s.estimate_tau_b = dm.estimate_tau_b;

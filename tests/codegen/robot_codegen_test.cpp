@@ -81,6 +81,44 @@ TEST(CodegenRobot, GenovaGeneratesDeterministically) {
   EXPECT_EQ(slurp(a / "robot.hpp"), slurp(b / "robot.hpp"));
   EXPECT_NE(slurp(a / "robot.hpp"), slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/icub_nancy01/robot.hpp"));
   EXPECT_NE(slurp(a / "robot.hpp").find("sha256"), std::string::npos);
+  for (const char* f : {"robot.hpp", "report.md"})
+    EXPECT_TRUE(slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/icub_genova03" / f) == slurp(a / f))
+        << "generated/icub_genova03/" << f << " differs from a fresh generation: regenerate and commit it";
+}
+
+// The controller's configuration: a channel table that breaks the runtime's
+// Cartesian layout, or names a joint the robot lacks, is one clear error.
+TEST(CodegenRobot, BadChannelAndPostureTablesAreOneClearError) {
+  PRESCIENT_REQUIRE_SHARED(root, kRoot);
+  const std::string urdf = root + "/iCub/robots/iCubNancy01/model.urdf";
+  const fs::path d = tmpDir("bad_channels");
+  const std::string good = slurp(fs::path(PRESCIENT_SOURCE_DIR) / "codegen/robot/icub_channels.tsv");
+  struct Case {
+    const char* file;
+    std::string text;
+    const char* expect;
+  };
+  std::string swapped = good;
+  swapped.replace(swapped.find("m    com.x") + 5, 5, "com.y");
+  std::string unknown = good;
+  unknown.replace(unknown.find("rad  torso_roll"), 15, "rad  torso_rol");
+  const Case cases[] = {
+      {"channel", swapped, "must be com.x"},
+      {"channel", unknown, "is not a joint of the joint table"},
+      {"channel", "com_x m com.x\n", "Cartesian layout needs the first 9"},
+      {"posture", "head 1.0 neck_pitch neck_pitch\n", "has a role already"},
+      {"posture", "head -1 neck_pitch\n", "weight must be >= 0"},
+  };
+  for (const Case& c : cases) {
+    const fs::path t = d / (std::string(c.file) + ".tsv");
+    std::ofstream(t) << c.text;
+    const RunResult r = runCodegen("robot --urdf " + urdf + " --package-root " + root + " --" + c.file + "-table " + t.string() + " --out " +
+                                   (d / "out").string());
+    EXPECT_EQ(r.exit_code, 1) << c.expect;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("error:"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(d / "out" / "robot.hpp")) << c.expect;
+  }
 }
 
 double pointSegment(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

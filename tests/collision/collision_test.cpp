@@ -9,14 +9,15 @@
 #include <random>
 
 #include "prescient/collision/icub_nancy01.hpp"
+#include "support/test_robot.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace {
 
-using prescient::collision::NancySelfCollision;
-using prescient::kinematics::NancyKinematics;
+using prescient::test::TestSelfCollision;
+using prescient::test::TestKinematics;
 using prescient::kinematics::Pose;
-namespace gen = prescient::generated::icub_nancy01;
+namespace gen = prescient::test::gen;
 
 // Test-side closed form (Lumelsky-style clamped minimisation), written
 // independently of FCL: minimise |P(s) - Q(t)| over the unit square by
@@ -38,8 +39,8 @@ double segSeg(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen:
   return best;
 }
 
-NancyKinematics::JointVector randomQ(std::mt19937_64& rng) {
-  NancyKinematics::JointVector q;
+TestKinematics::JointVector randomQ(std::mt19937_64& rng) {
+  TestKinematics::JointVector q;
   for (int j = 0; j < gen::kDofs; ++j)
     q[j] = std::uniform_real_distribution<double>(gen::kJointTable[j].lower, gen::kJointTable[j].upper)(rng);
   return q;
@@ -47,10 +48,10 @@ NancyKinematics::JointVector randomQ(std::mt19937_64& rng) {
 
 TEST(SelfCollision, DistancesMatchClosedFormAndFclDistance) {
   std::mt19937_64 rng(21);
-  NancyKinematics kin;
-  NancySelfCollision sc;
+  TestKinematics kin;
+  TestSelfCollision sc;
   ASSERT_EQ(sc.init({}), prescient::collision::Status::kOk);
-  NancySelfCollision::Rows rows;
+  TestSelfCollision::Rows rows;
   prescient::collision::Stats stats;
   double max_closed = 0, max_fcl = 0, max_witness = 0;
   fcl::DistanceRequestd req;
@@ -99,10 +100,10 @@ TEST(SelfCollision, DistancesMatchClosedFormAndFclDistance) {
 
 TEST(SelfCollision, SpherePrefilterNeverHidesAClosePair) {
   std::mt19937_64 rng(22);
-  NancyKinematics kin;
-  NancySelfCollision sc;
+  TestKinematics kin;
+  TestSelfCollision sc;
   ASSERT_EQ(sc.init({}), prescient::collision::Status::kOk);
-  NancySelfCollision::Rows rows;
+  TestSelfCollision::Rows rows;
   prescient::collision::Stats stats;
   long queried = 0, close_total = 0;
   for (int trial = 0; trial < 500; ++trial) {
@@ -125,21 +126,21 @@ TEST(SelfCollision, SpherePrefilterNeverHidesAClosePair) {
 
 TEST(SelfCollision, DamperRowPredictsDistanceRate) {
   std::mt19937_64 rng(23);
-  NancyKinematics kin, kin2;
-  NancySelfCollision sc, sc2;
+  TestKinematics kin, kin2;
+  TestSelfCollision sc, sc2;
   ASSERT_EQ(sc.init({}), prescient::collision::Status::kOk);
   ASSERT_EQ(sc2.init({}), prescient::collision::Status::kOk);
-  NancySelfCollision::Rows rows, rows2;
+  TestSelfCollision::Rows rows, rows2;
   prescient::collision::Stats stats;
   int checked = 0;
   double max_err = 0;
   for (int trial = 0; trial < 400 && checked < 200; ++trial) {
-    const NancyKinematics::JointVector q = randomQ(rng);
+    const TestKinematics::JointVector q = randomQ(rng);
     ASSERT_EQ(kin.update(Pose{}, q), prescient::kinematics::Status::kOk);
     (void)sc.update(kin, rows, stats);
     for (int r = 0; r < rows.count; ++r) {
       if (rows.distance[r] < 0.002) continue;  // the normal is ill-defined at contact
-      NancyKinematics::VelocityVector nu = NancyKinematics::VelocityVector::Zero();
+      TestKinematics::VelocityVector nu = TestKinematics::VelocityVector::Zero();
       for (int j = 0; j < gen::kDofs; ++j) nu[6 + j] = std::normal_distribution<double>(0, 1)(rng);
       const double h = 1e-7;
       ASSERT_EQ(kin2.update(Pose{}, q + h * nu.tail<gen::kDofs>()), prescient::kinematics::Status::kOk);
@@ -159,11 +160,11 @@ TEST(SelfCollision, DamperRowPredictsDistanceRate) {
 
 TEST(SelfCollision, ZeroAllocationsPerUpdate) {
   std::mt19937_64 rng(24);
-  std::vector<NancyKinematics::JointVector> qs;
+  std::vector<TestKinematics::JointVector> qs;
   for (int i = 0; i < 500; ++i) qs.push_back(randomQ(rng));
-  auto kin = std::make_unique<NancyKinematics>();
-  auto sc = std::make_unique<NancySelfCollision>();
-  auto rows = std::make_unique<NancySelfCollision::Rows>();
+  auto kin = std::make_unique<TestKinematics>();
+  auto sc = std::make_unique<TestSelfCollision>();
+  auto rows = std::make_unique<TestSelfCollision::Rows>();
   ASSERT_EQ(sc->init({}), prescient::collision::Status::kOk);
   prescient::collision::Stats stats;
   int total_rows = 0;
@@ -185,9 +186,9 @@ TEST(SelfCollision, ZeroAllocationsPerUpdate) {
 }
 
 TEST(SelfCollision, RejectsBadSettingsAndUseBeforeInit) {
-  NancySelfCollision sc;
-  NancyKinematics kin;
-  NancySelfCollision::Rows rows;
+  TestSelfCollision sc;
+  TestKinematics kin;
+  TestSelfCollision::Rows rows;
   prescient::collision::Stats stats;
   EXPECT_EQ(sc.update(kin, rows, stats), prescient::collision::Status::kNotInitialised);
   prescient::collision::Settings bad;

@@ -9,6 +9,16 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
     PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets"
     PRESCIENT_GOLDEN="${PROJECT_SOURCE_DIR}/tests/golden/controller_bottle_table_00.csv")
 endif()
+# Runtime-only (also on the target): the shipped configuration and iCubGenova03
+# driven by a synthetic delayed operator.
+prescient_add_test(controller_robots_test SOURCES controller_robots_test.cpp)
+# The controller on iCubGenova03 (issue 14): a replayed Multiple Tasks motion
+# through the second generated robot's configuration.
+if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
+  prescient_add_test(genova03_controller_test SOURCES genova03_controller_test.cpp LIBS prescient_hil_replay)
+  add_dependencies(genova03_controller_test datasets)
+  target_compile_definitions(genova03_controller_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
+endif()
 # The whole controller tick over the replayed Multiple Tasks test motions:
 # per-stage time benchmark (never run by ctest) and the callgrind driver of
 # toolchain/callgrind-ticks.sh.

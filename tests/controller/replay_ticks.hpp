@@ -56,10 +56,13 @@ class ReplayTicks {
   /// Initialises `ctl` (the replay's compensated settings) and runs every
   /// tick: before(j) and after(j, out) around each tick() call (the packets
   /// of tick j are received before before(j)). False if init() or a tick fails.
-  template <class Before, class After>
-  bool run(C& ctl, C::Output& out, Before&& before, After&& after) const {
-    if (ctl.init(generated::multiple_tasks::kSet, hil::replaySettings<generated::multiple_tasks::Sizes>(dm_, true),
-                 kinematics::Pose{}, ik::homePosture()) != controller::Status::kOk)
+  /// Any robot's controller on the Multiple Tasks tables (Ctl::RobotT: C's is
+  /// iCubNancy01; the channel space is the same, its home posture is the robot's).
+  template <class Ctl, class Before, class After>
+  bool run(Ctl& ctl, typename Ctl::Output& out, Before&& before, After&& after) const {
+    using Robot = typename Ctl::RobotT;
+    if (ctl.init(generated::multiple_tasks::kSet, hil::replaySettings<generated::multiple_tasks::Sizes, Robot>(dm_, true),
+                 kinematics::Pose{}, ik::homePostureOf<Robot>()) != controller::Status::kOk)
       return false;
     std::size_t next = 0;
     bool ok = true;

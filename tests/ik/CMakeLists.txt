@@ -22,3 +22,6 @@ if(NOT CMAKE_CROSSCOMPILING)
     set_tests_properties(ik_tick_instructions_bounded PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 3)
   endif()
 endif()
+# The same tests on the second generated robot, iCubGenova03 (issue 14).
+prescient_add_test(ik_genova03_test SOURCES ik_test.cpp)
+target_compile_definitions(ik_genova03_test PRIVATE PRESCIENT_TEST_ROBOT_GENOVA03)

@@ -1,4 +1,4 @@
-// Whole-body IK on iCubNancy01: tracking, feet and CoM held, limits never
+// Whole-body IK on iCubNancy01 (ik_test) and iCubGenova03 (ik_genova03_test, support/test_robot.hpp): tracking, feet and CoM held, limits never
 // violated over 100,000 random ticks, self-collision rows that demonstrably
 // prevent a collision, the hold fall-back on an infeasible QP, zero heap use.
 #include <gtest/gtest.h>
@@ -8,33 +8,34 @@
 #include <random>
 
 #include "prescient/ik/icub_nancy01.hpp"
+#include "support/test_robot.hpp"
 #include "ik/reaching_motion.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace {
 
-using prescient::ik::NancyIk;
+using prescient::test::TestIk;
 using prescient::kinematics::Pose;
-namespace gen = prescient::generated::icub_nancy01;
-using Refs = NancyIk::ReferencesT;
+namespace gen = prescient::test::gen;
+using Refs = TestIk::ReferencesT;
 
 struct Fixture {
-  std::unique_ptr<NancyIk> ik = std::make_unique<NancyIk>();
+  std::unique_ptr<TestIk> ik = std::make_unique<TestIk>();
   Refs refs;
   explicit Fixture(bool collision = true) {
-    auto s = prescient::ik::icubSettings();
+    auto s = prescient::test::testSettings();
     s.self_collision = collision;
-    EXPECT_EQ(ik->init(s, Pose{}, prescient::ik::homePosture()), prescient::ik::Status::kOk);
+    EXPECT_EQ(ik->init(s, Pose{}, prescient::test::testHome()), prescient::ik::Status::kOk);
     const auto& k = ik->kinematics();
     refs.hand_position[0] = k.framePose(gen::kFrameLeftHand).p;
     refs.hand_position[1] = k.framePose(gen::kFrameRightHand).p;
     refs.com_x = k.com().x();
     refs.waist_z = k.framePose(gen::kFrameRoot).p.z();
-    refs.posture = prescient::ik::homePosture();
+    refs.posture = prescient::test::testHome();
   }
   // Current (post-step) kinematics.
-  prescient::kinematics::NancyKinematics now() const {
-    prescient::kinematics::NancyKinematics k;
+  prescient::test::TestKinematics now() const {
+    prescient::test::TestKinematics k;
     EXPECT_EQ(k.update(ik->base(), ik->q()), prescient::kinematics::Status::kOk);
     return k;
   }
@@ -45,7 +46,7 @@ TEST(WholeBodyIk, ReachesReachableHandTargetHoldsFeetAndCom) {
   const auto k0 = f.now();
   const Eigen::Vector3d l0 = k0.framePose(gen::kFrameLeftSole).p, r0 = k0.framePose(gen::kFrameRightSole).p;
   f.refs.hand_position[1] += Eigen::Vector3d(-0.06, -0.04, 0.08);  // forward (x is back), inwards, up
-  NancyIk::Result res;
+  TestIk::Result res;
   double err_2s = 1e9, feet = 0, com = 0;
   for (int t = 0; t < 1000; ++t) {
     ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk) << "tick " << t << " qp " << static_cast<int>(res.qp_status);
@@ -64,7 +65,7 @@ TEST(WholeBodyIk, ReachesReachableHandTargetHoldsFeetAndCom) {
 TEST(WholeBodyIk, UnreachableTargetGivesCompromiseWithinLimits) {
   Fixture f;
   f.refs.hand_position[1] += Eigen::Vector3d(-2.0, 0.5, 1.0);
-  NancyIk::Result res;
+  TestIk::Result res;
   const double d0 = (f.now().framePose(gen::kFrameRightHand).p - f.refs.hand_position[1]).norm();
   double last = d0;
   for (int t = 0; t < 400; ++t) {
@@ -87,7 +88,7 @@ TEST(WholeBodyIk, HundredThousandRandomTicksNeverViolateLimits) {
   Fixture f;
   std::mt19937_64 rng(31);
   std::normal_distribution<double> n(0, 1);
-  NancyIk::Result res;
+  TestIk::Result res;
   const double dt = f.ik->settings().dt;
   double worst_pos = 0, worst_step = 0, worst_vel = 0, worst_feet = 0;
   int held = 0, ok = 0, clamped_ticks = 0, ratio_over = 0;
@@ -103,7 +104,7 @@ TEST(WholeBodyIk, HundredThousandRandomTicksNeverViolateLimits) {
       f.refs.com_x += 0.02 * n(rng);
       for (int j = 0; j < gen::kDofs; ++j) f.refs.posture[j] += 0.5 * n(rng);
     }
-    const NancyIk::JointVector q_before = f.ik->q();
+    const TestIk::JointVector q_before = f.ik->q();
     const auto st = f.ik->step(f.refs, res);
     (st == prescient::ik::Status::kOk ? ok : held)++;
     if (res.step_clamped > 0) ++clamped_ticks;
@@ -145,20 +146,20 @@ TEST(WholeBodyIk, HundredThousandRandomTicksNeverViolateLimits) {
 // margin the projection exceeds vmax dt (as before the fix) and the clamp
 // must keep every command step within it.
 TEST(WholeBodyIk, StepClampHoldsTheVelocityLimitsWithoutTheLegsMargin) {
-  auto ik = std::make_unique<NancyIk>();
-  auto s = prescient::ik::icubSettings();
+  auto ik = std::make_unique<TestIk>();
+  auto s = prescient::test::testSettings();
   s.feet_velocity_margin = 0.0;
-  ASSERT_EQ(ik->init(s, Pose{}, prescient::ik::homePosture()), prescient::ik::Status::kOk);
+  ASSERT_EQ(ik->init(s, Pose{}, prescient::test::testHome()), prescient::ik::Status::kOk);
   Refs home;
   home.hand_position[0] = ik->kinematics().framePose(gen::kFrameLeftHand).p;
   home.hand_position[1] = ik->kinematics().framePose(gen::kFrameRightHand).p;
   home.com_x = ik->kinematics().com().x();
   home.waist_z = ik->kinematics().framePose(gen::kFrameRoot).p.z();
-  home.posture = prescient::ik::homePosture();
+  home.posture = prescient::test::testHome();
   std::mt19937_64 rng(31);
   std::normal_distribution<double> n(0, 1);
   Refs r = home;
-  NancyIk::Result res;
+  TestIk::Result res;
   long clamped = 0;
   double worst_feet = 0;
   const Eigen::Vector3d sole0 = ik->kinematics().framePose(gen::kFrameRightSole).p;
@@ -170,7 +171,7 @@ TEST(WholeBodyIk, StepClampHoldsTheVelocityLimitsWithoutTheLegsMargin) {
       r.com_x += 0.02 * n(rng);
       for (int j = 0; j < gen::kDofs; ++j) r.posture[j] += 0.5 * n(rng);
     }
-    const NancyIk::JointVector q_before = ik->q();
+    const TestIk::JointVector q_before = ik->q();
     (void)ik->step(r, res);
     clamped += res.step_clamped;
     for (int j = 0; j < gen::kDofs; ++j)
@@ -187,16 +188,16 @@ TEST(WholeBodyIk, StepClampHoldsTheVelocityLimitsWithoutTheLegsMargin) {
 // beyond vmax dt, feet on their targets.
 TEST(WholeBodyIk, ReachingMotionCommandStepsWithinVelocityLimits) {
   prescient::test::ReachingMotion motion;
-  auto ik = std::make_unique<NancyIk>();
+  auto ik = std::make_unique<TestIk>();
   ASSERT_TRUE(motion.reset(*ik));
   const auto k0 = ik->kinematics();
   const Eigen::Vector3d sole0[2] = {k0.framePose(gen::kFrameLeftSole).p, k0.framePose(gen::kFrameRightSole).p};
-  NancyIk::Result res;
+  TestIk::Result res;
   const double dt = ik->settings().dt;
   double worst_ratio = 0, worst_feet = 0;
   int clamped = 0;
   for (int t = 0; t < 4 * prescient::test::ReachingMotion::kPeriodTicks; ++t) {
-    const NancyIk::JointVector q_before = ik->q();
+    const TestIk::JointVector q_before = ik->q();
     ASSERT_EQ(ik->step(motion.at(t), res), prescient::ik::Status::kOk) << t;
     clamped += res.step_clamped;
     for (int j = 0; j < gen::kDofs; ++j) {
@@ -218,7 +219,7 @@ TEST(WholeBodyIk, HugeFiniteReferencesKeepTheQpSolvingWithinItsIterationCap) {
   const double huge[] = {1e200, -1e200, std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(), 1e12};
   for (const double x : huge) {
     Fixture f;
-    NancyIk::Result res;
+    TestIk::Result res;
     for (int field = 0; field < 6; ++field) {
       Refs r = f.refs;
       switch (field) {
@@ -231,7 +232,7 @@ TEST(WholeBodyIk, HugeFiniteReferencesKeepTheQpSolvingWithinItsIterationCap) {
       }
       int max_iterations = 0;
       for (int t = 0; t < 30; ++t) {
-        const NancyIk::JointVector q_before = f.ik->q();
+        const TestIk::JointVector q_before = f.ik->q();
         EXPECT_EQ(f.ik->step(r, res), prescient::ik::Status::kOk) << "value " << x << " field " << field << " tick " << t;
         max_iterations = std::max(max_iterations, res.qp_iterations);
         for (int j = 0; j < gen::kDofs; ++j) {
@@ -250,12 +251,12 @@ TEST(WholeBodyIk, HugeFiniteReferencesKeepTheQpSolvingWithinItsIterationCap) {
 // the hands into each other; returns the minimum distance seen over all pairs.
 double adversarialMinDistance(bool collision_rows, int* held_out) {
   Fixture f(collision_rows);
-  NancyIk::Result res;
+  TestIk::Result res;
   const auto k0 = f.now();
   const Eigen::Vector3d chest = k0.framePose(gen::kFrameChest).p;
-  prescient::collision::NancySelfCollision sc;
+  prescient::test::TestSelfCollision sc;
   EXPECT_EQ(sc.init(f.ik->settings().collision), prescient::collision::Status::kOk);
-  prescient::collision::NancySelfCollision::Rows rows;
+  prescient::test::TestSelfCollision::Rows rows;
   prescient::collision::Stats stats;
   // Pairs closer than d_s at home (the thighs, 6 mm) may not approach further.
   (void)sc.update(k0, rows, stats);
@@ -320,7 +321,7 @@ TEST(WholeBodyIk, SelfCollisionRowsKeepPairsApart) {
 
 TEST(WholeBodyIk, InfeasibleQpHoldsPostureAndReportsIt) {
   Fixture f;
-  NancyIk::Result res;
+  TestIk::Result res;
   ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk);
   const auto q_before = f.ik->q();
   // A support margin of 30 cm: no CoM position can satisfy the polygon rows.
@@ -338,7 +339,7 @@ TEST(WholeBodyIk, InfeasibleQpHoldsPostureAndReportsIt) {
 
 TEST(WholeBodyIk, ZeroAllocationsPerTick) {
   Fixture f;
-  NancyIk::Result res;
+  TestIk::Result res;
   std::size_t allocations = 0;
   int ok = 0;
   {

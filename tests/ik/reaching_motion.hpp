@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 
 #include "prescient/ik/icub_nancy01.hpp"
+#include "support/test_robot.hpp"
 
 namespace prescient::test {
 
@@ -16,22 +17,22 @@ class ReachingMotion {
   static constexpr int kPeriodTicks = 400;
 
   /// Initialises `ik` at home and records the references; false if init fails.
-  bool reset(ik::NancyIk& ik) {
-    namespace gen = generated::icub_nancy01;
-    if (ik.init(ik::icubSettings(), kinematics::Pose{}, ik::homePosture()) != ik::Status::kOk) return false;
+  bool reset(test::TestIk& ik) {
+    namespace gen = test::gen;
+    if (ik.init(testSettings(), kinematics::Pose{}, testHome()) != ik::Status::kOk) return false;
     const auto& k = ik.kinematics();
-    refs_ = ik::NancyIk::ReferencesT{};
+    refs_ = test::TestIk::ReferencesT{};
     refs_.hand_position[0] = k.framePose(gen::kFrameLeftHand).p;
     r0_ = k.framePose(gen::kFrameRightHand).p;
     goal_ = r0_ + Eigen::Vector3d(-0.10, -0.08, 0.12);
     refs_.com_x = k.com().x();
     refs_.waist_z = k.framePose(gen::kFrameRoot).p.z();
-    refs_.posture = ik::homePosture();
+    refs_.posture = testHome();
     return true;
   }
 
   /// The references of tick `tick` (0-based since reset()).
-  const ik::NancyIk::ReferencesT& at(long tick) {
+  const test::TestIk::ReferencesT& at(long tick) {
     const double t = static_cast<double>(tick % kPeriodTicks) * 0.01, T = 2.0;
     const double u = t < T ? t / T : 2.0 - t / T;  // out and back
     const double s = u * u * u * (10 - 15 * u + 6 * u * u), sd = 30 * u * u * (1 - u) * (1 - u) / T * (t < T ? 1 : -1);
@@ -41,7 +42,7 @@ class ReachingMotion {
   }
 
  private:
-  ik::NancyIk::ReferencesT refs_;
+  test::TestIk::ReferencesT refs_;
   Eigen::Vector3d r0_ = Eigen::Vector3d::Zero(), goal_ = Eigen::Vector3d::Zero();
 };
 

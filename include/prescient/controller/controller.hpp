@@ -61,14 +61,24 @@ struct StageTimes {
   double link_us = 0, promp_us = 0, blend_us = 0, ik_us = 0, total_us = 0;
 };
 
-template <class Sizes>
+/// The controller of a generated robot (`Robot`: generated/<robot>/robot.hpp's
+/// traits: joints, frames by role, channel table, posture weights, soles, home)
+/// with the ProMP tables `Sizes` (channel space: Sizes::kTrajectories ==
+/// Robot::kChannels). The default robot is iCubNancy01, the shipped
+/// configuration (explicitly instantiated in the runtime: controller.cpp).
+template <class Sizes, class Robot = kinematics::NancyRobot, int kMaxCollisionRows = collision::kNancyMaxCollisionRows>
 class Controller {
  public:
+  using RobotT = Robot;
+  static constexpr int kChannels = Robot::kChannels;
+  using ChannelVector = ChannelVectorOf<Robot>;
+  using Guard = ReferenceGuardT<kChannels>;
+  static_assert(validChannelTable<Robot>(), "the robot's channel table must start with the runtime's Cartesian layout");
   static_assert(Sizes::kTrajectories == kChannels, "the primitive set must cover the reference channels");
   using Engine = promp::Engine<Sizes>;
   using Set = typename Engine::Set;
-  using Ik = ik::NancyIk;
-  using JointVector = Ik::JointVector;
+  using Ik = ik::WholeBodyIk<Robot, kMaxCollisionRows>;
+  using JointVector = typename Ik::JointVector;
   static constexpr int kHorizon = Sizes::kHorizon;
   static constexpr int kMaxPacketsPerTick = 32;
   using PacketT = link::Packet<kChannels>;
@@ -121,7 +131,7 @@ class Controller {
     link::ReceiverSettings receiver{};  // its key is required: init() fails with kLinkInitFailed without one
     ReferenceGuardSettings guard{};  // plausibility of every delivered packet (reference_guard.hpp)
     typename Engine::Settings promp = defaultPrompSettings();
-    ik::Settings<kinematics::NancyRobot::kDofs> ik = ik::icubSettings();
+    ik::Settings<Robot::kDofs> ik = ik::robotSettings<Robot>();
   };
 
   struct Output {
@@ -153,35 +163,30 @@ class Controller {
     if (!(s.tick_s > 0 && s.tick_s <= 1.0) || !(s.tau_b_s >= 0 && s.tau_b_s <= 3600.0) || s.max_observations_per_tick < 1)
       return Status::kInvalidArgument;
     settings_ = s;
-    if (!postureJointMap<kinematics::NancyRobot>(joint_of_)) return Status::kInvalidArgument;
+    if (!postureJointMap<Robot>(joint_of_)) return Status::kInvalidArgument;
     if (engine_.init(set, s.promp) != promp::Status::kOk) return Status::kPrompInitFailed;
     if (ik_.init(s.ik, base, q) != ik::Status::kOk) return Status::kIkInitFailed;
     if (receiver_.init(s.receiver) != link::InitStatus::kOk) return Status::kLinkInitFailed;
-    delay_ = link::DelayEstimator<101>{};
+    delay_.reset();  // in place: init() copies no member's whole state through its stack frame
     if (!taub_.init(s.tau_b_measure)) return Status::kInvalidArgument;
     feedback_seq_ = 0;
     last_feedback_ns_ = INT64_MIN;
     playout_.reset(s.playout);
     rest_ = q;
-    if (!guard_.init<kinematics::NancyRobot>(s.guard, ik_.kinematics(), joint_of_)) return Status::kInvalidArgument;
+    if (!guard_.template init<Robot>(s.guard, ik_.kinematics(), joint_of_)) return Status::kInvalidArgument;
     // The initial reference: what the robot does now; the first packet's
     // reference is reached by a transition (a ramp within the limits).
-    command_ = channelsOf<kinematics::NancyRobot>(ik_.kinematics(), q, joint_of_);
+    command_ = channelsOf<Robot>(ik_.kinematics(), q, joint_of_);
     delayed_ = command_;
     newest_ = command_;
     predicted_ = command_;
     hold_ = command_;
     delayed_rate_.setZero();
     predicted_rate_.setZero();
-    {
-      int group[kChannels];
-      TransitionLimits limits[kChannels];
-      for (int c = 0; c < kChannels; ++c) {
-        group[c] = c >= kLHandX && c <= kLHandZ ? 0 : (c >= kRHandX && c <= kRHandZ ? 1 : -1);
-        limits[c] = kChannelTable[c].kind == ChannelKind::kCartesian ? s.cartesian_transition : s.postural_transition;
-      }
-      transition_.init(group, limits);
-    }
+    for (int c = 0; c < kChannels; ++c)
+      transition_.configure(c, c >= kLHandX && c <= kLHandZ ? 0 : (c >= kRHandX && c <= kRHandZ ? 1 : -1),
+                            Robot::channels()[c].kind == ChannelKind::kCartesian ? s.cartesian_transition : s.postural_transition);
+    transition_.reset();
     source_ = Source::kHold;
     blend_end_ns_ = 0;
     mode_ = Mode::kWaiting;
@@ -227,8 +232,8 @@ class Controller {
 
   const link::ReceiverCounters& linkCounters() const noexcept { return receiver_.counters(); }
   /// Packets the reference guard clamped or dropped, by class and channel.
-  const ReferenceGuardCounters& guardCounters() const noexcept { return guard_.counters(); }
-  const ReferenceGuard& guard() const noexcept { return guard_; }
+  const typename Guard::Counters& guardCounters() const noexcept { return guard_.counters(); }
+  const Guard& guard() const noexcept { return guard_; }
   const typename Engine::Counters& prompCounters() const noexcept { return engine_.counters(); }
   const Engine& engine() const noexcept { return engine_; }
   const Ik& ik() const noexcept { return ik_; }
@@ -283,7 +288,7 @@ class Controller {
   int joint_of_[kChannels] = {};
   JointVector rest_ = JointVector::Zero();
   link::Receiver<kChannels, 64> receiver_;
-  ReferenceGuard guard_;
+  Guard guard_;
   link::DelayEstimator<101> delay_;
   link::TauBEstimator<128> taub_;
   std::uint32_t feedback_seq_ = 0;
@@ -320,8 +325,8 @@ class Controller {
 
 // ---------------------------------------------------------------------------
 
-template <class Sizes>
-Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
+template <class Sizes, class Robot, int kMaxCollisionRows>
+Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Output& out) noexcept {
   if (!initialised_) return Status::kNotInitialised;
   const auto t0 = Clock::now();
   const double now = static_cast<double>(now_ns) * 1e-9;
@@ -463,7 +468,7 @@ Status Controller<Sizes>::tick(std::int64_t now_ns, Output& out) noexcept {
   const auto t3 = Clock::now();
 
   // ---- whole-body IK with self-collision ----
-  toIkReferences<kinematics::NancyRobot>(command_, rate, joint_of_, rest_, refs_);
+  toIkReferences<Robot>(command_, rate, joint_of_, rest_, refs_);
   out.ik_status = ik_.step(refs_, ik_result_);
   const auto t4 = Clock::now();
 

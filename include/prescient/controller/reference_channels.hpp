@@ -6,71 +6,72 @@
 // neck posture (flexion, rotation), torso posture (flexion, rotation, abduction).
 // Positions in metres in the world frame (the iCub root frame at the start:
 // x back, y right, z up); postures in radians (joint angles of the robot).
+// The channel table is generated with the robot (codegen/robot/*_channels.tsv,
+// `Robot::channels()`, Robot::kChannels entries): the first nine are the fixed
+// Cartesian layout below, the rest postural channels, one joint each. The
+// names without a robot (kChannels, kChannelTable, ChannelVector, the
+// postural indices) are iCubNancy01's, the shipped configuration.
 #include "prescient/ik/whole_body_ik.hpp"
+#include "prescient/kinematics/icub_nancy01.hpp"
 
 namespace prescient::controller {
 
-enum class ChannelKind { kCartesian, kPostural };
+using ChannelKind = model::ChannelKind;
+using Channel = model::Channel;
 
-struct Channel {
-  const char* name;
-  const char* unit;
-  ChannelKind kind;
-  const char* joint;  // the robot joint a postural channel drives, else nullptr
-};
-
-inline constexpr int kChannels = 20;
-inline constexpr Channel kChannelTable[kChannels] = {
-    {"com_x", "m", ChannelKind::kCartesian, nullptr},
-    {"com_y", "m", ChannelKind::kCartesian, nullptr},
-    {"waist_z", "m", ChannelKind::kCartesian, nullptr},
-    {"l_hand_x", "m", ChannelKind::kCartesian, nullptr},
-    {"l_hand_y", "m", ChannelKind::kCartesian, nullptr},
-    {"l_hand_z", "m", ChannelKind::kCartesian, nullptr},
-    {"r_hand_x", "m", ChannelKind::kCartesian, nullptr},
-    {"r_hand_y", "m", ChannelKind::kCartesian, nullptr},
-    {"r_hand_z", "m", ChannelKind::kCartesian, nullptr},
-    {"l_shoulder_yaw", "rad", ChannelKind::kPostural, "l_shoulder_yaw"},
-    {"l_elbow", "rad", ChannelKind::kPostural, "l_elbow"},
-    {"l_wrist_prosup", "rad", ChannelKind::kPostural, "l_wrist_prosup"},
-    {"r_shoulder_yaw", "rad", ChannelKind::kPostural, "r_shoulder_yaw"},
-    {"r_elbow", "rad", ChannelKind::kPostural, "r_elbow"},
-    {"r_wrist_prosup", "rad", ChannelKind::kPostural, "r_wrist_prosup"},
-    {"neck_pitch", "rad", ChannelKind::kPostural, "neck_pitch"},
-    {"neck_yaw", "rad", ChannelKind::kPostural, "neck_yaw"},
-    {"torso_pitch", "rad", ChannelKind::kPostural, "torso_pitch"},
-    {"torso_yaw", "rad", ChannelKind::kPostural, "torso_yaw"},
-    {"torso_roll", "rad", ChannelKind::kPostural, "torso_roll"},
-};
-
-enum ChannelIndex : int {
+/// The runtime's Cartesian channel layout, the same for every robot.
+enum CartesianChannel : int {
   kComX = 0, kComY, kWaistZ,
   kLHandX, kLHandY, kLHandZ,
   kRHandX, kRHandY, kRHandZ,
-  kLShoulderYaw, kLElbow, kLWristProsup,
-  kRShoulderYaw, kRElbow, kRWristProsup,
-  kNeckPitch, kNeckYaw,
-  kTorsoPitch, kTorsoYaw, kTorsoRoll,
+  kCartesianChannels,
 };
 
-using ChannelVector = Eigen::Matrix<double, kChannels, 1>;
+template <class Robot>
+using ChannelVectorOf = Eigen::Matrix<double, Robot::kChannels, 1>;
+
+/// True when a robot's generated channel table fits the runtime: the fixed
+/// Cartesian layout first, then postural channels on distinct joints.
+template <class Robot>
+constexpr bool validChannelTable() noexcept {
+  if (Robot::kChannels < kCartesianChannels) return false;
+  for (int c = 0; c < Robot::kChannels; ++c) {
+    const Channel& ch = Robot::channels()[c];
+    if ((c < kCartesianChannels) != (ch.kind == ChannelKind::kCartesian)) return false;
+    if (ch.kind == ChannelKind::kPostural && (ch.joint < 0 || ch.joint >= Robot::kDofs)) return false;
+  }
+  return true;
+}
+
+// iCubNancy01's channels (the shipped configuration).
+inline constexpr int kChannels = kinematics::NancyRobot::kChannels;
+inline constexpr const Channel (&kChannelTable)[kChannels] = generated::icub_nancy01::kChannelTable;
+using ChannelVector = ChannelVectorOf<kinematics::NancyRobot>;
+static_assert(validChannelTable<kinematics::NancyRobot>());
+
+/// Nancy's postural channel indices (its generated table's order).
+enum NancyPosturalChannel : int {
+  kLShoulderYaw = generated::icub_nancy01::kChannelLShoulderYaw,
+  kLElbow = generated::icub_nancy01::kChannelLElbow,
+  kLWristProsup = generated::icub_nancy01::kChannelLWristProsup,
+  kRShoulderYaw = generated::icub_nancy01::kChannelRShoulderYaw,
+  kRElbow = generated::icub_nancy01::kChannelRElbow,
+  kRWristProsup = generated::icub_nancy01::kChannelRWristProsup,
+  kNeckPitch = generated::icub_nancy01::kChannelNeckPitch,
+  kNeckYaw = generated::icub_nancy01::kChannelNeckYaw,
+  kTorsoPitch = generated::icub_nancy01::kChannelTorsoPitch,
+  kTorsoYaw = generated::icub_nancy01::kChannelTorsoYaw,
+  kTorsoRoll = generated::icub_nancy01::kChannelTorsoRoll,
+};
 
 /// Maps channels onto the robot's joints: joint_of[c] is the q index of
-/// postural channel c, -1 for Cartesian channels. Built once (init-time name
-/// lookup); false when a postural channel's joint is not in the robot.
+/// postural channel c, -1 for Cartesian channels, from the generated channel
+/// table. False when the table does not fit the runtime (validChannelTable).
 template <class Robot>
-bool postureJointMap(int (&joint_of)[kChannels]) noexcept {
-  for (int c = 0; c < kChannels; ++c) {
-    joint_of[c] = -1;
-    if (kChannelTable[c].joint == nullptr) continue;
-    for (int j = 0; j < Robot::kDofs; ++j) {
-      const char* a = Robot::joints()[j].name;
-      const char* b = kChannelTable[c].joint;
-      while (*a && *a == *b) { ++a; ++b; }
-      if (*a == 0 && *b == 0) joint_of[c] = j;
-    }
-    if (joint_of[c] < 0) return false;
-  }
+bool postureJointMap(int (&joint_of)[Robot::kChannels]) noexcept {
+  if (!validChannelTable<Robot>()) return false;
+  for (int c = 0; c < Robot::kChannels; ++c)
+    joint_of[c] = Robot::channels()[c].kind == ChannelKind::kPostural ? Robot::channels()[c].joint : -1;
   return true;
 }
 
@@ -78,15 +79,15 @@ bool postureJointMap(int (&joint_of)[kChannels]) noexcept {
 /// height and hand positions from the kinematics, postures from q. Used as
 /// the operator's rest references and to read the executed posture.
 template <class Robot>
-ChannelVector channelsOf(const kinematics::Kinematics<Robot>& k, const Eigen::Matrix<double, Robot::kDofs, 1>& q,
-                         const int (&joint_of)[kChannels]) noexcept {
-  ChannelVector y = ChannelVector::Zero();
+ChannelVectorOf<Robot> channelsOf(const kinematics::Kinematics<Robot>& k, const Eigen::Matrix<double, Robot::kDofs, 1>& q,
+                                  const int (&joint_of)[Robot::kChannels]) noexcept {
+  ChannelVectorOf<Robot> y = ChannelVectorOf<Robot>::Zero();
   y[kComX] = k.com().x();
   y[kComY] = k.com().y();
   y[kWaistZ] = k.framePose(Robot::kFrameRoot).p.z();
   y.template segment<3>(kLHandX) = k.framePose(Robot::kFrameLeftHand).p;
   y.template segment<3>(kRHandX) = k.framePose(Robot::kFrameRightHand).p;
-  for (int c = 0; c < kChannels; ++c)
+  for (int c = 0; c < Robot::kChannels; ++c)
     if (joint_of[c] >= 0) y[c] = q[joint_of[c]];
   return y;
 }
@@ -94,7 +95,7 @@ ChannelVector channelsOf(const kinematics::Kinematics<Robot>& k, const Eigen::Ma
 /// IK references from channel values and their rates. Joints without a
 /// channel keep the posture in `rest` (the home posture).
 template <class Robot>
-void toIkReferences(const ChannelVector& y, const ChannelVector& ydot, const int (&joint_of)[kChannels],
+void toIkReferences(const ChannelVectorOf<Robot>& y, const ChannelVectorOf<Robot>& ydot, const int (&joint_of)[Robot::kChannels],
                     const Eigen::Matrix<double, Robot::kDofs, 1>& rest, ik::References<Robot::kDofs>& r) noexcept {
   r.hand_position[0] = y.template segment<3>(kLHandX);
   r.hand_velocity[0] = ydot.template segment<3>(kLHandX);
@@ -106,7 +107,7 @@ void toIkReferences(const ChannelVector& y, const ChannelVector& ydot, const int
   r.waist_z_velocity = ydot[kWaistZ];
   r.posture = rest;
   r.posture_velocity.setZero();
-  for (int c = 0; c < kChannels; ++c) {
+  for (int c = 0; c < Robot::kChannels; ++c) {
     if (joint_of[c] < 0) continue;
     r.posture[joint_of[c]] = y[c];
     r.posture_velocity[joint_of[c]] = ydot[c];

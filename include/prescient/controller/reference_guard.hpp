@@ -25,7 +25,7 @@
 // A run of `hold_after_drops` consecutive dropped packets requests the HOLD
 // (frozen command) until the next accepted packet; a link that delivers only
 // implausible packets also goes stale and holds. Every class is counted, in
-// total and per channel. Bounded work: O(kChannels) per packet, no heap.
+// total and per channel. Bounded work: O(channels) per packet, no heap.
 #include <cmath>
 #include <cstdint>
 
@@ -55,33 +55,38 @@ enum class GuardResult : std::uint8_t {
 const char* toString(GuardResult r) noexcept;
 inline bool dropped(GuardResult r) noexcept { return r >= GuardResult::kDroppedNonFinite; }
 
-struct ReferenceGuardCounters {
+template <int kN>
+struct ReferenceGuardCountersT {
   std::uint64_t checked = 0, accepted = 0, clamped = 0;           // packets (clamped ones are also accepted)
   std::uint64_t non_finite = 0, out_of_range = 0, rate = 0;       // dropped packets, by their first failing class
   std::uint64_t holds = 0;                                        // runs of dropped packets that requested the hold
-  std::uint64_t channel_clamped[kChannels] = {}, channel_out_of_range[kChannels] = {}, channel_rate[kChannels] = {};
+  std::uint64_t channel_clamped[kN] = {}, channel_out_of_range[kN] = {}, channel_rate[kN] = {};
   std::uint64_t dropped() const noexcept { return non_finite + out_of_range + rate; }
 };
 
-class ReferenceGuard {
+/// The guard of a robot with kN channels (ReferenceGuard: iCubNancy01's).
+template <int kN>
+class ReferenceGuardT {
  public:
+  using Vector = Eigen::Matrix<double, kN, 1>;
+  using Counters = ReferenceGuardCountersT<kN>;
   /// Ranges from the channel table, the robot tables and the robot's state
   /// at init (`k`: its kinematics). False on bad settings.
   template <class Robot>
   [[nodiscard]] bool init(const ReferenceGuardSettings& s, const kinematics::Kinematics<Robot>& k,
-                          const int (&joint_of)[kChannels]) noexcept {
+                          const int (&joint_of)[kN]) noexcept {
     const bool ok = s.posture_margin >= 0 && std::isfinite(s.posture_margin) && s.workspace_margin >= 0 &&
                     std::isfinite(s.workspace_margin) && s.foot_extent >= 0 && std::isfinite(s.foot_extent) &&
                     s.max_hand_speed > 0 && s.max_body_speed > 0 && s.max_joint_speed > 0 &&
                     std::isfinite(s.max_hand_speed + s.max_body_speed + s.max_joint_speed) &&
                     s.min_packet_interval_s >= 0 && s.min_packet_interval_s <= 1.0 && s.hold_after_drops >= 1;
-    if (!ok) return false;
+    if (!ok || Robot::kChannels != kN || !validChannelTable<Robot>()) return false;
     settings_ = s;
     const Eigen::Vector3d root = k.framePose(Robot::kFrameRoot).p;
     const Eigen::Vector3d sole[2] = {k.framePose(Robot::kFrameLeftSole).p, k.framePose(Robot::kFrameRightSole).p};
     const double m = s.workspace_margin;
-    for (int c = 0; c < kChannels; ++c) {
-      if (kChannelTable[c].kind == ChannelKind::kPostural) {
+    for (int c = 0; c < kN; ++c) {
+      if (Robot::channels()[c].kind == ChannelKind::kPostural) {
         if (joint_of[c] < 0 || joint_of[c] >= Robot::kDofs) return false;
         const model::Joint& j = Robot::joints()[joint_of[c]];
         lo_[c] = j.lower;
@@ -120,21 +125,21 @@ class ReferenceGuard {
     has_last_ = false;
     consecutive_drops_ = 0;
     hold_ = false;
-    counters_ = ReferenceGuardCounters{};
+    counters_ = Counters{};
   }
 
   /// Checks one delivered packet (operator time stamp, channel values) and
   /// writes the reference to use into `y` (clamped channels clamped); on a
   /// dropped packet `y` is unspecified and must not be used.
-  [[nodiscard]] GuardResult check(std::int64_t operator_time_ns, const double (&channels)[kChannels],
-                                  ChannelVector& y) noexcept {
+  [[nodiscard]] GuardResult check(std::int64_t operator_time_ns, const double (&channels)[kN],
+                                  Vector& y) noexcept {
     ++counters_.checked;
-    for (int c = 0; c < kChannels; ++c) y[c] = channels[c];
+    for (int c = 0; c < kN; ++c) y[c] = channels[c];
     if (!initialised_ || !settings_.enabled) return accept(operator_time_ns, y, GuardResult::kAccepted);
-    for (int c = 0; c < kChannels; ++c)
+    for (int c = 0; c < kN; ++c)
       if (!std::isfinite(y[c])) return drop(GuardResult::kDroppedNonFinite);
     bool out = false, clamped = false;
-    for (int c = 0; c < kChannels; ++c) {
+    for (int c = 0; c < kN; ++c) {
       if (!(y[c] >= lo_[c] - soft_[c] && y[c] <= hi_[c] + soft_[c])) {
         ++counters_.channel_out_of_range[c];
         out = true;
@@ -151,7 +156,7 @@ class ReferenceGuard {
       double dt = std::abs(static_cast<double>(operator_time_ns) - static_cast<double>(last_time_ns_)) * 1e-9;
       if (!(dt >= settings_.min_packet_interval_s)) dt = settings_.min_packet_interval_s;
       bool fast = false;
-      for (int c = 0; c < kChannels; ++c)
+      for (int c = 0; c < kN; ++c)
         if (!(std::abs(y[c] - last_[c]) <= speed_[c] * dt)) {
           ++counters_.channel_rate[c];
           fast = true;
@@ -163,7 +168,7 @@ class ReferenceGuard {
 
   /// True after hold_after_drops consecutive dropped packets, until one is accepted.
   bool holdRequested() const noexcept { return hold_; }
-  const ReferenceGuardCounters& counters() const noexcept { return counters_; }
+  const Counters& counters() const noexcept { return counters_; }
   const ReferenceGuardSettings& settings() const noexcept { return settings_; }
   /// The plausible range of channel c: [lower(c) - margin(c), upper(c) + margin(c)]
   /// is accepted, [lower, upper] is what a clamped value lands in.
@@ -200,7 +205,7 @@ class ReferenceGuard {
   }
   static double norm3(const double (&t)[3]) noexcept { return std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]); }
 
-  GuardResult accept(std::int64_t t, const ChannelVector& y, GuardResult r) noexcept {
+  GuardResult accept(std::int64_t t, const Vector& y, GuardResult r) noexcept {
     ++counters_.accepted;
     if (r == GuardResult::kClamped) ++counters_.clamped;
     if (!has_last_ || t > last_time_ns_) {  // the newest stays the reference of the rate check
@@ -228,13 +233,16 @@ class ReferenceGuard {
 
   ReferenceGuardSettings settings_;
   bool initialised_ = false;
-  double lo_[kChannels] = {}, hi_[kChannels] = {}, soft_[kChannels] = {}, speed_[kChannels] = {};
-  ChannelVector last_ = ChannelVector::Zero();
+  double lo_[kN] = {}, hi_[kN] = {}, soft_[kN] = {}, speed_[kN] = {};
+  Vector last_ = Vector::Zero();
   std::int64_t last_time_ns_ = 0;
   bool has_last_ = false;
   int consecutive_drops_ = 0;
   bool hold_ = false;
-  ReferenceGuardCounters counters_;
+  Counters counters_;
 };
+
+using ReferenceGuardCounters = ReferenceGuardCountersT<kChannels>;
+using ReferenceGuard = ReferenceGuardT<kChannels>;
 
 }  // namespace prescient::controller

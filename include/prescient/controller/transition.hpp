@@ -52,6 +52,13 @@ class Transition {
     }
     reset();
   }
+  /// Channel i's group and limits (init() one channel at a time, no arrays on
+  /// the caller's stack); call reset() after the last one. Out of range: ignored.
+  void configure(int i, int group, const TransitionLimits& limits) noexcept {
+    if (i < 0 || i >= N) return;
+    group_[i] = group;
+    limits_[i] = limits;
+  }
 
   void reset() noexcept {
     c0_.setZero();

@@ -8,12 +8,11 @@ namespace prescient::ik {
 extern template class WholeBodyIk<kinematics::NancyRobot, collision::kNancyMaxCollisionRows>;
 using NancyIk = WholeBodyIk<kinematics::NancyRobot, collision::kNancyMaxCollisionRows>;
 
-/// The paper's settings for iCub: posture weights head (neck_*) 1, torso
-/// (torso_*) 0.72, elbow and wrist (*_elbow, *_wrist_*) 0.11 — plus the
-/// shoulder rotation (*_shoulder_yaw, a retargeted arm-posture channel) at 0.11.
+/// robotSettings<NancyRobot>(): the paper's posture weights by role of
+/// codegen/robot/icub_posture.tsv, Nancy's sole rectangles.
 Settings<kinematics::NancyRobot::kDofs> icubSettings() noexcept;
 
-/// Home posture of the generated joint table.
+/// Home posture of the generated joint table (homePostureOf<NancyRobot>()).
 NancyIk::JointVector homePosture() noexcept;
 
 }  // namespace prescient::ik

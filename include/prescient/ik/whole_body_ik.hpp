@@ -10,7 +10,8 @@
 //           self-collision: n^T (J_pB - J_pA) nu >= -xi (d - d_s)/(d_i - d_s)
 // nu = [v_base; w_base; qdot] (world frame, see model/robot_model.hpp). Tasks:
 // both hand positions (w = 1), waist height (root z, 0.65), and joint
-// postures: head 1, torso 0.72, elbow/wrist 0.11 (per-joint weights). Each
+// postures with per-joint weights (robotSettings<Robot>(): the generated
+// posture table, by role; iCub: head 1, torso 0.72, elbow/wrist 0.11). Each
 // reference velocity is xdot = xdot_ref + K (x_ref - x).
 //
 // The paper constrains the ZMP; for slow teleoperation motions a quasi-static
@@ -65,13 +66,33 @@ struct Settings {
   double max_posture_speed_factor = 10.0;  // posture feed-forward saturated to this x the joint's vmax
   double feet_velocity_margin = 0.02;  // fraction of vmax the legs' QP bounds leave to the feet projection
   int qp_max_iterations = 200;      // QP add/remove steps per tick (a failing QP holds the posture)
-  // Support rectangle of each sole in its sole frame [m] (x forward, y left):
-  // the extent of the iCub foot collision mesh (x -4.3..11.3 cm, y -3..3.1 cm).
-  double sole_x_min = -0.043, sole_x_max = 0.113, sole_y_min = -0.030, sole_y_max = 0.031;
+  // Support rectangle of each sole (left, right) in its sole frame [m] (x
+  // forward, y left): robotSettings<Robot>() sets the generated ones, the
+  // extent of each foot's collision mesh. init() refuses empty rectangles.
+  model::SoleRectangle sole[2] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
   double support_margin = 0.01;     // [m]
   bool self_collision = true;
   collision::Settings collision{};
 };
+
+/// The settings of a generated robot: its posture weights by role and the
+/// sole rectangles of its collision meshes; the rest as the defaults above.
+template <class Robot>
+Settings<Robot::kDofs> robotSettings() noexcept {
+  static_assert(Robot::kHasSoles, "the robot's frame table needs LeftSole and RightSole frames on bodies with a collision mesh");
+  Settings<Robot::kDofs> s;
+  for (int j = 0; j < Robot::kDofs; ++j) s.w_posture[j] = Robot::postureWeights()[j];
+  for (int f = 0; f < 2; ++f) s.sole[f] = Robot::soles()[f];
+  return s;
+}
+
+/// The home posture of a generated robot's joint table.
+template <class Robot>
+Eigen::Matrix<double, Robot::kDofs, 1> homePostureOf() noexcept {
+  Eigen::Matrix<double, Robot::kDofs, 1> q;
+  for (int j = 0; j < Robot::kDofs; ++j) q[j] = Robot::joints()[j].home;
+  return q;
+}
 
 template <int kDofs>
 struct References {
@@ -252,7 +273,7 @@ void WholeBodyIk<Robot, R>::buildSupportPolygon() noexcept {
   const SettingsT& s = settings_;
   for (int f = 0; f < 2; ++f) {
     const kinematics::Pose& X = sole_target_[f];
-    const double xs[2] = {s.sole_x_min, s.sole_x_max}, ys[2] = {s.sole_y_min, s.sole_y_max};
+    const double xs[2] = {s.sole[f].x_min, s.sole[f].x_max}, ys[2] = {s.sole[f].y_min, s.sole[f].y_max};
     for (double x : xs)
       for (double y : ys) pts[k++] = (X.p + X.R * Eigen::Vector3d(x, y, 0)).template head<2>();
   }
@@ -288,6 +309,8 @@ Status WholeBodyIk<Robot, R>::init(const SettingsT& settings, const kinematics::
   if (!q.allFinite() || !base.p.allFinite() || !base.R.allFinite() || !(settings.dt > 0)) return Status::kBadState;
   if (!(settings.feet_velocity_margin >= 0 && settings.feet_velocity_margin < 1) || settings.qp_max_iterations < 1)
     return Status::kBadState;
+  for (const model::SoleRectangle& r : settings.sole)
+    if (!(r.x_min < r.x_max && r.y_min < r.y_max) || !std::isfinite(r.x_min + r.x_max + r.y_min + r.y_max)) return Status::kBadState;
   for (int j = 0; j < kDofs; ++j)
     if (q[j] < Robot::joints()[j].lower - 1e-9 || q[j] > Robot::joints()[j].upper + 1e-9) return Status::kBadState;
   settings_ = settings;

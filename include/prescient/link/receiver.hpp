@@ -540,6 +540,11 @@ class DelayEstimator {
     next_ = (next_ + 1) % kWindow;
     count_ = std::min(count_ + 1, kWindow);
   }
+  /// Forgets every sample (in place: no estimator copied onto the stack).
+  void reset() noexcept {
+    for (auto& w : window_) w = 0;
+    count_ = next_ = 0;
+  }
   bool valid() const noexcept { return count_ > 0; }
   int samples() const noexcept { return count_; }
   std::int64_t median() const noexcept { return quantile(0.5); }

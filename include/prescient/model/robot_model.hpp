@@ -68,6 +68,23 @@ struct Capsule {
   double radius;
 };
 
+/// A reference channel (the packets', the ProMPs' and the IK's channel space).
+/// The first nine are Cartesian in the runtime's fixed layout (CoM x, y, waist
+/// z, left hand xyz, right hand xyz; controller/reference_channels.hpp); the
+/// others postural, each driving one joint.
+enum class ChannelKind : std::uint8_t { kCartesian, kPostural };
+struct Channel {
+  const char* name;
+  const char* unit;
+  ChannelKind kind;
+  std::int16_t joint;      // index in q of a postural channel's joint, -1 for Cartesian ones
+};
+
+/// Support rectangle of a sole in its sole frame [m] (x forward, y left).
+struct SoleRectangle {
+  double x_min, x_max, y_min, y_max;
+};
+
 /// A pair of capsules checked for self-collision (indices into the capsule table).
 struct CollisionPair {
   std::int16_t a;
