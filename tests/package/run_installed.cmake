@@ -109,7 +109,8 @@ elseif(MODE STREQUAL "pkgconfig")
 elseif(MODE STREQUAL "codegen")
   set(codegen ${prefix}/bin/prescient-codegen)
   set(tables ${prefix}/share/prescient/codegen)
-  foreach(f ${codegen} ${tables}/robot/icub_joints.tsv ${tables}/robot/icub_frames.tsv ${tables}/promp/README.md
+  foreach(f ${codegen} ${tables}/robot/icub_joints.tsv ${tables}/robot/icub_frames.tsv ${tables}/robot/icub_channels.tsv
+            ${tables}/robot/icub_posture.tsv ${tables}/promp/README.md
             ${tables}/promp/specs/putaside_box.spec)
     if(NOT EXISTS ${f})
       message(FATAL_ERROR "codegen test: ${f} is not installed")
@@ -123,7 +124,8 @@ elseif(MODE STREQUAL "codegen")
   run("installed prescient-codegen robot" ${codegen} robot
     --urdf ${SHARED_DIR}/robots/icub-models/iCub/robots/iCubNancy01/model.urdf
     --package-root ${SHARED_DIR}/robots/icub-models
-    --joint-table ${tables}/robot/icub_joints.tsv --frame-table ${tables}/robot/icub_frames.tsv --out ${out})
+    --joint-table ${tables}/robot/icub_joints.tsv --frame-table ${tables}/robot/icub_frames.tsv
+    --channel-table ${tables}/robot/icub_channels.tsv --posture-table ${tables}/robot/icub_posture.tsv --out ${out})
   # Byte for byte, except the banner lines naming the tables' paths (their sha256 lines are compared).
   foreach(which new committed)
     if(which STREQUAL "new")
