@@ -124,7 +124,9 @@ Eigen::Isometry3d toIsometry(const urdf::Pose& p) {
   return T;
 }
 
-std::vector<std::vector<std::string>> readTable(const std::string& path, std::size_t columns) {
+// Rows of whitespace-separated columns, between `min_columns` and `max_columns`
+// of them; '#' starts a comment. Each row gets its line number appended.
+std::vector<std::vector<std::string>> readRowsOf(const std::string& path, std::size_t min_columns, std::size_t max_columns) {
   std::ifstream in(path);
   if (!in) throw CodegenError(path + ": cannot open table");
   std::vector<std::vector<std::string>> rows;
@@ -139,38 +141,21 @@ std::vector<std::vector<std::string>> readTable(const std::string& path, std::si
     std::string c;
     while (ss >> c) cols.push_back(c);
     if (cols.empty()) continue;
-    if (cols.size() != columns)
-      throw CodegenError(path + ":" + std::to_string(lineno) + ": expected " + std::to_string(columns) + " columns, got " +
-                         std::to_string(cols.size()));
+    if (cols.size() < min_columns || cols.size() > max_columns)
+      throw CodegenError(path + ":" + std::to_string(lineno) + ": expected " + (min_columns == max_columns ? "" : "at least ") +
+                         std::to_string(min_columns) + " columns, got " + std::to_string(cols.size()));
     cols.push_back(std::to_string(lineno));
     rows.push_back(cols);
   }
   return rows;
 }
 
-// Rows of whitespace-separated columns, at least `min_columns`; '#' starts a comment.
+// Exactly `columns` columns per row.
+std::vector<std::vector<std::string>> readTable(const std::string& path, std::size_t columns) { return readRowsOf(path, columns, columns); }
+
+// At least `min_columns` per row.
 std::vector<std::vector<std::string>> readRows(const std::string& path, std::size_t min_columns) {
-  std::ifstream in(path);
-  if (!in) throw CodegenError(path + ": cannot open table");
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream ss(line);
-    std::vector<std::string> cols;
-    std::string c;
-    while (ss >> c) cols.push_back(c);
-    if (cols.empty()) continue;
-    if (cols.size() < min_columns)
-      throw CodegenError(path + ":" + std::to_string(lineno) + ": expected at least " + std::to_string(min_columns) + " columns, got " +
-                         std::to_string(cols.size()));
-    cols.push_back(std::to_string(lineno));
-    rows.push_back(cols);
-  }
-  return rows;
+  return readRowsOf(path, min_columns, static_cast<std::size_t>(-1));
 }
 
 double parseNumber(const std::string& path, const std::vector<std::string>& row, std::size_t col) {

@@ -15,13 +15,8 @@ set(extra_dir ${WORK_DIR}/generated_tus)
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${extra_dir})
 
-function(run what)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "package test: ${what} failed (${rc}):\n${out}\n${err}")
-  endif()
-  set(last_output "${out}" PARENT_SCOPE)
-endfunction()
+set(RUN_LABEL "package test")
+include(${CMAKE_CURRENT_LIST_DIR}/run_common.cmake)
 
 # 1. Install.
 run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --config ${CONFIG})
