@@ -67,8 +67,7 @@ set_target_properties(prescient_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NA
 target_include_directories(prescient_runtime PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/generated>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(prescient_runtime PUBLIC Eigen3::Eigen)
 target_compile_features(prescient_runtime PUBLIC cxx_std_17)
 target_compile_options(prescient_runtime PRIVATE ${PRESCIENT_RUNTIME_FLAGS})
@@ -93,8 +92,8 @@ endif()
 
 # ---------------------------------------------------------------------------
 # Install + exported CMake package: find_package(prescient) -> prescient::runtime
-#   <prefix>/include/prescient/...              public headers
-#   <prefix>/include/prescient_generated/...    generated tables (<icub_nancy01/robot.hpp>)
+#   <prefix>/include/prescient/...              public headers, and the generated
+#                                               tables (<prescient/icub_nancy01/robot.hpp>)
 #   <prefix>/<libdir>/libprescient_runtime.a
 #   <prefix>/<libdir>/cmake/prescient/          prescientConfig.cmake + targets
 #   <prefix>/<libdir>/pkgconfig/prescient.pc    the same for pkg-config users
@@ -108,11 +107,9 @@ install(TARGETS prescient_runtime EXPORT prescientTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/prescient DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-# The exported include path must exist even before any generated table has
-# been committed (generated/ may be absent in a fresh clone).
-install(DIRECTORY DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated)
-if(EXISTS ${PROJECT_SOURCE_DIR}/generated)
-  install(DIRECTORY generated/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/prescient_generated
+# The generated tables (generated/prescient/<name>/) next to the public headers.
+if(EXISTS ${PROJECT_SOURCE_DIR}/generated/prescient)
+  install(DIRECTORY generated/prescient DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
     FILES_MATCHING PATTERN "*.hpp")
 endif()
 install(EXPORT prescientTargets NAMESPACE prescient::
@@ -165,7 +162,7 @@ Description: ProMP-predicted whole-body teleoperation runtime (C++17, no heap af
 Version: ${PROJECT_VERSION}
 Requires: eigen3 ccd octomap libsodium
 Libs: -L\${libdir} -lprescient_runtime -lfcl
-Cflags: -I\${includedir} -I\${includedir}/prescient_generated${_pc_fcl_cflags}
+Cflags: -I\${includedir}${_pc_fcl_cflags}
 ")
 install(FILES ${PROJECT_BINARY_DIR}/prescient.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})

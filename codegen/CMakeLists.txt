@@ -23,19 +23,19 @@ add_custom_target(check-generated
   COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/check-generated
   COMMAND prescient-codegen robot --urdf ${_nancy_urdf}
           --package-root ${PRESCIENT_SHARED_DIR}/robots/icub-models
-          --out ${CMAKE_BINARY_DIR}/check-generated/icub_nancy01
-  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/icub_nancy01/robot.hpp
-          ${PROJECT_SOURCE_DIR}/generated/icub_nancy01/robot.hpp
-  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/icub_nancy01/report.md
-          ${PROJECT_SOURCE_DIR}/generated/icub_nancy01/report.md
-  COMMAND ${CMAKE_COMMAND} -E echo "check-generated: generated/icub_nancy01 is byte-identical to a fresh generation"
+          --out ${CMAKE_BINARY_DIR}/check-generated/prescient/icub_nancy01
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/prescient/icub_nancy01/robot.hpp
+          ${PROJECT_SOURCE_DIR}/generated/prescient/icub_nancy01/robot.hpp
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/prescient/icub_nancy01/report.md
+          ${PROJECT_SOURCE_DIR}/generated/prescient/icub_nancy01/report.md
+  COMMAND ${CMAKE_COMMAND} -E echo "check-generated: generated/prescient/icub_nancy01 is byte-identical to a fresh generation"
   COMMAND prescient-codegen robot --urdf ${_genova_urdf}
           --package-root ${PRESCIENT_SHARED_DIR}/robots/icub-models
-          --out ${CMAKE_BINARY_DIR}/check-generated/icub_genova03
-  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/icub_genova03/robot.hpp
-          ${PROJECT_SOURCE_DIR}/generated/icub_genova03/robot.hpp
-  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/icub_genova03/report.md
-          ${PROJECT_SOURCE_DIR}/generated/icub_genova03/report.md
-  COMMAND ${CMAKE_COMMAND} -E echo "check-generated: generated/icub_genova03 is byte-identical to a fresh generation"
+          --out ${CMAKE_BINARY_DIR}/check-generated/prescient/icub_genova03
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/prescient/icub_genova03/robot.hpp
+          ${PROJECT_SOURCE_DIR}/generated/prescient/icub_genova03/robot.hpp
+  COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/prescient/icub_genova03/report.md
+          ${PROJECT_SOURCE_DIR}/generated/prescient/icub_genova03/report.md
+  COMMAND ${CMAKE_COMMAND} -E echo "check-generated: generated/prescient/icub_genova03 is byte-identical to a fresh generation"
   DEPENDS prescient-codegen
-  COMMENT "Regenerating generated/icub_nancy01 and generated/icub_genova03 and comparing byte for byte")
+  COMMENT "Regenerating generated/prescient/icub_nancy01 and generated/prescient/icub_genova03 and comparing byte for byte")

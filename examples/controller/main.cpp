@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <cstdio>
 
-#include <multiple_tasks/promp_tables.hpp>  // ProMP tables made by prescient-codegen promp
+#include <prescient/multiple_tasks/promp_tables.hpp>  // ProMP tables made by prescient-codegen promp
 #include <prescient/controller/controller.hpp>
 #include <prescient/link/test_key.hpp>  // NOT A SECRET: a real robot's key comes from its configuration
 

@@ -24,12 +24,12 @@ add_custom_target(datasets ALL DEPENDS ${PRESCIENT_DATASETS_DIR}/manifest.csv)
 # tables from the regenerated datasets and compare byte for byte.
 if(TARGET prescient-codegen)
   add_custom_target(check-generated-multiple-tasks
-    COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/check-generated/multiple_tasks
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_BINARY_DIR}/check-generated/prescient/multiple_tasks
     COMMAND prescient-codegen promp --spec ${PRESCIENT_DATASETS_DIR}/multiple_tasks.spec
-            --out ${CMAKE_BINARY_DIR}/check-generated/multiple_tasks
-    COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/multiple_tasks/promp_tables.hpp
-            ${PROJECT_SOURCE_DIR}/generated/multiple_tasks/promp_tables.hpp
-    COMMAND ${CMAKE_COMMAND} -E echo "check-generated-multiple-tasks: generated/multiple_tasks is byte-identical"
+            --out ${CMAKE_BINARY_DIR}/check-generated/prescient/multiple_tasks
+    COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/check-generated/prescient/multiple_tasks/promp_tables.hpp
+            ${PROJECT_SOURCE_DIR}/generated/prescient/multiple_tasks/promp_tables.hpp
+    COMMAND ${CMAKE_COMMAND} -E echo "check-generated-multiple-tasks: generated/prescient/multiple_tasks is byte-identical"
     DEPENDS datasets prescient-codegen
-    COMMENT "Retraining generated/multiple_tasks and comparing byte for byte")
+    COMMENT "Retraining generated/prescient/multiple_tasks and comparing byte for byte")
 endif()

@@ -6,7 +6,7 @@
 
 #include "common/subcommand.hpp"
 #include "promp/loo.hpp"
-#include "putaside_box/promp_tables.hpp"
+#include "prescient/putaside_box/promp_tables.hpp"
 
 namespace {
 

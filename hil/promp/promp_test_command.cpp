@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "common/subcommand.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "promp/loo.hpp"
 #include "replay/replay.hpp"
 

@@ -6,7 +6,7 @@
 
 #include <cstdio>
 
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "replay/score.hpp"
 
 namespace prescient::hil {

@@ -19,7 +19,7 @@
 
 #include "common/output.hpp"
 #include "common/subcommand.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "plant/mujoco_plant.hpp"
 #include "plant/plant_report.hpp"
 #include "replay/replay.hpp"

@@ -8,7 +8,7 @@
 
 #include "common/output.hpp"
 #include "common/rng.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 
 namespace prescient::hil {
 namespace sim {

@@ -17,7 +17,7 @@ using prescient::kinematics::NancyKinematics;
 constexpr double kDeg = 180.0 / M_PI;
 
 int runSummary(const std::vector<std::string>&) {
-  std::printf("Robot %s (generated/icub_nancy01): %d actuated joints, %d bodies, %d frames, %d capsules, %d self-collision pairs\n\n",
+  std::printf("Robot %s (generated/prescient/icub_nancy01): %d actuated joints, %d bodies, %d frames, %d capsules, %d self-collision pairs\n\n",
               gen::kRobotName, gen::kDofs, gen::kBodies, gen::kFrames, gen::kCapsules, gen::kCollisionPairs);
   std::printf("%-3s %-18s %9s %9s %9s %9s %8s\n", "#", "joint", "lower", "upper", "vmax", "effort", "home");
   std::printf("%-3s %-18s %9s %9s %9s %9s %8s\n", "", "", "[deg]", "[deg]", "[deg/s]", "[Nm]", "[deg]");
@@ -35,7 +35,7 @@ int runSummary(const std::vector<std::string>&) {
     const double len = std::sqrt(std::pow(C.p1[0] - C.p0[0], 2) + std::pow(C.p1[1] - C.p0[1], 2) + std::pow(C.p1[2] - C.p0[2], 2));
     std::printf("%-14s %-14s %8.2f %8.2f\n", C.link, gen::kBodyTable[C.body].name, C.radius * 100, len * 100);
   }
-  std::printf("\nSelf-collision pairs checked: %d (pruning counts: generated/icub_nancy01/report.md)\n", gen::kCollisionPairs);
+  std::printf("\nSelf-collision pairs checked: %d (pruning counts: generated/prescient/icub_nancy01/report.md)\n", gen::kCollisionPairs);
 
   NancyKinematics kin;
   NancyKinematics::JointVector q;

@@ -16,7 +16,7 @@
 
 #include "common/rng.hpp"
 #include "common/stats.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "udp/udp.hpp"
 #include "udp/udp_internal.hpp"
 

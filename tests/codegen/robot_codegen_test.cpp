@@ -62,9 +62,9 @@ TEST(CodegenRobot, CommittedNancyTablesRegenerateByteForByte) {
   ASSERT_EQ(r.exit_code, 0) << r.out;
   std::printf("%s", r.out.c_str());
   for (const char* f : {"robot.hpp", "report.md"}) {
-    const std::string committed = slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/icub_nancy01" / f);
+    const std::string committed = slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/prescient/icub_nancy01" / f);
     ASSERT_FALSE(committed.empty()) << f;
-    EXPECT_TRUE(committed == slurp(out / f)) << "generated/icub_nancy01/" << f
+    EXPECT_TRUE(committed == slurp(out / f)) << "generated/prescient/icub_nancy01/" << f
                                              << " differs from a fresh generation: regenerate and commit it";
   }
 }
@@ -79,11 +79,11 @@ TEST(CodegenRobot, GenovaGeneratesDeterministically) {
   ASSERT_EQ(rb.exit_code, 0) << rb.out;
   std::printf("%s", ra.out.c_str());
   EXPECT_EQ(slurp(a / "robot.hpp"), slurp(b / "robot.hpp"));
-  EXPECT_NE(slurp(a / "robot.hpp"), slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/icub_nancy01/robot.hpp"));
+  EXPECT_NE(slurp(a / "robot.hpp"), slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/prescient/icub_nancy01/robot.hpp"));
   EXPECT_NE(slurp(a / "robot.hpp").find("sha256"), std::string::npos);
   for (const char* f : {"robot.hpp", "report.md"})
-    EXPECT_TRUE(slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/icub_genova03" / f) == slurp(a / f))
-        << "generated/icub_genova03/" << f << " differs from a fresh generation: regenerate and commit it";
+    EXPECT_TRUE(slurp(fs::path(PRESCIENT_SOURCE_DIR) / "generated/prescient/icub_genova03" / f) == slurp(a / f))
+        << "generated/prescient/icub_genova03/" << f << " differs from a fresh generation: regenerate and commit it";
 }
 
 // The controller's configuration: a channel table that breaks the runtime's

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdio>
 
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
 

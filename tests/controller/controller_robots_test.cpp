@@ -12,7 +12,7 @@
 #include <memory>
 #include <vector>
 
-#include "icub_genova03/robot.hpp"
+#include "prescient/icub_genova03/robot.hpp"
 #include "prescient/controller/icub_nancy01.hpp"
 #include "prescient/link/test_key.hpp"
 #include "support/alloc_counter.hpp"

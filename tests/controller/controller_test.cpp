@@ -14,7 +14,7 @@
 #include "common/demo_csv.hpp"
 #include "controller/replay_ticks.hpp"
 #include "common/output.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
 #include "replay/replay.hpp"

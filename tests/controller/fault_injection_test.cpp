@@ -29,7 +29,7 @@
 #include <vector>
 
 #include "common/demo_csv.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
 #include "replay/replay.hpp"

@@ -10,7 +10,7 @@
 
 #include "common/demo_csv.hpp"
 #include "controller/replay_ticks.hpp"
-#include "icub_genova03/robot.hpp"
+#include "prescient/icub_genova03/robot.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace {

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "common/rng.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 #include "replay/replay.hpp"
 

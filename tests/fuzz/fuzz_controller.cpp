@@ -14,7 +14,7 @@
 // limits, the command step within the velocity limits (F3), the reference finite.
 #include "fuzz_common.hpp"
 #include "prescient/link/test_key.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 
 #include <cmath>

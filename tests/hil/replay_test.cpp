@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "common/output.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "replay/replay.hpp"
 
 namespace {

@@ -16,7 +16,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   # iCubNancy01: the committed generated tables.
   prescient_add_test(kinematics_kdl_nancy01_test SOURCES kdl_oracle_test.cpp LIBS PkgConfig::KDL_ORACLE)
   target_compile_definitions(kinematics_kdl_nancy01_test PRIVATE
-    PRESCIENT_TEST_ROBOT_HEADER=<icub_nancy01/robot.hpp>
+    PRESCIENT_TEST_ROBOT_HEADER=<prescient/icub_nancy01/robot.hpp>
     PRESCIENT_TEST_ROBOT_NS=prescient::generated::icub_nancy01
     PRESCIENT_TEST_URDF="robots/icub-models/iCub/robots/iCubNancy01/model.urdf")
 
@@ -35,7 +35,7 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_dependencies(kinematics_kdl_genova03_test generate_genova03)
     target_include_directories(kinematics_kdl_genova03_test PRIVATE ${CMAKE_BINARY_DIR}/generated-test)
     target_compile_definitions(kinematics_kdl_genova03_test PRIVATE
-      PRESCIENT_TEST_ROBOT_HEADER=<icub_genova03/robot.hpp>
+      PRESCIENT_TEST_ROBOT_HEADER=<prescient/icub_genova03/robot.hpp>
       PRESCIENT_TEST_ROBOT_NS=prescient::generated::icub_genova03
       PRESCIENT_TEST_URDF="robots/icub-models/iCub/robots/iCubGenova03/model.urdf")
   else()

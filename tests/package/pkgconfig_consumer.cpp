@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 
-#include <icub_nancy01/robot.hpp>
+#include <prescient/icub_nancy01/robot.hpp>
 #include <prescient/common/version.hpp>
 #include <prescient/ik/icub_nancy01.hpp>
 #include <prescient/link/packet.hpp>

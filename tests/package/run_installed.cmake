@@ -5,7 +5,7 @@
 #   MODE=pkgconfig  compile and run tests/package/pkgconfig_consumer.cpp with
 #                   `pkg-config --cflags --libs prescient` from the prefix
 #   MODE=codegen    the installed prescient-codegen with the installed tables
-#                   regenerates generated/icub_nancy01/robot.hpp (needs ../shared;
+#                   regenerates generated/prescient/icub_nancy01/robot.hpp (needs ../shared;
 #                   prints "skipped: ..." otherwise)
 cmake_minimum_required(VERSION 3.16)
 foreach(var MODE BUILD_DIR PROJECT_SOURCE WORK_DIR CXX_COMPILER EXPECTED_VERSION)
@@ -126,15 +126,15 @@ elseif(MODE STREQUAL "codegen")
     if(which STREQUAL "new")
       file(READ ${out}/robot.hpp text)
     else()
-      file(READ ${PROJECT_SOURCE}/generated/icub_nancy01/robot.hpp text)
+      file(READ ${PROJECT_SOURCE}/generated/prescient/icub_nancy01/robot.hpp text)
     endif()
     string(REGEX REPLACE "// Input: [^\n]*\\.tsv\n" "// Input: <table>\n" text "${text}")
     set(${which} "${text}")
   endforeach()
   if(NOT new STREQUAL committed)
-    message(FATAL_ERROR "codegen test: the installed generator and tables do not reproduce generated/icub_nancy01/robot.hpp (see ${out})")
+    message(FATAL_ERROR "codegen test: the installed generator and tables do not reproduce generated/prescient/icub_nancy01/robot.hpp (see ${out})")
   endif()
-  message(STATUS "codegen test: ${codegen} with ${tables}/robot/*.tsv reproduces generated/icub_nancy01/robot.hpp")
+  message(STATUS "codegen test: ${codegen} with ${tables}/robot/*.tsv reproduces generated/prescient/icub_nancy01/robot.hpp")
 else()
   message(FATAL_ERROR "run_installed.cmake: unknown MODE '${MODE}'")
 endif()

@@ -14,7 +14,7 @@
 #include <sys/wait.h>
 
 #include "common/output.hpp"
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "plant/mujoco_plant.hpp"
 #include "plant/plant_report.hpp"
 #include "prescient/ik/icub_nancy01.hpp"

@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "promp/loo.hpp"
-#include "putaside_box/promp_tables.hpp"
+#include "prescient/putaside_box/promp_tables.hpp"
 #include "support/shared_data.hpp"
 
 namespace {

@@ -440,8 +440,8 @@ TEST_F(Cli, RegeneratesTheCommittedPutasideBoxTablesByteForByte) {
             0)
       << err;
   EXPECT_EQ(prescient::codegen::readFile((dir / "gen/promp_tables.hpp").string()),
-            prescient::codegen::readFile(src + "/generated/putaside_box/promp_tables.hpp"))
-      << "generated/putaside_box is stale: regenerate it (see codegen/promp/README.md)";
+            prescient::codegen::readFile(src + "/generated/prescient/putaside_box/promp_tables.hpp"))
+      << "generated/prescient/putaside_box is stale: regenerate it (see codegen/promp/README.md)";
 }
 
 }  // namespace

@@ -26,7 +26,7 @@
 
 #include <Eigen/Dense>
 
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/collision/icub_nancy01.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/promp/engine.hpp"

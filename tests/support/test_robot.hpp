@@ -3,9 +3,9 @@
 // when the test is built with PRESCIENT_TEST_ROBOT_GENOVA03 (the same test
 // source on the second generated robot: tests/ik, tests/collision).
 #if defined(PRESCIENT_TEST_ROBOT_GENOVA03)
-#include "icub_genova03/robot.hpp"
+#include "prescient/icub_genova03/robot.hpp"
 #else
-#include "icub_nancy01/robot.hpp"
+#include "prescient/icub_nancy01/robot.hpp"
 #endif
 #include "prescient/collision/icub_nancy01.hpp"
 #include "prescient/ik/whole_body_ik.hpp"

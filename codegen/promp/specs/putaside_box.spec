@@ -1,6 +1,6 @@
 # ProMPs of the PutasideBox demonstrations (shared/demos/PutasideBox, Xsens MVN).
 # Regenerate: prescient-codegen promp --spec codegen/promp/specs/putaside_box.spec \
-#               --data-root ../shared/demos/PutasideBox --out generated/putaside_box
+#               --data-root ../shared/demos/PutasideBox --out generated/prescient/putaside_box
 set putaside_box
 # pN.csv carries no sample rate. 60 Hz: the right hand travels ~1.3 m in ~250
 # rows with peaks of 12-18 mm/row, i.e. 0.7-1.1 m/s and a 3.4-5.5 s motion at

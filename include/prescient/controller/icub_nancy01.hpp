@@ -2,7 +2,7 @@
 // The shipped configuration: the controller of iCubNancy01 on the Multiple
 // Tasks ProMP tables, explicitly instantiated in the runtime library
 // (src/controller/icub_nancy01.cpp) under the firmware flags.
-#include "multiple_tasks/promp_tables.hpp"
+#include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/controller/controller.hpp"
 
 namespace prescient::controller {

@@ -1,6 +1,6 @@
 #pragma once
 // The kinematics of our robot, iCubNancy01 (explicitly instantiated in the runtime library).
-#include "icub_nancy01/robot.hpp"
+#include "prescient/icub_nancy01/robot.hpp"
 #include "prescient/kinematics/kinematics.hpp"
 
 namespace prescient::kinematics {

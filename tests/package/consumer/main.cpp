@@ -5,8 +5,8 @@
 #include <Eigen/Core>  // Eigen must come with the package (find_dependency).
 #include <prescient/common/version.hpp>
 
-#if __has_include(<icub_nancy01/robot.hpp>)
-#include <icub_nancy01/robot.hpp>
+#if __has_include(<prescient/icub_nancy01/robot.hpp>)
+#include <prescient/icub_nancy01/robot.hpp>
 #define CONSUMER_HAS_ROBOT_HEADER 1
 #else
 #define CONSUMER_HAS_ROBOT_HEADER 0
