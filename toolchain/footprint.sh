@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
   shift
 done
 [ -n "$build" ] || usage
-lib=$(find "$build" -maxdepth 2 -name libprescient_runtime.a | head -n 1)
+lib=$(find "$build" -maxdepth 2 -name libprescient_runtime.a -print -quit)
 prog="$build/tests/controller/controller_footprint"
 [ -n "$lib" ] || { echo "footprint: no libprescient_runtime.a in $build" >&2; exit 2; }
 [ -x "$prog" ] || { echo "footprint: $prog not built" >&2; exit 2; }
@@ -54,7 +54,7 @@ sections "$prog" "controller configuration (program)"
 echo "largest stack frames of the controller configuration (bytes, -fstack-usage):"
 find "$build/tests/controller/CMakeFiles/controller_footprint.dir" -name '*.su' -exec cat {} + |
   awk -F'\t' '{ n = $1; sub(/^[^:]*:[0-9]+:[0-9]+:/, "", n); sub(/ \[with .*/, "", n); print $2 "\t" $3 "\t" n }' |
-  sort -t$'\t' -k1,1nr | head -n "$top" | awk -F'\t' '{ printf("  %7d %-16s %s\n", $1, $2, $3) }'
+  sort -t$'\t' -k1,1nr | awk -v n="$top" 'NR <= n' | awk -F'\t' '{ printf("  %7d %-16s %s\n", $1, $2, $3) }'
 if [ -n "$run" ] || [ "$size_tool" = size ]; then
   $run "$prog"
 else
