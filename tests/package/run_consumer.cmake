@@ -1,13 +1,7 @@
 # Driven by ctest (see CMakeLists.txt): install the build tree into a fresh
 # prefix, build the consumer project against it, run it, check what it prints.
-foreach(var BUILD_DIR PROJECT_SOURCE CONSUMER_SOURCE WORK_DIR GENERATOR CXX_COMPILER EXPECTED_VERSION)
-  if(NOT DEFINED ${var} OR "${${var}}" STREQUAL "")
-    message(FATAL_ERROR "run_consumer.cmake: -D${var}=... is required")
-  endif()
-endforeach()
-if(NOT CONFIG)
-  set(CONFIG Release)
-endif()
+include(${CMAKE_CURRENT_LIST_DIR}/run_common.cmake)
+require_vars(run_consumer.cmake BUILD_DIR PROJECT_SOURCE CONSUMER_SOURCE WORK_DIR GENERATOR CXX_COMPILER EXPECTED_VERSION)
 
 set(prefix ${WORK_DIR}/prefix)
 set(consumer_build ${WORK_DIR}/build)
@@ -16,7 +10,6 @@ file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${extra_dir})
 
 set(RUN_LABEL "package test")
-include(${CMAKE_CURRENT_LIST_DIR}/run_common.cmake)
 
 # 1. Install.
 run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --config ${CONFIG})

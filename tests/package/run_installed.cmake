@@ -8,20 +8,13 @@
 #                   regenerates generated/prescient/icub_nancy01/robot.hpp (needs ../shared;
 #                   prints "skipped: ..." otherwise)
 cmake_minimum_required(VERSION 3.16)
-foreach(var MODE BUILD_DIR PROJECT_SOURCE WORK_DIR CXX_COMPILER EXPECTED_VERSION)
-  if(NOT DEFINED ${var} OR "${${var}}" STREQUAL "")
-    message(FATAL_ERROR "run_installed.cmake: -D${var}=... is required")
-  endif()
-endforeach()
-if(NOT CONFIG)
-  set(CONFIG Release)
-endif()
+include(${CMAKE_CURRENT_LIST_DIR}/run_common.cmake)
+require_vars(run_installed.cmake MODE BUILD_DIR PROJECT_SOURCE WORK_DIR CXX_COMPILER EXPECTED_VERSION)
 set(prefix ${WORK_DIR}/prefix)
 file(REMOVE_RECURSE ${WORK_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
 
 set(RUN_LABEL "${MODE} test")
-include(${CMAKE_CURRENT_LIST_DIR}/run_common.cmake)
 
 run("cmake --install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --config ${CONFIG})
 
