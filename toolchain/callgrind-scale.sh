@@ -1,8 +1,14 @@
 #!/usr/bin/env bash
-# The scale sweep (tests/scale/bench_scale) in instructions: runs it under
-# callgrind (one replay per config; each observe(), query() and collision
-# update() between a zero and a named dump) and prints, per stage and size,
-# the median and max instructions (Ir) per call. ~10-20 min.
+# The scale sweep (tests/scale/bench_scale) in instructions (callgrind's Ir:
+# the same on every run, unlike the us of a shared machine): runs it under
+# callgrind, one replay per config, each ProMP observe() / query(), collision
+# update(), IK step() and controller tick() between a zero and a named dump;
+# with --dump-before=*steady_clock::now* the IK and controller ticks split at
+# their own stage clock reads (as toolchain/callgrind-ticks.sh --stages).
+# Prints the median and max Ir per call of every case and stage, then the
+# fitted exponents (bench_scale --fit: ProMP against K, N, m and K N m^2,
+# collision against close pairs, IK and tick against the IK variables n).
+# ~4 min on the 2-core VM (the native run: ~1 min). KEEP=1 keeps the work dir.
 #   toolchain/callgrind-scale.sh [--build DIR]
 set -euo pipefail
 build=build
@@ -11,19 +17,59 @@ driver=$build/tests/scale/bench_scale
 command -v valgrind >/dev/null || { echo "skipped: valgrind not found"; exit 3; }
 [ -x "$driver" ] || { echo "error: $driver not built (cmake --build $build --target bench_scale)" >&2; exit 2; }
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/callgrind-scale.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
+trap '[ -n "${KEEP:-}" ] && echo "kept $tmp" >&2 || rm -rf "$tmp"' EXIT
 valgrind --tool=callgrind --combine-dumps=yes --dump-instr=no --dump-line=no --compress-pos=no \
+  "--dump-before=*steady_clock::now*" \
   --callgrind-out-file="$tmp/cg.out" "$driver" > "$tmp/driver.log" 2> "$tmp/valgrind.log" || {
-  cat "$tmp/driver.log" "$tmp/valgrind.log" >&2; exit 1; }
-# part -> "stage K N M" , cost
+  cat "$tmp/driver.log" "$tmp/valgrind.log" >&2; echo "error: bench_scale failed under valgrind" >&2; exit 1; }
+# One line per call: "stage a b c cost" (ProMP: a b c = K N m; collision,
+# ik, tick: IK variables, pairs, 0). The parts before a named dump are the
+# segments at the runtime's clock reads: ik: pre tasks collision qp
+# integrate | post; tick: pre link promp blend ik(pre tasks collision qp
+# integrate post) output | timers.
 awk '
-  /^part:/ { if (desc != "") print desc "," cost; desc = ""; cost = 0; next }
-  /^desc: Trigger: Client Request: scale / { d = $0; sub(/.*Client Request: scale /, "", d); n = split(d, f, " "); desc = f[1] " " f[2] " " f[3] " " f[4]; next }
+  function flush() {
+    if (!inpart) return
+    inpart = 0
+    if (desc ~ /Client Request: scale /) {
+      d = desc; sub(/.*Client Request: scale /, "", d); split(d, f, " ")
+      key = f[1] " " f[2] " " f[3] " " f[4]; args = f[2] " " f[3] " " f[4]
+      if (f[1] == "ik") {
+        if (nseg != 5) { printf("error: %s: %d clock-read segments, expected 5\n", d, nseg) > "/dev/stderr"; bad = 1; exit 1 }
+        print "ik " args " " seg[1] + seg[2] + seg[3] + seg[4] + seg[5] + cost
+        print "ik.tasks " args " " seg[2]; print "ik.collision " args " " seg[3]
+        print "ik.qp " args " " seg[4]; print "ik.integrate " args " " seg[5]; print "ik.other " args " " seg[1] + cost
+      } else if (f[1] == "tick") {
+        if (nseg != 11) { printf("error: %s: %d clock-read segments, expected 11\n", d, nseg) > "/dev/stderr"; bad = 1; exit 1 }
+        t = cost; for (i = 1; i <= 11; i++) t += seg[i]
+        ik = 0; for (i = 5; i <= 10; i++) ik += seg[i]
+        print "tick " args " " t; print "tick.link " args " " seg[2]; print "tick.promp " args " " seg[3]
+        print "tick.blend " args " " seg[4]; print "tick.ik " args " " ik; print "tick.ik.qp " args " " seg[8]
+        print "tick.other " args " " seg[1] + seg[11] + cost
+      } else {
+        if (nseg != 0) { printf("error: %s: %d unexpected clock reads\n", d, nseg) > "/dev/stderr"; bad = 1; exit 1 }
+        print key " " cost
+      }
+      nseg = 0
+    } else if (desc ~ /Program termination/) {
+      nseg = 0
+    } else {
+      seg[++nseg] = cost
+    }
+  }
+  /^part:/ { flush(); inpart = 1; desc = ""; cost = 0; next }
+  /^desc: Trigger:/ { desc = $0; next }
   /^(totals|summary):/ { cost = $2; next }
-  END { if (desc != "") print desc "," cost }' "$tmp/cg.out" | sort -t, -k1,1 -k2,2n > "$tmp/rows.csv"
-echo "instructions per call (Ir), median / max over the calls of each case:"
-awk -F, '
-  function flush() { if (key == "") return; printf("  %-28s median %10d  max %10d  (%d calls)\n", key, v[int((n - 1) / 2)], v[n - 1], n) }
-  $1 != key { flush(); key = $1; n = 0 }
-  { v[n++] = $2 }
-  END { flush() }' "$tmp/rows.csv"
+  END { if (!bad) flush() }' "$tmp/cg.out" | sort -k1,1 -k2,2n -k3,3n -k4,4n -k5,5n > "$tmp/calls.txt"
+# Per case: median and max over its calls, and the covariate the driver printed (close pairs).
+grep '^covariate ' "$tmp/driver.log" | awk '{ print $2, $3, $4, $5, $7 }' > "$tmp/covariates.txt" || true
+awk '
+  NR == FNR { cov[$1 " " $2 " " $3 " " $4] = $5; next }
+  function flush() { if (key == "") return; print key, v[int((n - 1) / 2)], v[n - 1], (key in cov) ? cov[key] : 0, n }
+  { k = $1 " " $2 " " $3 " " $4 }
+  k != key { flush(); key = k; n = 0 }
+  { v[n++] = $5 }
+  END { flush() }' "$tmp/covariates.txt" "$tmp/calls.txt" > "$tmp/cases.txt"
+echo "instructions per call (Ir), median / max over the calls of each case (stage, K N m or n pairs 0):"
+awk '$1 != "idle" && $1 != "query-idle" { printf("  %-14s %3d %3d %3d  median %10d  max %10d  (%d calls)\n", $1, $2, $3, $4, $5, $6, $8) }' "$tmp/cases.txt"
+"$driver" --fit "$tmp/cases.txt"
