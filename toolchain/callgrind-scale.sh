@@ -3,12 +3,12 @@
 # the same on every run, unlike the us of a shared machine): runs it under
 # callgrind, one replay per config, each ProMP observe() / query(), collision
 # update(), IK step() and controller tick() between a zero and a named dump;
-# with --dump-before=*steady_clock::now* the IK and controller ticks split at
-# their own stage clock reads (as toolchain/callgrind-ticks.sh --stages).
+# the IK ticks also split at their own stage clock reads (as
+# toolchain/callgrind-ticks.sh --stages); the controller tick in total.
 # Prints the median and max Ir per call of every case and stage, then the
 # fitted exponents (bench_scale --fit: ProMP against K, N, m and K N m^2,
 # collision against close pairs, IK and tick against the IK variables n).
-# ~4 min on the 2-core VM (the native run: ~1 min). KEEP=1 keeps the work dir.
+# TIME_PLACEHOLDER KEEP=1 keeps the work dir.
 #   toolchain/callgrind-scale.sh [--build DIR]
 set -euo pipefail
 build=build
@@ -18,15 +18,18 @@ command -v valgrind >/dev/null || { echo "skipped: valgrind not found"; exit 3; 
 [ -x "$driver" ] || { echo "error: $driver not built (cmake --build $build --target bench_scale)" >&2; exit 2; }
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/callgrind-scale.XXXXXX")
 trap '[ -n "${KEEP:-}" ] && echo "kept $tmp" >&2 || rm -rf "$tmp"' EXIT
-valgrind --tool=callgrind --combine-dumps=yes --dump-instr=no --dump-line=no --compress-pos=no \
-  "--dump-before=*steady_clock::now*" \
-  --callgrind-out-file="$tmp/cg.out" "$driver" > "$tmp/driver.log" 2> "$tmp/valgrind.log" || {
+# Run 1: everything but the IK ticks; run 2 (--ik-only): the IK ticks with a
+# dump at every steady_clock::now(), i.e. at the IK's stage clock reads (one
+# run would dump at every clock read of the controller replays too: ~1 GB).
+opts=(--tool=callgrind --combine-dumps=yes --dump-instr=no --dump-line=no --compress-pos=no)
+valgrind "${opts[@]}" --callgrind-out-file="$tmp/cg1.out" "$driver" > "$tmp/driver.log" 2> "$tmp/valgrind.log" || {
   cat "$tmp/driver.log" "$tmp/valgrind.log" >&2; echo "error: bench_scale failed under valgrind" >&2; exit 1; }
+valgrind "${opts[@]}" "--dump-before=*steady_clock::now*" --callgrind-out-file="$tmp/cg2.out" "$driver" --ik-only \
+  >> "$tmp/driver.log" 2>> "$tmp/valgrind.log" || {
+  cat "$tmp/driver.log" "$tmp/valgrind.log" >&2; echo "error: bench_scale --ik-only failed under valgrind" >&2; exit 1; }
 # One line per call: "stage a b c cost" (ProMP: a b c = K N m; collision,
-# ik, tick: IK variables, pairs, 0). The parts before a named dump are the
-# segments at the runtime's clock reads: ik: pre tasks collision qp
-# integrate | post; tick: pre link promp blend ik(pre tasks collision qp
-# integrate post) output | timers.
+# ik, tick: IK variables, pairs, 0). In run 2 the parts before a named dump
+# are the segments at the IK's clock reads: pre tasks collision qp integrate | post.
 awk '
   function flush() {
     if (!inpart) return
@@ -39,13 +42,6 @@ awk '
         print "ik " args " " seg[1] + seg[2] + seg[3] + seg[4] + seg[5] + cost
         print "ik.tasks " args " " seg[2]; print "ik.collision " args " " seg[3]
         print "ik.qp " args " " seg[4]; print "ik.integrate " args " " seg[5]; print "ik.other " args " " seg[1] + cost
-      } else if (f[1] == "tick") {
-        if (nseg != 11) { printf("error: %s: %d clock-read segments, expected 11\n", d, nseg) > "/dev/stderr"; bad = 1; exit 1 }
-        t = cost; for (i = 1; i <= 11; i++) t += seg[i]
-        ik = 0; for (i = 5; i <= 10; i++) ik += seg[i]
-        print "tick " args " " t; print "tick.link " args " " seg[2]; print "tick.promp " args " " seg[3]
-        print "tick.blend " args " " seg[4]; print "tick.ik " args " " ik; print "tick.ik.qp " args " " seg[8]
-        print "tick.other " args " " seg[1] + seg[11] + cost
       } else {
         if (nseg != 0) { printf("error: %s: %d unexpected clock reads\n", d, nseg) > "/dev/stderr"; bad = 1; exit 1 }
         print key " " cost
@@ -60,7 +56,7 @@ awk '
   /^part:/ { flush(); inpart = 1; desc = ""; cost = 0; next }
   /^desc: Trigger:/ { desc = $0; next }
   /^(totals|summary):/ { cost = $2; next }
-  END { if (!bad) flush() }' "$tmp/cg.out" | sort -k1,1 -k2,2n -k3,3n -k4,4n -k5,5n > "$tmp/calls.txt"
+  END { if (!bad) flush() }' "$tmp/cg1.out" "$tmp/cg2.out" | sort -k1,1 -k2,2n -k3,3n -k4,4n -k5,5n > "$tmp/calls.txt"
 # Per case: median and max over its calls, and the covariate the driver printed (close pairs).
 grep '^covariate ' "$tmp/driver.log" | awk '{ print $2, $3, $4, $5, $7 }' > "$tmp/covariates.txt" || true
 awk '

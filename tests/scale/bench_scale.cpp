@@ -11,6 +11,7 @@
 //   ./build/tests/scale/bench_scale            us per stage, fitted exponents
 //   toolchain/callgrind-scale.sh               the same cases in instructions
 //   bench_scale --fit ROWS                     (the script's) exponents of instruction counts
+//   bench_scale --ik-only                      (the script's) only the robots' IK ticks
 // ProMP stages per observation (50 Hz, one motion per config, replayed
 // kRepetitions times from a fresh init(); per observation the minimum over the
 // repetitions, then the median / max over the motion's observations):
@@ -35,9 +36,6 @@
 #include <Eigen/Dense>
 
 #include "prescient/multiple_tasks/promp_tables.hpp"
-#include "prescient/controller/controller.hpp"
-#include "prescient/promp/engine.hpp"
-#include "promp/synthetic.hpp"
 #include "scale/scale_common.hpp"
 
 namespace {
@@ -48,93 +46,9 @@ using scale::kRepetitions;
 using scale::nowUs;
 using scale::Stat;
 using scale::stat;
+using scale::Row;
 constexpr double kDt = 0.02;
 
-struct Row {
-  int K, N, M;
-  Stat recognise, predict, query;
-  double residualsPeak;  // S18 residuals in the costliest observation
-};
-
-template <int K, int N, int M>
-Row runPromp() {
-  using Sizes = promp::PrimitiveSizes<K, N, M, 10, 101, 200, 100>;
-  using E = promp::Engine<Sizes>;
-  const auto set = promp::test::makeSyntheticSet<Sizes>(17 + K + N + M, 0.01, 10);
-  auto engine = std::make_unique<E>();
-  auto pred = std::make_unique<typename E::Prediction>();
-  // The controller's engine settings (controller::defaultPrompSettings), the
-  // distance bound opened for the synthetic set's units.
-  typename E::Settings s;
-  const auto c = controller::Controller<generated::multiple_tasks::Sizes>::defaultPrompSettings();
-  s.onsetSpeed = c.onsetSpeed;
-  s.onsetWindowSeconds = c.onsetWindowSeconds;
-  s.endSpeed = c.endSpeed;
-  s.earlySeconds = c.earlySeconds;
-  s.earlyMinDisplacement = c.earlyMinDisplacement;
-  s.alphaUpdateSeconds = c.alphaUpdateSeconds;
-  s.normalisedDistance = c.normalisedDistance;
-  s.jointAlpha = c.jointAlpha;
-  s.posteriorDivergence = c.posteriorDivergence;
-  s.catchUpPerObservation = c.catchUpPerObservation;
-  s.maxMeanDistance = 1e3;
-  s.observationStd.setConstant(0.005);
-  std::mt19937 rng(5);
-  const int task = K / 2;
-  const double duration = set->alphas[task][4] * set->meanDuration[task];
-  const auto w = promp::test::sampleWeights<Sizes>(*set, task, rng);
-  constexpr double kStill = 0.5;
-  const int n = int((kStill + duration + 1.0) / kDt);
-  std::vector<typename E::Vector> ys(n);
-  for (int i = 0; i < n; ++i) ys[i] = promp::test::evaluate<Sizes>(*set, w, i * kDt, kStill, duration);
-  // Per observation: stage (0 none, 1 recognise, 2 predict), min time of observe and query.
-  std::vector<int> stage(n, 0);
-  std::vector<double> tObs(n, 1e300), tQuery(n, 1e300), residuals(n, 0);
-  const int reps = grind() ? 1 : kRepetitions;
-  std::vector<char> queried(n, 0);
-  char nameRec[96], nameOther[96], nameQuery[96];
-  for (int r = 0; r < reps; ++r) {
-    if (engine->init(*set, s) != promp::Status::kOk) std::printf("error: init K=%d N=%d m=%d\n", K, N, M);
-    for (int i = 0; i < n; ++i) {
-      auto choosing = [&] {
-        return engine->mode() == promp::Mode::kRecognising || (engine->mode() == promp::Mode::kPredicting && !engine->taskFinal());
-      };
-      const bool choosingBefore = choosing();
-      const bool predicting = engine->mode() == promp::Mode::kPredicting && engine->taskFinal();
-      const auto before = engine->counters().alphaResiduals;
-      // The stage is known after the call (the onset observation starts recognising): both names ready.
-      std::snprintf(nameRec, sizeof nameRec, "scale recognise %d %d %d %d", K, N, M, i);
-      std::snprintf(nameOther, sizeof nameOther, "scale %s %d %d %d %d", predicting ? "predict" : "idle", K, N, M, i);
-      CALLGRIND_ZERO_STATS;
-      const double t0 = nowUs();
-      (void)engine->observe(i * kDt, ys[i]);
-      const double t1 = nowUs();
-      const bool rec = choosingBefore || choosing();
-      CALLGRIND_DUMP_STATS_AT(rec ? nameRec : nameOther);
-      stage[i] = rec ? 1 : (predicting ? 2 : 0);
-      residuals[i] = double(engine->counters().alphaResiduals - before);
-      engine->idle();
-      queried[i] = engine->mode() != promp::Mode::kIdle;
-      std::snprintf(nameQuery, sizeof nameQuery, "scale %s %d %d %d %d", queried[i] ? "query" : "query-idle", K, N, M, i);
-      CALLGRIND_ZERO_STATS;
-      const double t2 = nowUs();
-      (void)engine->queryAhead(1.5, 0.01, *pred);
-      const double t3 = nowUs();
-      CALLGRIND_DUMP_STATS_AT(nameQuery);
-      tObs[i] = std::min(tObs[i], t1 - t0);
-      tQuery[i] = std::min(tQuery[i], t3 - t2);
-    }
-  }
-  std::vector<double> rec, prd, qry;
-  double peak = 0, peakRes = 0;
-  for (int i = 0; i < n; ++i) {
-    if (stage[i] == 1) rec.push_back(tObs[i]);
-    if (stage[i] == 2) prd.push_back(tObs[i]);
-    if (queried[i]) qry.push_back(tQuery[i]);
-    if (stage[i] == 1 && tObs[i] > peak) peak = tObs[i], peakRes = residuals[i];
-  }
-  return {K, N, M, stat(rec), stat(prd), stat(qry), peakRes};
-}
 
 // log(cost) = c + sum_j e_j log(x_j), least squares; returns (c, e_1..) and the rms log residual.
 struct Fit {
@@ -168,6 +82,7 @@ Fit fitLog(const std::vector<std::vector<double>>& x, const std::vector<double>&
 struct KnmCost {
   double K, N, M, cost;
 };
+// Returns the K, N, m fit.
 Fit fitKnm(const char* label, const char* unit, const std::vector<KnmCost>& c) {
   std::vector<std::vector<double>> x3, x1;
   std::vector<double> y;
@@ -177,10 +92,10 @@ Fit fitKnm(const char* label, const char* unit, const std::vector<KnmCost>& c) {
     y.push_back(r.cost);
   }
   const Fit a = fitLog(x3, y), b = fitLog(x1, y);
-  if (!a.ok || !b.ok) return b;
+  if (!a.ok || !b.ok) return a;
   std::printf("  %-18s %s ~ %.3g x K^%.2f N^%.2f m^%.2f (rms log residual %.2f);  ~ %.3g x (K N m^2)^%.2f (rms %.2f)\n", label, unit,
               std::exp(a.b(0)), a.b(1), a.b(2), a.b(3), a.rms, std::exp(b.b(0)), b.b(1), b.rms);
-  return b;
+  return a;
 }
 Fit fit1(const char* label, const char* unit, const char* var, const std::vector<double>& x, const std::vector<double>& y) {
   std::vector<std::vector<double>> xs;
@@ -256,8 +171,13 @@ int fitInstructions(const char* path) {
 
 int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "--fit") == 0) return fitInstructions(argv[2]);
+  if (argc == 2 && std::strcmp(argv[1], "--ik-only") == 0) {
+    scale::g_ik_only = true;
+    for (auto* r : {&scale::scaleRobot0, &scale::scaleRobot6, &scale::scaleRobot12, &scale::scaleRobot24}) (void)r();
+    return 0;
+  }
   if (argc != 1) {
-    std::fprintf(stderr, "usage: bench_scale [--fit ROWS]\n");
+    std::fprintf(stderr, "usage: bench_scale [--fit ROWS | --ik-only]\n");
     return 2;
   }
   std::vector<Row> rows;
@@ -269,12 +189,8 @@ int main(int argc, char** argv) {
                 r.recognise.max, r.residualsPeak, r.predict.median, r.predict.max, r.query.median, r.query.max);
     std::fflush(stdout);
   };
-#define PRESCIENT_SCALE_M(K, N) add(runPromp<K, N, 15>()), add(runPromp<K, N, 25>()), add(runPromp<K, N, 40>())
-#define PRESCIENT_SCALE_N(K) PRESCIENT_SCALE_M(K, 20), PRESCIENT_SCALE_M(K, 40)
-  PRESCIENT_SCALE_N(5);
-  PRESCIENT_SCALE_N(9);
-  PRESCIENT_SCALE_N(20);
-  PRESCIENT_SCALE_N(50);
+  for (auto* k : {&scale::prompRows5, &scale::prompRows9, &scale::prompRows20, &scale::prompRows50})
+    for (const Row& r : k()) add(r);
   std::printf("fitted exponents (log-log least squares over the %zu configs):\n", rows.size());
   auto knm = [&](double (*cost)(const Row&)) {
     std::vector<KnmCost> c;
@@ -340,22 +256,23 @@ int main(int argc, char** argv) {
   std::printf("where the 10 ms budget runs out (one axis grown, the rest of iCubNancy01's tick, max %.0f us, unchanged; fits extrapolated):\n",
               tickMax);
   const double kBudget = 1e4;
-  std::printf("  ProMP recognise max + predict max + query max = 10 ms - %.0f us at K N m^2 ~ %.2g (e.g. K ~ %.0f at N = m = 40; "
-              "the Multiple Tasks set: K N m^2 = %.2g)\n",
-              tickMax, reach([&] {
-                Fit f = recMax;  // the sum's dominant term, scaled by (rec + pred + query) at the biggest config
-                const double big = 50.0 * 40 * 40 * 40;
-                f.b(0) += std::log((recMax.at({big}) + prdMax.at({big}) + qryMax.at({big})) / recMax.at({big}));
-                return f;
-              }(), kBudget - tickMax),
-              reach([&] {
-                Fit f = recMax;
-                const double big = 50.0 * 40 * 40 * 40;
-                f.b(0) += std::log((recMax.at({big}) + prdMax.at({big}) + qryMax.at({big})) / recMax.at({big})) + f.b(1) * std::log(40.0 * 40 * 40);
-                return f;
-              }(), kBudget - tickMax),
-              double(generated::multiple_tasks::Sizes::kTasks) * generated::multiple_tasks::Sizes::kTrajectories *
-                  generated::multiple_tasks::Sizes::kBasis * generated::multiple_tasks::Sizes::kBasis);
+  {
+    // The worst observation plus a query, from the K, N, m fits, against K at a given N, m (bisection in log K).
+    auto prompMax = [&](double K, double N, double M) { return recMax.at({K, N, M}) + prdMax.at({K, N, M}) + qryMax.at({K, N, M}); };
+    auto kAt = [&](double N, double M) {
+      double lo = 0, hi = 30;  // log K
+      for (int i = 0; i < 100; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (prompMax(std::exp(mid), N, M) < kBudget - tickMax ? lo : hi) = mid;
+      }
+      return std::exp(lo);
+    };
+    namespace mt = generated::multiple_tasks;
+    std::printf("  ProMP recognise max + predict max + query max = 10 ms - %.0f us at K ~ %.0f (N = m = 40), K ~ %.0f (the Multiple "
+                "Tasks set's N = %d, m = %d; it has K = %d)\n",
+                tickMax, kAt(40, 40), kAt(mt::Sizes::kTrajectories, mt::Sizes::kBasis), mt::Sizes::kTrajectories, mt::Sizes::kBasis,
+                mt::Sizes::kTasks);
+  }
   std::printf("  self-collision median = 10 ms - %.0f us at ~%.0f close pairs (iCubNancy01 near home: %.0f of 256 checked)\n", tickMax,
               reach(collFit, kBudget - tickMax), coll[0].close);
   std::printf("  IK max = 10 ms - (tick max - IK max) at n ~ %.0f variables (IK median: n ~ %.0f)\n",

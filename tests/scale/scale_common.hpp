@@ -27,6 +27,10 @@ inline double nowUs() {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+/// bench_scale --ik-only (callgrind-scale.sh's second run, with a dump at
+/// every clock read): only the robots' IK ticks.
+inline bool g_ik_only = false;
+
 struct Stat {
   double median = 0, max = 0;
 };
@@ -35,6 +39,19 @@ inline Stat stat(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return {v[(v.size() - 1) / 2], v.back()};
 }
+
+/// One ProMP config: per-observation us of each stage, S18 residuals at the costliest observation.
+struct Row {
+  int K, N, M;
+  Stat recognise, predict, query;
+  double residualsPeak;  // S18 residuals in the costliest observation
+};
+/// The ProMP configs of one K (scale_promp.cpp, one translation unit per K:
+/// 24 engines in one unit made gcc stop inlining in the later ones).
+std::vector<Row> prompRows5();
+std::vector<Row> prompRows9();
+std::vector<Row> prompRows20();
+std::vector<Row> prompRows50();
 
 /// One robot of the IK-variable axis.
 struct RobotRow {

@@ -10,9 +10,10 @@
 //   controller   the whole Controller tick on the Multiple Tasks tables over
 //                the compensated replay of bottle_table_00 (needs the build's
 //                datasets; skipped without them); stages from Output::times
-// Under valgrind one replay, each step() / tick() between a zero and a dump
-// named "scale ik|tick <variables> <pairs> 0 <i>"; callgrind-scale.sh splits
-// them at the runtime's stage clock reads.
+// Under valgrind one replay (IK: the first 200 ticks, the hand going out),
+// each step() / tick() between a zero and a dump named "scale ik|tick
+// <variables> <pairs> 0 <i>"; callgrind-scale.sh runs the IK ticks apart
+// (--ik-only) to split them at the IK's stage clock reads.
 // With PRESCIENT_SCALE_EXTRA 0 also the self-collision stage on pair tables
 // of iCubNancy01 (its 256 checked pairs, random subsets of all 378, all 378).
 #include <cmath>
@@ -85,7 +86,7 @@ struct Reaching {
 void runIk(RobotRow& row) {
   auto ik = std::make_unique<Ik>();
   Reaching motion;
-  const int ticks = grind() ? 400 : kIkTicks, reps = grind() ? 1 : kRepetitions;
+  const int ticks = grind() ? 200 : kIkTicks, reps = grind() ? 1 : kRepetitions;
   std::vector<double> total(ticks, 1e300), tasks(ticks, 1e300), coll(ticks, 1e300), qp(ticks, 1e300), integ(ticks, 1e300), iters(ticks);
   typename Ik::Result res;
   char name[80];
@@ -241,10 +242,11 @@ RobotRow PRESCIENT_SCALE_FN() {
   row.variables = Robot::kDofs + 6;
   row.capsules = Robot::kCapsules;
   row.pairs = Robot::kCollisionPairs;
-  row.close_pairs = runCollision<Robot>(row.label, "collision.robot").close;
-  runIk(row);
+  // Under valgrind the IK ticks run alone (--ik-only: split at their clock reads), the rest without them.
+  if (!g_ik_only) row.close_pairs = runCollision<Robot>(row.label, "collision.robot").close;
+  if (!grind() || g_ik_only) runIk(row);
 #if defined(PRESCIENT_DATASETS_DIR)
-  runController(row);
+  if (!g_ik_only) runController(row);
 #endif
   return row;
 }
