@@ -277,6 +277,13 @@ int main(int argc, char** argv) {
               reach(collFit, kBudget - tickMax), coll[0].close);
   std::printf("  IK max = 10 ms - (tick max - IK max) at n ~ %.0f variables (IK median: n ~ %.0f)\n",
               reach(ikMaxFit, kBudget - (tickMax - robots[0].ik_total.max)), reach(ikMedFit, kBudget - (tickMax - robots[0].ik_total.max)));
+  {
+    // The fit covers n = 38..62, where the per-row work (Jacobians, KKT rows) dominates; the QP's
+    // dense factorisation is O(n^3): the bound if everything of the biggest robot's IK grew so.
+    const scale::RobotRow& big = robots.back();
+    std::printf("  IK max, were all of it O(n^3) from the n = %d robot's %.0f us: n ~ %.0f variables\n", big.variables, big.ik_total.max,
+                big.variables * std::cbrt((kBudget - (tickMax - robots[0].ik_total.max)) / big.ik_total.max));
+  }
   if (tickIkMaxFit.ok)
     std::printf("  controller tick.ik max = 10 ms - (tick max - its IK max) at n ~ %.0f variables\n",
                 reach(tickIkMaxFit, kBudget - (tickMax - robots[0].tick_ik.max)));
