@@ -8,7 +8,8 @@
 # Prints the median and max Ir per call of every case and stage, then the
 # fitted exponents (bench_scale --fit: ProMP against K, N, m and K N m^2,
 # collision against close pairs, IK and tick against the IK variables n).
-# TIME_PLACEHOLDER KEEP=1 keeps the work dir.
+# Two valgrind runs, ~4 min on the 2-core VM at load 8 (the native run: ~8 s).
+# KEEP=1 keeps the work dir.
 #   toolchain/callgrind-scale.sh [--build DIR]
 set -euo pipefail
 build=build
