@@ -22,7 +22,8 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   set(_robots ${CMAKE_CURRENT_BINARY_DIR}/robots)
   set(_codegen_data ${PROJECT_SOURCE_DIR}/codegen/robot)
   add_executable(bench_scale EXCLUDE_FROM_ALL bench_scale.cpp)
-  # The ProMP axis, one translation unit per K (in one unit gcc stopped inlining in the later engines).
+  # The ProMP axis, one translation unit per K (smaller units, faster rebuilds; in the old single unit
+  # the all-pairs collision code compiled to 7x the instructions for the same work).
   foreach(k 5 9 20 50)
     add_library(scale_promp_${k} OBJECT EXCLUDE_FROM_ALL scale_promp.cpp)
     target_include_directories(scale_promp_${k} PRIVATE ${PROJECT_SOURCE_DIR}/tests)

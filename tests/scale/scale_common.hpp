@@ -47,7 +47,8 @@ struct Row {
   double residualsPeak;  // S18 residuals in the costliest observation
 };
 /// The ProMP configs of one K (scale_promp.cpp, one translation unit per K:
-/// 24 engines in one unit made gcc stop inlining in the later ones).
+/// with all 24 engines and the collision stage in one unit, the all-pairs
+/// collision instantiation compiled to 7x the instructions for the same work).
 std::vector<Row> prompRows5();
 std::vector<Row> prompRows9();
 std::vector<Row> prompRows20();
