@@ -614,16 +614,26 @@ class Engine {
 
   /// |y - Phi(v) mu_k| summed over the trajectories; with normalisedDistance
   /// each term is divided by the learned std at phase v plus observationStd.
-  double residual(int k, double v, const Vector& y) noexcept {
-    evaluateBasis(v, set_->basisWidth, phi_);
+  /// The S17/S18 residuals are the engine's hot loop (K (1 + A) of them per
+  /// push while recognising): phi and the prediction live in locals, not in
+  /// members, so the compiler keeps them in registers instead of reloading
+  /// them around every store (members may alias the tables' reads): ~40 %
+  /// fewer instructions per residual, the same arithmetic (docs/BENCHMARKS.md, "Tick cost").
+  double residual(int k, double v, const Vector& y) const noexcept {
+    Weights phi;
+    evaluateBasis(v, set_->basisWidth, phi);
     // pred = mu_k Phi: one fixed-size dot per trajectory over its contiguous
     // weights (the generic matrix-vector kernel costs ~3x more at 20 x 25).
     const double* w = &set_->meanWeights[k][0][0];
-    for (int n = 0; n < N; ++n) pred_(n) = Eigen::Map<const Weights>(w + n * M).dot(phi_);
-    if (!settings_.normalisedDistance) return (y - pred_).cwiseAbs().sum();
+    Vector pred;
+    for (int n = 0; n < N; ++n) pred(n) = Eigen::Map<const Weights>(w + n * M).dot(phi);
+    if (!settings_.normalisedDistance) return (y - pred).cwiseAbs().sum();
     const PhaseSample p = phaseSample(v);
+    const double* sd = set_->phaseStd[k][0];
+    const Vector& obsStd = settings_.observationStd;
     double sum = 0.0;
-    for (int n = 0; n < N; ++n) sum += std::abs(y(n) - pred_(n)) / (learnedStd(k, n, p) + settings_.observationStd(n));
+    for (int n = 0; n < N; ++n, sd += S)
+      sum += std::abs(y(n) - pred(n)) / (((1.0 - p.f) * sd[p.j] + p.f * sd[p.j + 1]) + obsStd(n));
     return sum;
   }
 
@@ -812,7 +822,6 @@ class Engine {
 
   Weights phi_ = Weights::Zero();
   Weights s_ = Weights::Zero();
-  Vector pred_ = Vector::Zero();
   Eigen::Matrix<double, M, H> phiH_ = Eigen::Matrix<double, M, H>::Zero();
 };
 
