@@ -94,6 +94,16 @@ struct MotionReport {
   // The detection floor entered smoothly: from the delayed reference at detection
   // to the perfect predictor through the controller's transition (its limits).
   controller::ChannelVector rms_floor_smooth = controller::ChannelVector::Zero();
+  // The clairvoyant smooth floors (clairvoyant.hpp): the delayed reference until
+  // detection, then the command that minimises the scored right-hand error knowing
+  // the whole future, within part 1's bounds relaxed per axis (|step| <= 5 mm per
+  // tick, |second difference over 50 ms| / (50 ms)^2 <= k x the operator's peak
+  // acceleration), k = 2 and k = 4; right-hand channels only (the others zero).
+  controller::ChannelVector rms_floor_clair2 = controller::ChannelVector::Zero(), rms_floor_clair4 = controller::ChannelVector::Zero();
+  struct ClairvoyantDiagnostics {
+    int problems = 0, polished = 0, iterations = 0;
+    double primal_residual = 0, dual_residual = 0, relative_gap = 0;  // worst over the motion's problems
+  } clair;
   // The plain delayed baseline without the jitter buffer (the newest packet).
   controller::ChannelVector rms_nocomp_newest;
   // Smoothness, hands [0] left [1] right: operator, commanded (compensation /
@@ -202,6 +212,10 @@ double handRms(const controller::ChannelVector& rms);
 Eigen::Vector3d handRatio(const std::vector<MotionReport>& reports);
 /// The same for the causal floor (perfect prediction from the detected onset) / uncompensated.
 Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports);
+/// The clairvoyant smooth floor under part 1's bounds exactly as replay_test reads them: at most
+/// n - n/2 - 1 motions above 2x the operator's peak acceleration (4x), the rest 2x; per axis the
+/// motions that gain most take 4x (a relaxation: still a lower bound).
+Eigen::Vector3d clairvoyantMedianWorstRatio(const std::vector<MotionReport>& reports);
 /// The same for any per-motion RMS member (numerator) over uncompensated.
 Eigen::Vector3d handRatioOf(const std::vector<MotionReport>& reports, controller::ChannelVector MotionReport::*member);
 

@@ -255,6 +255,43 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
   std::snprintf(line, sizeof line, "compensated / smooth detection floor: x %.2f y %.2f z %.2f\n", ratio.x() / fs.x(), ratio.y() / fs.y(),
                 ratio.z() / fs.z());
   o << line;
+  {  // the clairvoyant smooth floors (clairvoyant.hpp)
+    const Eigen::Vector3d c2 = handRatioOf(reports, &MotionReport::rms_floor_clair2);
+    const Eigen::Vector3d c4 = handRatioOf(reports, &MotionReport::rms_floor_clair4);
+    const Eigen::Vector3d cm = clairvoyantMedianWorstRatio(reports);
+    o << "clairvoyant smooth floors: delayed until this robot's detection, then the command that minimises this score knowing the\n"
+         "whole future, within part 1's bounds relaxed per axis (|step| <= 5 mm per tick, |second difference over 50 ms| / (50 ms)^2\n"
+         "<= k x the motion's operator peak acceleration): a true lower bound for any command that meets them\n";
+    const struct {
+      const char* label;
+      const Eigen::Vector3d* v;
+    } cf[] = {{"k = 2 in every motion", &c2},
+              {"k = 4 in every motion (part 1's worst-motion bound)", &c4},
+              {"part 1 exactly: k = 2 in the median motion, 4 in the worst", &cm}};
+    for (const auto& f : cf) {
+      std::snprintf(line, sizeof line, "  %-62s x %.3f  y %.3f  z %.3f\n", f.label, f.v->x(), f.v->y(), f.v->z());
+      o << line;
+    }
+    std::snprintf(line, sizeof line,
+                  "compensated / clairvoyant smooth floor (median 2x / worst 4x): x %.2f y %.2f z %.2f; that floor / the detection floor: "
+                  "x %.2f y %.2f z %.2f\n",
+                  ratio.x() / cm.x(), ratio.y() / cm.y(), ratio.z() / cm.z(), cm.x() / fd.x(), cm.y() / fd.y(), cm.z() / fd.z());
+    o << line;
+    MotionReport::ClairvoyantDiagnostics dg;
+    for (const auto& r : reports) {
+      dg.problems += r.clair.problems;
+      dg.polished += r.clair.polished;
+      dg.iterations += r.clair.iterations;
+      dg.primal_residual = std::max(dg.primal_residual, r.clair.primal_residual);
+      dg.dual_residual = std::max(dg.dual_residual, r.clair.dual_residual);
+      dg.relative_gap = std::max(dg.relative_gap, r.clair.relative_gap);
+    }
+    std::snprintf(line, sizeof line,
+                  "  (QPs: %d, %d polished to the KKT conditions, %d ADMM iterations; worst primal residual %.1e m, dual residual %.1e, "
+                  "(cost - dual bound) / cost %.1e)\n",
+                  dg.problems, dg.polished, dg.iterations, dg.primal_residual, dg.dual_residual, dg.relative_gap);
+    o << line;
+  }
   {
     std::vector<const PhaseSplit*> splits;
     for (const auto& r : reports) splits.push_back(&r.phases);

@@ -2,8 +2,11 @@
 // floors, smoothness, the tau_b measurement and the fall-back tails.
 #include "replay/score.hpp"
 
+#include "replay/clairvoyant.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 namespace prescient::hil {
 namespace {
@@ -31,6 +34,65 @@ ChannelVector rmsOver(const Demonstration& d, const std::vector<ChannelVector>& 
     ++n;
   }
   return n ? ChannelVector((sum / n).cwiseSqrt()) : sum;
+}
+
+// The clairvoyant smooth floors of the right hand (clairvoyant.hpp) into r.rms_floor_clair2/4:
+// `delayed` before the detection instant `detect` (robot time, < 0: never), then the
+// QP's optimum; samples weighted exactly as rmsOver interpolates. Needs r.op (smoothness).
+void clairvoyantFloors(MotionReport& r, const Demonstration& d, const std::vector<ChannelVector>& delayed, double detect, int from,
+                       double tau_b) {
+  const int size = static_cast<int>(delayed.size());
+  int jd = size;
+  if (detect >= 0)
+    for (int j = 0; j < size; ++j)
+      if (static_cast<double>(j) * kTick >= detect) {
+        jd = j;
+        break;
+      }
+  const double op = std::max(r.op[0].accel, r.op[1].accel);
+  constexpr int h = 5;
+  const double H = h * kTick;
+  for (int c = kRHandX; c <= kRHandZ; ++c) {
+    ClairvoyantAxis p;
+    p.max_step = 0.005;
+    p.h = h;
+    p.accel_from = from + h;  // smoothness(): centres k >= from + h
+    p.last = 0;
+    for (std::size_t i = 0; i < d.time.size(); ++i) {  // as seen(): the robot's series at t - tau_b
+      const double u = (d.time[i] - tau_b) / kTick;
+      ClairvoyantAxis::Sample s;
+      s.b = d.reference[i][c];
+      if (u <= 0) {
+        s = {0, 0, 1.0, 0.0, s.b};
+      } else {
+        const int k = static_cast<int>(u);
+        if (k + 1 >= size) s = {size - 1, size - 1, 1.0, 0.0, s.b};
+        else s = {k, k + 1, 1.0 - (u - k), u - k, s.b};
+      }
+      p.last = std::max(p.last, s.w1 != 0.0 ? s.j1 : s.j0);
+      p.samples.push_back(s);
+    }
+    const int n = static_cast<int>(d.time.size());
+    for (const int k : {2, 4}) {
+      double& out = (k == 2 ? r.rms_floor_clair2 : r.rms_floor_clair4)[c];
+      if (jd > p.last || n == 0) {  // never detected while scored: the delayed reference throughout
+        out = rmsOver(d, delayed, tau_b)[c];
+        continue;
+      }
+      p.fixed.resize(static_cast<std::size_t>(jd));
+      for (int j = 0; j < jd; ++j) p.fixed[static_cast<std::size_t>(j)] = delayed[static_cast<std::size_t>(j)][c];
+      p.max_second_difference = k * op * H * H;
+      const ClairvoyantResult res = solveClairvoyant(p);
+      out = std::sqrt(std::max(0.0, res.lower_bound) / n);  // the dual bound: a lower bound however converged (gap reported)
+      auto& dg = r.clair;
+      ++dg.problems;
+      dg.polished += res.polished;
+      dg.iterations += res.iterations;
+      dg.primal_residual = std::max(dg.primal_residual, res.primal_residual);
+      dg.dual_residual = std::max(dg.dual_residual, res.dual_residual);
+      dg.relative_gap = std::max(dg.relative_gap, (res.cost - res.lower_bound) / std::max(res.cost, 1e-300));
+    }
+  }
 }
 
 }  // namespace
@@ -101,15 +163,16 @@ MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const 
     }
     r.rms_floor_smooth = rmsOver(demo, smooth, o.delay.trueTauB());
   }
-  r.phases = splitByPhase(demo, comp.phase, comp.reference, none.reference, perfectFrom(detect), o.delay.trueTauB(), kTick);
-  r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.trueTauB());
-  {  // smoothness from the first packet on
+  {  // smoothness from the first packet on (the clairvoyant floors' bounds need the operator's)
     scoreSmoothness(r, demo, {&comp.reference, &comp.executed, &comp.q}, {&none.reference, &none.executed, &none.q},
                     static_cast<std::size_t>(std::max(0, comp.first_packet_tick)));
     r.max_jump = comp.max_jump;
     r.max_jump_late = comp.max_jump_late;
     r.restarts_late = comp.restarts_late;
   }
+  clairvoyantFloors(r, demo, none.reference, detect, std::max(0, comp.first_packet_tick), o.delay.trueTauB());
+  r.phases = splitByPhase(demo, comp.phase, comp.reference, none.reference, perfectFrom(detect), o.delay.trueTauB(), kTick);
+  r.rms_nocomp_newest = rmsOver(demo, none.newest, o.delay.trueTauB());
   if (o.plant) {
     r.has_plant = true;
     r.rms_sim_comp = rmsOver(demo, comp.simulated, o.delay.trueTauB());
@@ -175,6 +238,27 @@ Eigen::Vector3d handRatioOf(const std::vector<MotionReport>& reports, ChannelVec
     none += r.rms_nocomp.segment<3>(kRHandX);
   }
   return num.cwiseQuotient(none);
+}
+
+Eigen::Vector3d clairvoyantMedianWorstRatio(const std::vector<MotionReport>& reports) {
+  // The median motion's ratio is the sorted (n / 2)-th (replay_test): at most
+  // n - n / 2 - 1 motions may be above 2x; those (per axis: a relaxation) are
+  // the ones that gain most from 4x.
+  const std::size_t n = reports.size(), above = n > 0 ? n - n / 2 - 1 : 0;
+  Eigen::Vector3d out;
+  for (int a = 0; a < 3; ++a) {
+    std::vector<double> gain;
+    double num = 0, den = 0;
+    for (const auto& r : reports) {
+      num += r.rms_floor_clair2[kRHandX + a];
+      den += r.rms_nocomp[kRHandX + a];
+      gain.push_back(r.rms_floor_clair2[kRHandX + a] - r.rms_floor_clair4[kRHandX + a]);
+    }
+    std::sort(gain.begin(), gain.end(), std::greater<double>());
+    for (std::size_t i = 0; i < above && i < gain.size(); ++i) num -= gain[i];
+    out[a] = den > 0 ? num / den : 0.0;
+  }
+  return out;
 }
 
 Eigen::Vector3d handFloorRatio(const std::vector<MotionReport>& reports) { return handRatioOf(reports, &MotionReport::rms_floor); }
