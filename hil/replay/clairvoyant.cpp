@@ -278,6 +278,10 @@ ClairvoyantResult solveClairvoyant(const ClairvoyantAxis& p, const ClairvoyantSe
     const Vec g = qp.q + At * yb;
     res.lower_bound = qp.c - 0.5 * g.dot(Pf.solve(g)) - support(qp, yb);
   }
+  // Weak duality: the bound cannot exceed the cost of a feasible point. Above it
+  // (beyond rounding), P^-1 was not computed accurately: refuse, never misreport.
+  if (!(res.lower_bound <= res.cost + 1e-9 * std::max(res.cost, 1e-12) + res.primal_residual * infNorm(yb) * m))
+    throw std::runtime_error("clairvoyant: the dual bound is above the cost (ill-conditioned objective)");
   for (int i = 0; i < m; ++i) res.active_rows += yb(i) != 0;
   res.y.assign(yb.data(), yb.data() + m);
   return res;

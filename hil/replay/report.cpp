@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <sstream>
 
@@ -288,7 +289,7 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
     }
     std::snprintf(line, sizeof line,
                   "  (QPs: %d, %d polished to the KKT conditions, %d ADMM iterations; worst primal residual %.1e m, dual residual %.1e, "
-                  "(cost - dual bound) / cost %.1e)\n",
+                  "|cost - dual bound| / cost %.1e)\n",
                   dg.problems, dg.polished, dg.iterations, dg.primal_residual, dg.dual_residual, dg.relative_gap);
     o << line;
   }

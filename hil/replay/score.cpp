@@ -66,8 +66,14 @@ void clairvoyantFloors(MotionReport& r, const Demonstration& d, const std::vecto
         s = {0, 0, 1.0, 0.0, s.b};
       } else {
         const int k = static_cast<int>(u);
+        const double f = u - k;
+        // A weight below 1e-9 (t - tau_b on the grid up to rounding) is snapped to the
+        // grid: a tick scored only with it would make the QP's Hessian singular to
+        // rounding (the dual bound needs its inverse); the score moves by < 1e-9 x a step.
         if (k + 1 >= size) s = {size - 1, size - 1, 1.0, 0.0, s.b};
-        else s = {k, k + 1, 1.0 - (u - k), u - k, s.b};
+        else if (f < 1e-9) s = {k, k, 1.0, 0.0, s.b};
+        else if (f > 1.0 - 1e-9) s = {k + 1, k + 1, 1.0, 0.0, s.b};
+        else s = {k, k + 1, 1.0 - f, f, s.b};
       }
       p.last = std::max(p.last, s.w1 != 0.0 ? s.j1 : s.j0);
       p.samples.push_back(s);
@@ -90,7 +96,7 @@ void clairvoyantFloors(MotionReport& r, const Demonstration& d, const std::vecto
       dg.iterations += res.iterations;
       dg.primal_residual = std::max(dg.primal_residual, res.primal_residual);
       dg.dual_residual = std::max(dg.dual_residual, res.dual_residual);
-      dg.relative_gap = std::max(dg.relative_gap, (res.cost - res.lower_bound) / std::max(res.cost, 1e-300));
+      dg.relative_gap = std::max(dg.relative_gap, std::abs(res.cost - res.lower_bound) / std::max(res.cost, 1e-300));
     }
   }
 }

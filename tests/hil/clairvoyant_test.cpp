@@ -156,3 +156,20 @@ TEST(ClairvoyantQp, UnscoredTickIsRefused) {
 }
 
 }  // namespace
+
+namespace {
+// Regression (the replay's first run): a tick scored only by a weight of
+// rounding size makes the Hessian singular to rounding; the dual bound came out
+// far above the cost. It must be refused, never reported.
+TEST(ClairvoyantQp, NearlyUnscoredTickIsNotMisreported) {
+  ClairvoyantAxis p = instance(2, 30, 5, 2, 0.01, 0.01);
+  p.samples.back() = {p.last - 1, p.last, 1.0 - 1e-15, 1e-15, p.samples.back().b};
+  p.samples[p.samples.size() - 2].j1 = p.samples[p.samples.size() - 2].j0;
+  try {
+    const auto r = solveClairvoyant(p);
+    EXPECT_LE(r.lower_bound, r.cost * (1 + 1e-9));
+  } catch (const std::runtime_error&) {
+    SUCCEED();
+  }
+}
+}  // namespace
