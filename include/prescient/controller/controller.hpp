@@ -124,13 +124,16 @@ class Controller {
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
     // Transitions (transition.hpp): peak transient acceleration and speed per
     // channel kind, minimum and maximum duration. Cartesian [m/s^2, m/s]: the
-    // operators' own peak hand acceleration in the datasets is 0.5-0.9 m/s^2
+    // operators' own peak hand acceleration in the datasets is 0.4-0.9 m/s^2
     // (replay report), so the command stays within 2x of it in the median
-    // motion; 0.3 m/s leaves the 0.5 m/s (5 mm per tick) bound room for the
-    // source's own speed. Postural [rad/s^2, rad/s]. S28's duration rule (10 ms
+    // motion; the replay measured 1.0 m/s^2 the largest that keeps Goals (the
+    // slowest operators, 0.40 m/s^2 median) below 1.85x at every delay (1.1:
+    // 1.94x, 1.5: 2.57x); 0.4 m/s leaves the 0.5 m/s (5 mm per tick) bound room
+    // for the source's own speed (largest commanded step measured 2.5 mm; the
+    // speed limit binds rarely). Postural [rad/s^2, rad/s]. S28's duration rule (10 ms
     // per mm) as a further lower bound is off (0): the bounds decide (the
     // replay measured it binding nowhere at these limits, and worse where it does).
-    TransitionLimits cartesian_transition{0.9, 0.3, 0.0, 0.1, 4.0};
+    TransitionLimits cartesian_transition{1.0, 0.4, 0.0, 0.1, 4.0};
     TransitionLimits postural_transition{4.0, 1.0, 0.0, 0.1, 4.0};
     link::PlayoutSettings playout{};
     // The prediction is used only while its measured error beats the delayed
