@@ -39,7 +39,7 @@ struct ClairvoyantAxis {
 
 struct ClairvoyantSettings {
   int max_iterations = 20000;  // ADMM
-  double eps = 1e-9;           // ADMM stop: residuals relative to the data's scale
+  double eps = 1e-6;           // ADMM stop: residuals relative to the data's scale (the polish makes it exact)
   bool polish = true;
   int polish_iterations = 60;
 };

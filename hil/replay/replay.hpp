@@ -103,6 +103,7 @@ struct MotionReport {
   struct ClairvoyantDiagnostics {
     int problems = 0, polished = 0, iterations = 0;
     double primal_residual = 0, dual_residual = 0, relative_gap = 0;  // worst over the motion's problems
+    double seconds = 0;  // wall time of the motion's QPs
   } clair;
   // The plain delayed baseline without the jitter buffer (the newest packet).
   controller::ChannelVector rms_nocomp_newest;

@@ -286,11 +286,12 @@ std::string formatReport(const std::string& title, const std::vector<MotionRepor
       dg.primal_residual = std::max(dg.primal_residual, r.clair.primal_residual);
       dg.dual_residual = std::max(dg.dual_residual, r.clair.dual_residual);
       dg.relative_gap = std::max(dg.relative_gap, r.clair.relative_gap);
+      dg.seconds += r.clair.seconds;
     }
     std::snprintf(line, sizeof line,
                   "  (QPs: %d, %d polished to the KKT conditions, %d ADMM iterations; worst primal residual %.1e m, dual residual %.1e, "
-                  "|cost - dual bound| / cost %.1e)\n",
-                  dg.problems, dg.polished, dg.iterations, dg.primal_residual, dg.dual_residual, dg.relative_gap);
+                  "|cost - dual bound| / cost %.1e; %.1f s)\n",
+                  dg.problems, dg.polished, dg.iterations, dg.primal_residual, dg.dual_residual, dg.relative_gap, dg.seconds);
     o << line;
   }
   {

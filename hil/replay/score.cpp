@@ -5,6 +5,7 @@
 #include "replay/clairvoyant.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <functional>
 
@@ -88,7 +89,9 @@ void clairvoyantFloors(MotionReport& r, const Demonstration& d, const std::vecto
       p.fixed.resize(static_cast<std::size_t>(jd));
       for (int j = 0; j < jd; ++j) p.fixed[static_cast<std::size_t>(j)] = delayed[static_cast<std::size_t>(j)][c];
       p.max_second_difference = k * op * H * H;
+      const auto t0 = std::chrono::steady_clock::now();
       const ClairvoyantResult res = solveClairvoyant(p);
+      r.clair.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       out = std::sqrt(std::max(0.0, res.lower_bound) / n);  // the dual bound: a lower bound however converged (gap reported)
       auto& dg = r.clair;
       ++dg.problems;
