@@ -29,3 +29,8 @@ target_compile_definitions(prescient-hil PRIVATE
 # The replay's physics report and plots (needs the replay's MotionReport).
 target_sources(prescient_hil_plant PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/plant_report.cpp)
 target_link_libraries(prescient_hil_plant PUBLIC prescient_hil_replay)
+# The UDP robot role's --plant mujoco (hil/udp/udp_roles.cpp).
+if(TARGET prescient_hil_udp)
+  target_link_libraries(prescient_hil_udp PUBLIC prescient_hil_plant)
+  target_compile_definitions(prescient_hil_udp PRIVATE PRESCIENT_HAVE_PLANT=1)
+endif()

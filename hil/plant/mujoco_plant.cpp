@@ -174,8 +174,14 @@ void MujocoPlant::reset(const kinematics::Pose& base, const PlantJoints& q) {
   root_z0_ = base_.p.z();
   root_R0_ = base_.R;
   for (int f = 0; f < 2; ++f) sole0_[f] = Eigen::Vector3d(d_->xpos + 3 * sole_body_[f]);  // MuJoCo's world (slip only)
-  for (int k = 0; k < 9; ++k) sole_R0_(k / 3, k % 3) = d_->xmat[9 * sole_body_[0] + k];
+  (void)kin_->update(base_, q_);
+  sole0_pose_ = kin_->framePose(gen::kFrameLeftSole);
   t_ = 0;
+}
+
+void MujocoPlant::reserve(int ticks) {
+  metrics_.margins.reserve(static_cast<std::size_t>(std::max(0, ticks)));
+  if (record) samples_.reserve(static_cast<std::size_t>(std::max(0, ticks)));
 }
 
 // Centre of pressure of the sole-floor contact forces and its signed distance
@@ -194,6 +200,8 @@ double MujocoPlant::copMargin(PlantSample& s, bool* any_contact) const {
     mj_contactForce(m_, d_, i, f6);
     const double fn = f6[0];  // normal force (contact frame x = normal)
     if (!(fn > 0)) continue;
+    for (int r = 0; r < 3; ++r)  // contact frame rows: normal, tangent 1, tangent 2 (force on geom2; the floor is geom1 or 2)
+      s.foot_force[foot] += (c.geom2 == sole_geom_[foot] ? 1.0 : -1.0) * f6[r] * Eigen::Vector3d(c.frame + 3 * r);
     fz += fn;
     load[foot] += fn;
     moment += fn * Eigen::Vector2d(c.pos[0], c.pos[1]);
@@ -268,6 +276,7 @@ void MujocoPlant::step(const PlantJoints& command) {
   for (int f = 0; f < 2; ++f) {
     const Eigen::Vector3d d = Eigen::Vector3d(d_->xpos + 3 * sole_body_[f]) - sole0_[f];
     M.slip_mm[f] = std::max(M.slip_mm[f], 1000 * d.head<2>().norm());
+    s.slip[f] = d.head<2>();
     M.lift_mm[f] = std::max(M.lift_mm[f], 1000 * std::abs(d.z()));
   }
   const double drop = root_z0_ - base_.p.z();
@@ -275,28 +284,36 @@ void MujocoPlant::step(const PlantJoints& command) {
   const double tilt = std::acos(cos_tilt) * 180.0 / M_PI;
   M.max_root_drop = std::max(M.max_root_drop, drop);
   M.max_tilt_deg = std::max(M.max_tilt_deg, tilt);
-  {
-    (void)kin_->update(kinematics::Pose{}, command);
-    const Eigen::Matrix3d R_cmd = sole_R0_ * kin_->framePose(gen::kFrameLeftSole).R.transpose();
-    const double c = std::clamp(R_cmd.col(2).dot(base_.R.col(2)), -1.0, 1.0);
-    const double dev = std::acos(c) * 180.0 / M_PI;
-    M.max_tilt_vs_command_deg = std::max(M.max_tilt_vs_command_deg, dev);
-    if (drop > 0.10 || dev > 20.0) M.fell_vs_command = true;
-  }
-  if (!M.fell && (drop > 0.10 || tilt > 20.0)) {
+  if (drop > 0.10 || tilt > 20.0) M.fell_absolute = true;
+  // The commanded root: FK of the commands with the left sole where it stood after settling.
+  (void)kin_->update(kinematics::Pose{}, command);
+  const kinematics::Pose& sole_cmd = kin_->framePose(gen::kFrameLeftSole);  // in the base frame
+  const Eigen::Matrix3d R_cmd = sole0_pose_.R * sole_cmd.R.transpose();
+  const Eigen::Vector3d p_cmd = sole0_pose_.p - R_cmd * sole_cmd.p;
+  const double drop_cmd = p_cmd.z() - base_.p.z();
+  const double dev = std::acos(std::clamp(R_cmd.col(2).dot(base_.R.col(2)), -1.0, 1.0)) * 180.0 / M_PI;
+  M.max_drop_vs_command = std::max(M.max_drop_vs_command, drop_cmd);
+  M.max_tilt_vs_command_deg = std::max(M.max_tilt_vs_command_deg, dev);
+  if (!M.fell && (drop_cmd > 0.10 || dev > 20.0)) {
     M.fell = true;
     M.fall_time = t_;
-    M.fall_rule = drop > 0.10 ? "height" : "tilt";
+    M.fall_rule = drop_cmd > 0.10 ? "height" : "tilt";
   }
   M.wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (record) {
     s.t = t_;
     s.root_z = base_.p.z();
     s.tilt_deg = tilt;
+    s.root_z_command = p_cmd.z();
+    s.tilt_vs_command_deg = dev;
     s.margin = worst;
     s.base = base_;
     s.q = q_;
     s.command = command;
+    for (int j = 0; j < kPlantJoints; ++j) {
+      s.torque[j] = d_->actuator_force[act_[j]];
+      s.torque_limit[j] = effort_[j];
+    }
     samples_.push_back(s);
   }
 }

@@ -36,6 +36,8 @@ class MujocoPlant final : public Plant {
   const PlantJoints& q() const override { return q_; }
   const PlantMetrics& metrics() const override { return metrics_; }
   const std::vector<PlantSample>& samples() const override { return samples_; }
+  /// Capacity for `ticks` steps after the last reset (no allocation while stepping: the UDP robot loop).
+  void reserve(int ticks);
 
   // For the checks (tests): the model and its state.
   const mjModel_* model() const { return m_; }
@@ -64,7 +66,7 @@ class MujocoPlant final : public Plant {
   std::vector<PlantSample> samples_;
   double root_z0_ = 0;
   Eigen::Matrix3d root_R0_ = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d sole_R0_ = Eigen::Matrix3d::Identity();  // left sole after settling (the commanded root's reference)
+  kinematics::Pose sole0_pose_;  // left sole after settling, the caller's world (FK of the simulated posture): the commanded root's reference
   std::unique_ptr<kinematics::NancyKinematics> kin_ = std::make_unique<kinematics::NancyKinematics>();
   Eigen::Vector3d sole0_[2];
   double t_ = 0;

@@ -25,6 +25,8 @@ struct PlantSample {
   double t = 0;                        // since reset [s]
   double root_z = 0;                   // root height [m]
   double tilt_deg = 0;                 // root tilt from its initial orientation [deg]
+  double root_z_command = 0;           // the commanded root height [m]
+  double tilt_vs_command_deg = 0;      // root tilt from its commanded orientation [deg]
   Eigen::Vector2d cop = Eigen::Vector2d::Zero();  // centre of pressure (world xy) [m]
   bool cop_valid = false;              // false: no sole in contact
   double margin = 0;                   // CoP distance inside the support polygon [m] (< 0: outside)
@@ -33,24 +35,31 @@ struct PlantSample {
   kinematics::Pose base;               // the executed posture
   PlantJoints q = PlantJoints::Zero();
   PlantJoints command = PlantJoints::Zero();  // the set points of this tick
+  Eigen::Vector3d foot_force[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // sole-floor contact force on each sole (world) [N]
+  Eigen::Vector2d slip[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  // each sole's horizontal displacement since settling [m]
+  PlantJoints torque = PlantJoints::Zero();   // actuator torques at the tick's last physics step [N m]
+  PlantJoints torque_limit = PlantJoints::Zero();  // their limits (URDF effort) [N m]
 };
 
 /// What happened to the plant since its last reset.
 struct PlantMetrics {
   int ticks = 0;
-  // Fall rule: root height more than 10 cm below its initial height, or the
-  // root frame tilted more than 20 deg from its initial orientation.
+  // Fall rule (the plant diverging from the plan): the root more than 10 cm
+  // below its COMMANDED height or tilted more than 20 deg away from its
+  // COMMANDED orientation. The commanded root is the FK of the tick's joint
+  // commands with the left sole where it stood after settling. A commanded
+  // lean (the IK pitches the pelvis to reach) with the feet flat and the CoP
+  // inside is not a fall; a robot that sags or tips while its commands stand is.
   bool fell = false;
   double fall_time = -1;               // [s] since reset
-  std::string fall_rule;               // "height" or "tilt"
-  double max_root_drop = 0;            // [m]
-  double max_tilt_deg = 0;
-  // The same tilt measured against the commanded root orientation (FK of the
-  // tick's joint commands with the left sole where it stood after settling):
-  // a commanded lean is not a fall. fell_vs_command: root height drop > 10 cm
-  // or this tilt > 20 deg.
-  double max_tilt_vs_command_deg = 0;
-  bool fell_vs_command = false;
+  std::string fall_rule;               // "height" or "tilt" (vs the commanded root)
+  double max_drop_vs_command = 0;      // commanded root height - simulated [m]
+  double max_tilt_vs_command_deg = 0;  // angle between the simulated and the commanded root z axes
+  // The absolute rule, printed next to it: root height > 10 cm below its
+  // initial height or root tilt > 20 deg from its initial orientation.
+  bool fell_absolute = false;
+  double max_root_drop = 0;            // below the initial height [m]
+  double max_tilt_deg = 0;             // from the initial orientation
   double slip_mm[2] = {0, 0};          // max horizontal displacement of each sole frame (left, right) [mm]
   double lift_mm[2] = {0, 0};          // max vertical displacement of each sole frame [mm]
   std::vector<double> margins;         // per tick: the worst CoP margin of its physics steps [m]

@@ -18,26 +18,30 @@ namespace gen = generated::icub_nancy01;
 using tools::quantile;
 
 std::string runLine(const char* run, const PlantMetrics& m) {
-  char line[512];
+  char line[640];
   int worst_sat = -1;
   for (int j = 0; j < kPlantJoints; ++j)
     if (m.saturated_joint_ticks[j] > 0 && (worst_sat < 0 || m.saturated_joint_ticks[j] > m.saturated_joint_ticks[worst_sat])) worst_sat = j;
-  std::snprintf(line, sizeof line, "  %-5s %-14s tilt %4.1f (vs cmd %4.1f) deg slip %5.2f/%5.2f mm lift %5.2f/%5.2f mm | CoP margin min %6.2f p1 %6.2f cm, <0: %d, <1cm: %d of %d | sat %4d (%s) | track rms %.3f max %.2f deg (%s)\n",
+  std::snprintf(line, sizeof line, "  %-5s %-14s vs cmd: drop %4.1f cm tilt %4.1f deg | abs: drop %4.1f cm tilt %4.1f deg%s | slip %5.2f/%5.2f mm lift %5.2f/%5.2f mm | CoP margin min %6.2f p1 %6.2f cm, <0: %d, <1cm: %d of %d | sat %4d (%s) | track rms %.3f max %.2f deg (%s)\n",
                 run, m.fell ? (std::string("FELL ") + m.fall_rule + " " + std::to_string(m.fall_time).substr(0, 5) + "s").c_str() : "no fall",
-                m.max_tilt_deg, m.max_tilt_vs_command_deg, m.slip_mm[0], m.slip_mm[1], m.lift_mm[0], m.lift_mm[1], 100 * m.marginMin(), 100 * m.marginQuantile(0.01), m.ticksOutside(),
+                100 * m.max_drop_vs_command, m.max_tilt_vs_command_deg, 100 * m.max_root_drop, m.max_tilt_deg, m.fell_absolute ? " (abs rule: fall)" : "", m.slip_mm[0], m.slip_mm[1], m.lift_mm[0], m.lift_mm[1], 100 * m.marginMin(), 100 * m.marginQuantile(0.01), m.ticksOutside(),
                 m.ticksBelow(0.01), m.ticks, m.saturated_ticks, worst_sat >= 0 ? gen::kJointTable[worst_sat].name : "-",
                 m.trackRms() * 180 / M_PI, m.track_max * 180 / M_PI, m.track_max_joint >= 0 ? gen::kJointTable[m.track_max_joint].name : "-");
   return line;
 }
 
 struct Pool {
-  int motions = 0, runs = 0, falls = 0, falls_vs_command = 0, ticks = 0, outside = 0, below = 0, saturated = 0, no_contact = 0;
-  double slip = 0, margin_min = 1e9, wall = 0, sim = 0, track_sq = 0, track_max = 0;
+  int motions = 0, runs = 0, falls = 0, falls_absolute = 0, ticks = 0, outside = 0, below = 0, saturated = 0, no_contact = 0;
+  double slip = 0, max_tilt = 0, max_tilt_cmd = 0, max_drop_cmd = 0, max_drop = 0, margin_min = 1e9, wall = 0, sim = 0, track_sq = 0, track_max = 0;
   std::vector<double> margins;
   void add(const PlantMetrics& m) {
     ++runs;
     falls += m.fell;
-    falls_vs_command += m.fell_vs_command;
+    falls_absolute += m.fell_absolute;
+    max_tilt = std::max(max_tilt, m.max_tilt_deg);
+    max_tilt_cmd = std::max(max_tilt_cmd, m.max_tilt_vs_command_deg);
+    max_drop_cmd = std::max(max_drop_cmd, m.max_drop_vs_command);
+    max_drop = std::max(max_drop, m.max_root_drop);
     ticks += m.ticks;
     outside += m.ticksOutside();
     below += m.ticksBelow(0.01);
@@ -59,7 +63,9 @@ std::string formatPlantReport(const std::vector<MotionReport>& reports, const Pl
   std::ostringstream o;
   char line[512];
   o << "\n==== physics plant (MuJoCo): the executed posture simulated ====\n"
-       "fall rule: root height more than 10 cm below its initial height, or root tilt > 20 deg; slip: max horizontal displacement of "
+       "fall rule: the root more than 10 cm below its commanded height, or tilted > 20 deg away from its commanded orientation "
+       "(the commanded root: FK of the tick's joint commands with the left sole where it stood after settling; a commanded lean is "
+       "not a fall); abs: the same against the initial root (the absolute rule, printed next to it); slip: max horizontal displacement of "
        "each sole frame (left/right) from where it stood after settling; lift: the same, vertical; CoP from the sole-floor contact "
        "forces, margin = its distance inside the support polygon (hull of the loaded soles' boxes), worst of the 10 physics steps of a "
        "tick; sat: ticks with an actuator at its URDF torque limit (most saturated joint); track: command - simulated joint position "
@@ -116,10 +122,15 @@ std::string formatPlantReport(const std::vector<MotionReport>& reports, const Pl
   const bool pass_fall = pool.falls == 0, pass_slip = pool.slip <= a.max_slip_mm, pass_cop = pool.outside == 0,
              pass_margin = p1 >= a.margin_m, pass_hand = std::abs(ratio_c - 1) <= a.hand_rms_tolerance && std::abs(ratio_n - 1) <= a.hand_rms_tolerance;
   o << "\n== physics acceptance, all " << pool.motions << " motions x 2 runs (compensated, uncompensated) ==\n";
-  std::snprintf(line, sizeof line, "falls: %d of %d runs                                     [%s: 0]\n", pool.falls, pool.runs, pass_fall ? "PASS" : "FAIL");
+  std::snprintf(line, sizeof line,
+                "falls (root > 10 cm below its commanded height or > 20 deg from its commanded orientation): %d of %d runs; max drop %.1f cm, "
+                "max tilt %.1f deg vs command [%s: 0]\n",
+                pool.falls, pool.runs, 100 * pool.max_drop_cmd, pool.max_tilt_cmd, pass_fall ? "PASS" : "FAIL");
   o << line;
-  std::snprintf(line, sizeof line, "falls with the tilt measured from the commanded root orientation (a commanded lean is not a fall): %d of %d runs\n",
-                pool.falls_vs_command, pool.runs);
+  std::snprintf(line, sizeof line,
+                "absolute rule (root > 10 cm below its initial height or tilted > 20 deg from its initial orientation): %d of %d runs; max "
+                "drop %.1f cm, max absolute tilt %.1f deg\n",
+                pool.falls_absolute, pool.runs, 100 * pool.max_drop, pool.max_tilt);
   o << line;
   std::snprintf(line, sizeof line, "foot slip: max %.3f mm                                    [%s: <= %.1f mm]\n", pool.slip, pass_slip ? "PASS" : "FAIL", a.max_slip_mm);
   o << line;
@@ -160,7 +171,7 @@ std::string formatAdversarial(const std::vector<MotionReport>& cases) {
 
 std::string plantCsv(const std::vector<MotionReport>& reports) {
   std::ostringstream o;
-  o << "dataset,task,scenario,file,run,fell,fall_rule,fall_time_s,max_root_drop_m,max_tilt_deg,max_tilt_vs_command_deg,fell_vs_command,slip_left_mm,slip_right_mm,lift_left_mm,"
+  o << "dataset,task,scenario,file,run,fell,fall_rule,fall_time_s,max_drop_vs_command_m,max_tilt_vs_command_deg,fell_absolute,max_root_drop_m,max_tilt_deg,slip_left_mm,slip_right_mm,lift_left_mm,"
        "lift_right_mm,cop_margin_min_m,cop_margin_p1_m,ticks_outside,ticks_below_1cm,ticks,no_contact_ticks,saturated_ticks,track_rms_rad,"
        "track_max_rad,track_max_joint,hand_rms_kin_m,hand_rms_sim_m,wall_s\n";
   for (const auto& r : reports) {
@@ -168,7 +179,8 @@ std::string plantCsv(const std::vector<MotionReport>& reports) {
     for (int run = 0; run < 2; ++run) {
       const PlantMetrics& m = run == 0 ? r.plant_comp : r.plant_nocomp;
       o << r.info.dataset << ',' << r.info.task << ',' << r.info.scenario << ',' << r.info.file << ',' << (run == 0 ? "comp" : "none") << ','
-        << m.fell << ',' << m.fall_rule << ',' << m.fall_time << ',' << m.max_root_drop << ',' << m.max_tilt_deg << ',' << m.max_tilt_vs_command_deg << ',' << m.fell_vs_command << ',' << m.slip_mm[0] << ','
+        << m.fell << ',' << m.fall_rule << ',' << m.fall_time << ',' << m.max_drop_vs_command << ',' << m.max_tilt_vs_command_deg << ',' << m.fell_absolute << ','
+        << m.max_root_drop << ',' << m.max_tilt_deg << ',' << m.slip_mm[0] << ','
         << m.slip_mm[1] << ',' << m.lift_mm[0] << ',' << m.lift_mm[1] << ',' << m.marginMin() << ',' << m.marginQuantile(0.01) << ','
         << m.ticksOutside() << ',' << m.ticksBelow(0.01) << ',' << m.ticks << ',' << m.no_contact_ticks << ',' << m.saturated_ticks << ','
         << m.trackRms() << ',' << m.track_max << ',' << (m.track_max_joint >= 0 ? gen::kJointTable[m.track_max_joint].name : "") << ','
@@ -181,7 +193,7 @@ std::string plantCsv(const std::vector<MotionReport>& reports) {
 
 std::string plantTraceCsv(const Trace& tr) {
   std::ostringstream o;
-  o << "t_s,root_x_m,root_y_m,root_z_m,tilt_deg,cop_valid,cop_x_m,cop_y_m,margin_m,polygon_size";
+  o << "t_s,root_x_m,root_y_m,root_z_m,tilt_deg,root_z_command_m,tilt_vs_command_deg,cop_valid,cop_x_m,cop_y_m,margin_m,polygon_size";
   for (int j = 0; j < kPlantJoints; ++j) o << ",q_" << gen::kJointTable[j].name;
   for (int j = 0; j < kPlantJoints; ++j) o << ",cmd_" << gen::kJointTable[j].name;
   o << '\n';
@@ -189,7 +201,7 @@ std::string plantTraceCsv(const Trace& tr) {
   for (const PlantSample& s : tr.plant) {
     std::snprintf(b, sizeof b, "%.2f", s.t);
     o << b;
-    for (double v : {s.base.p.x(), s.base.p.y(), s.base.p.z(), s.tilt_deg}) {
+    for (double v : {s.base.p.x(), s.base.p.y(), s.base.p.z(), s.tilt_deg, s.root_z_command, s.tilt_vs_command_deg}) {
       std::snprintf(b, sizeof b, ",%.6g", v);
       o << b;
     }
@@ -231,8 +243,8 @@ std::string svgRootHeight(const Trace& tr, const std::string& title) {
   const double z0 = tr.plant.front().root_z;
   double lo = z0 - 0.005, hi = z0 + 0.005;
   for (const auto& s : tr.plant) {
-    lo = std::min(lo, s.root_z);
-    hi = std::max(hi, s.root_z);
+    lo = std::min({lo, s.root_z, s.root_z_command});
+    hi = std::max({hi, s.root_z, s.root_z_command});
   }
   const double t1 = tr.plant.back().t;
   auto X = [&](double t) { return left + pw * t / t1; };
@@ -240,9 +252,11 @@ std::string svgRootHeight(const Trace& tr, const std::string& title) {
   o << "<rect x='" << left << "' y='" << top << "' width='" << pw << "' height='" << ph << "' fill='none' stroke='#999'/>\n";
   o << "<polyline fill='none' stroke='#1f77b4' stroke-width='1.5' points='";
   for (const auto& s : tr.plant) o << X(s.t) << ',' << Y(s.root_z) << ' ';
+  o << "'/>\n<polyline fill='none' stroke='#ff7f0e' stroke-width='1' stroke-dasharray='3 2' points='";
+  for (const auto& s : tr.plant) o << X(s.t) << ',' << Y(s.root_z_command) << ' ';
   o << "'/>\n<line x1='" << left << "' x2='" << left + pw << "' y1='" << Y(z0) << "' y2='" << Y(z0) << "' stroke='#999' stroke-dasharray='4 3'/>\n";
   char buf[256];
-  std::snprintf(buf, sizeof buf, "<text x='%d' y='%d'>root z [m]: %.4f .. %.4f (initial %.4f; a fall is a drop of 0.1 m); robot time 0 .. %.1f s</text>\n", left,
+  std::snprintf(buf, sizeof buf, "<text x='%d' y='%d'>root z [m]: %.4f .. %.4f (initial %.4f, dashed; orange: commanded; a fall is 0.1 m below the commanded); robot time 0 .. %.1f s</text>\n", left,
                 H - 12, lo, hi, z0, t1);
   o << buf << "</svg>\n";
   return o.str();

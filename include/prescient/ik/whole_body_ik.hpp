@@ -7,6 +7,7 @@
 //           max(-vmax', (qmin - q)/dt) <= qdot <= min(vmax', (qmax - q)/dt)
 //             (vmax' = (1 - feet_velocity_margin) vmax on the legs: room for the feet projection)
 //           support polygon: n_e^T (c_xy + J_cxy nu dt) <= b_e - margin (one row per edge)
+//           leg torques: |tau_j + dtau_j/dnu nu dt| <= f tau_max,j  (static gravity torque, see below)
 //           self-collision: n^T (J_pB - J_pA) nu >= -xi (d - d_s)/(d_i - d_s)
 // nu = [v_base; w_base; qdot] (world frame, see model/robot_model.hpp). Tasks:
 // both hand positions (w = 1), waist height (root z, 0.65), and joint
@@ -23,6 +24,19 @@
 // margin (one row per edge): the ZMP stays inside. (Issue 12: with CoM y free
 // the hand tasks swung the pelvis sideways at ~3 m/s^2 and the simulated robot
 // rolled over a sole edge.)
+// Leg torques (issue 12: PutasideBox's deep squats with an upright pelvis put
+// the knees ~15 cm ahead of the CoM; the simulated knees saturated at their
+// URDF effort when rising). The static gravity torque of a joint j on foot f's
+// chain is that of the foot's ground reaction F_f = lambda_f m g z acting at
+// the foot's CoP p_f = (c_x, y_sole_f, z_sole_f) (double support: each foot's
+// CoP under the CoM sagittally; the load share lambda_f by the CoM's lateral
+// position between the soles, + 0.1, at most 1):
+//   tau_j = a_j . ((p_f - o_j) x F_f) = lambda_f m g (a_jx d_y - a_jy d_x),  d = p_f - o_j
+// (the leg's own mass below j ignored). Its first-order change over the tick,
+// with d_x' = (J_cx - J_ojx) nu, d_y' = -J_ojy nu, is bounded to
+// +-support_torque_fraction x the joint's URDF effort, for the kTorqueRows
+// support joints with the largest |tau_j| / effort (at least half the bound);
+// a bound already exceeded may not grow.
 // If the QP is infeasible or fails, the IK holds the last safe posture
 // (nu = 0, within limits) and reports it.
 //
@@ -79,6 +93,14 @@ struct Settings {
   // extent of each foot's collision mesh. init() refuses empty rectangles.
   model::SoleRectangle sole[2] = {{0, 0, 0, 0}, {0, 0, 0, 0}};
   double support_margin = 0.01;     // [m]
+  // The CoM target stays between the soles: its position along the line from
+  // the right to the left sole centre within [rho, 1 - rho] of it, so each foot
+  // keeps ~rho of the weight (issue 12: with the CoM over one sole the other,
+  // nearly unloaded, slid under the legs' internal forces). 0: off.
+  double min_load_share = 0.2;
+  // Static gravity torque of the support joints bounded to this fraction of
+  // their URDF effort (the rest: dynamics and the servos' margin); <= 0: off.
+  double support_torque_fraction = 0.6;
   bool self_collision = true;
   collision::Settings collision{};
 };
@@ -129,7 +151,8 @@ class WholeBodyIk {
   static constexpr int kN = Kinematics::kVelocities;
   static constexpr int kEq = 14;
   static constexpr int kPolygonRows = 8;  // convex hull of two rectangles: at most 8 edges
-  static constexpr int kIneq = kPolygonRows + kMaxCollisionRows;
+  static constexpr int kTorqueRows = 4;   // leg joints with the largest static torque / effort
+  static constexpr int kIneq = kPolygonRows + kTorqueRows + kMaxCollisionRows;
   using Qp = qp::ActiveSetQp<kN, kEq, kIneq>;
   using JointVector = typename Kinematics::JointVector;
   using VelocityVector = typename Kinematics::VelocityVector;
@@ -171,6 +194,9 @@ class WholeBodyIk {
   const typename Qp::Problem& qpProblem() const noexcept { return problem_; }
   /// Support polygon of the feet (world xy), counter-clockwise, and its size.
   int supportPolygon(Eigen::Vector2d* out, int capacity) const noexcept;
+  /// The static gravity torque the IK's leg-torque rows bound (see the header
+  /// comment) of joint j in the posture `k`, or 0 for a joint on no sole's chain [N m].
+  double staticSupportTorque(const Kinematics& k, int j) const noexcept;
 
  private:
   using Clock = std::chrono::steady_clock;
@@ -184,6 +210,9 @@ class WholeBodyIk {
     return aa.angle() * aa.axis();
   }
   void buildSupportPolygon() noexcept;
+  void addTorqueRows() noexcept;
+  // Load share of sole f and the lever d = p_f - o_j of joint j's body origin (see the header comment).
+  double loadShare(const Kinematics& k, int f) const noexcept;
   void anchorBase() noexcept;
   void projectFeet() noexcept;
   // Adds w |J nu - xdot|^2 to the cost. Coefficient-based products only
@@ -204,6 +233,7 @@ class WholeBodyIk {
   Eigen::Vector2d polygon_[kPolygonRows];
   int polygon_size_ = 0;
   double polygon_x_min_ = 0, polygon_x_max_ = 0, polygon_y_min_ = 0, polygon_y_max_ = 0;
+  Eigen::Vector2d sole_center_[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  // world xy of each support rectangle's centre
   Eigen::Vector2d com_rate_ = Eigen::Vector2d::Zero();  // the CoM xy rate of the last tick's equalities
 
   Kinematics kin_;
@@ -221,6 +251,8 @@ class WholeBodyIk {
   VelocityVector feet_d_;
   JointVector q_previous_ = JointVector::Zero(), step_lo_ = JointVector::Zero(), step_hi_ = JointVector::Zero();
   bool support_joint_[kDofs] = {};  // moves a body on a sole's chain (the feet projection moves it)
+  int support_foot_[kDofs] = {};    // which sole's chain (0 left, 1 right), -1: none
+  typename Kinematics::PointJacobian Jo_;
 };
 
 // ---------------------------------------------------------------------------
@@ -286,6 +318,7 @@ void WholeBodyIk<Robot, R>::buildSupportPolygon() noexcept {
   const SettingsT& s = settings_;
   for (int f = 0; f < 2; ++f) {
     const kinematics::Pose& X = sole_target_[f];
+    sole_center_[f] = (X.p + X.R * Eigen::Vector3d(0.5 * (s.sole[f].x_min + s.sole[f].x_max), 0.5 * (s.sole[f].y_min + s.sole[f].y_max), 0)).template head<2>();
     const double xs[2] = {s.sole[f].x_min, s.sole[f].x_max}, ys[2] = {s.sole[f].y_min, s.sole[f].y_max};
     for (double x : xs)
       for (double y : ys) pts[k++] = (X.p + X.R * Eigen::Vector3d(x, y, 0)).template head<2>();
@@ -319,6 +352,72 @@ void WholeBodyIk<Robot, R>::buildSupportPolygon() noexcept {
 }
 
 template <class Robot, int R>
+double WholeBodyIk<Robot, R>::loadShare(const Kinematics& k, int f) const noexcept {
+  const double yl = k.framePose(Robot::kFrameLeftSole).p.y(), yr = k.framePose(Robot::kFrameRightSole).p.y();
+  const double span = yl - yr;
+  if (!(std::abs(span) > 1e-6)) return 1.0;
+  const double left = std::clamp((k.com().y() - yr) / span, 0.0, 1.0);
+  return std::min(1.0, (f == 0 ? left : 1.0 - left) + 0.1);
+}
+
+template <class Robot, int R>
+double WholeBodyIk<Robot, R>::staticSupportTorque(const Kinematics& k, int j) const noexcept {
+  if (j < 0 || j >= kDofs || support_foot_[j] < 0) return 0;
+  const int f = support_foot_[j];
+  const int b = Robot::joints()[j].body;
+  const Eigen::Vector3d& a = k.jointAxis(b);
+  const Eigen::Vector3d& o = k.bodyPose(b).p;
+  const kinematics::Pose& sole = k.framePose(f == 0 ? Robot::kFrameLeftSole : Robot::kFrameRightSole);
+  const double dx = k.com().x() - o.x(), dy = sole.p.y() - o.y();
+  return loadShare(k, f) * k.totalMass() * 9.81 * (a.x() * dy - a.y() * dx);
+}
+
+template <class Robot, int R>
+void WholeBodyIk<Robot, R>::addTorqueRows() noexcept {
+  // The kTorqueRows support joints with the largest static torque / effort
+  // (at least half the bound) get a two-sided row; the others stay free.
+  const SettingsT& s = settings_;
+  for (int r = 0; r < kTorqueRows; ++r) problem_.A.row(kPolygonRows + r).setZero();
+  if (!(s.support_torque_fraction > 0)) return;
+  int pick[kTorqueRows];
+  double ratio[kTorqueRows], tau[kTorqueRows];
+  int n = 0;
+  for (int j = 0; j < kDofs; ++j) {
+    const double effort = Robot::joints()[j].max_effort;
+    if (support_foot_[j] < 0 || !(effort > 0)) continue;
+    const double t = staticSupportTorque(kin_, j);
+    const double q = std::abs(t) / (s.support_torque_fraction * effort);
+    if (!(q >= 0.5)) continue;
+    int at = n < kTorqueRows ? n++ : kTorqueRows;  // insertion by ratio, largest first
+    while (at > 0 && ratio[at - 1] < q) {
+      if (at < kTorqueRows) {
+        pick[at] = pick[at - 1];
+        ratio[at] = ratio[at - 1];
+        tau[at] = tau[at - 1];
+      }
+      --at;
+    }
+    if (at < kTorqueRows) {
+      pick[at] = j;
+      ratio[at] = q;
+      tau[at] = t;
+    }
+  }
+  const double dt = s.dt;
+  for (int r = 0; r < n; ++r) {
+    const int j = pick[r], f = support_foot_[j], b = Robot::joints()[j].body;
+    const Eigen::Vector3d& a = kin_.jointAxis(b);
+    (void)kin_.pointJacobian(b, kin_.bodyPose(b).p, Jo_);
+    const double w = loadShare(kin_, f) * kin_.totalMass() * 9.81;
+    // dtau/dnu = w (a_x d_y' - a_y d_x'), d_x' = J_cx - J_ox, d_y' = -J_oy (the sole holds still)
+    problem_.A.row(kPolygonRows + r) = (w * dt) * (-a.x() * Jo_.row(1) - a.y() * (J3_.row(0) - Jo_.row(0)));
+    const double limit = s.support_torque_fraction * Robot::joints()[j].max_effort;
+    problem_.lA[kPolygonRows + r] = std::min(-limit - tau[r], 0.0);  // exceeded: may not grow
+    problem_.uA[kPolygonRows + r] = std::max(limit - tau[r], 0.0);
+  }
+}
+
+template <class Robot, int R>
 Status WholeBodyIk<Robot, R>::init(const SettingsT& settings, const kinematics::Pose& base, const JointVector& q) noexcept {
   initialised_ = false;
   if (!q.allFinite() || !base.p.allFinite() || !base.R.allFinite() || !(settings.dt > 0)) return Status::kBadState;
@@ -342,15 +441,19 @@ Status WholeBodyIk<Robot, R>::init(const SettingsT& settings, const kinematics::
   cs.support_frames[1] = Robot::kFrameRightSole;
   if (collision_.init(cs) != collision::Status::kOk) return Status::kBadState;
   // Joints on a sole's chain: the feet projection moves exactly these.
-  bool on_chain[Robot::kBodies] = {};
-  for (int fr : {Robot::kFrameLeftSole, Robot::kFrameRightSole})
-    for (int b = Robot::frames()[fr].body, steps = 0; b > 0 && b < Robot::kBodies && steps < Robot::kBodies; ++steps) {
-      on_chain[b] = true;
+  int on_chain[Robot::kBodies];
+  for (int b = 0; b < Robot::kBodies; ++b) on_chain[b] = -1;
+  const int sole_frames[2] = {Robot::kFrameLeftSole, Robot::kFrameRightSole};
+  for (int f = 0; f < 2; ++f)
+    for (int b = Robot::frames()[sole_frames[f]].body, steps = 0; b > 0 && b < Robot::kBodies && steps < Robot::kBodies; ++steps) {
+      on_chain[b] = on_chain[b] < 0 ? f : 2;  // 2: on both chains (a joint above the legs' split: no single foot)
       b = Robot::bodies()[b].parent;
     }
   for (int j = 0; j < kDofs; ++j) {
     const int b = Robot::joints()[j].body;
-    support_joint_[j] = b >= 0 && b < Robot::kBodies && on_chain[b];
+    const int f = b >= 0 && b < Robot::kBodies ? on_chain[b] : -1;
+    support_joint_[j] = f >= 0;
+    support_foot_[j] = f == 0 || f == 1 ? f : -1;
   }
   qp_.settings().max_iterations = settings.qp_max_iterations;
   qp_.resetWarmStart();
@@ -421,9 +524,20 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
     const double hi[2] = {polygon_x_max_ - s.support_margin, polygon_y_max_ - s.support_margin};
     const double ref[2] = {r.com_x, r.com_y}, ref_v[2] = {r.com_x_velocity, r.com_y_velocity};
     const double a = s.max_com_acceleration, dv = a * dt;
+    double target[2];
+    for (int i = 0; i < 2; ++i) target[i] = lo[i] <= hi[i] ? std::clamp(ref[i], lo[i], hi[i]) : 0.5 * (lo[i] + hi[i]);
+    if (s.min_load_share > 0 && s.min_load_share < 0.5) {  // between the soles (load share)
+      const Eigen::Vector2d pr = sole_center_[1], u = sole_center_[0] - sole_center_[1];
+      const double uu = u.squaredNorm();
+      if (uu > 1e-8) {
+        const double at = (Eigen::Vector2d(target[0], target[1]) - pr).dot(u) / uu;
+        const double shift = std::clamp(at, s.min_load_share, 1.0 - s.min_load_share) - at;
+        target[0] += shift * u.x();
+        target[1] += shift * u.y();
+      }
+    }
     for (int i = 0; i < 2; ++i) {
-      const double target = lo[i] <= hi[i] ? std::clamp(ref[i], lo[i], hi[i]) : 0.5 * (lo[i] + hi[i]);
-      const double e = target - kin_.com()[i];
+      const double e = target[i] - kin_.com()[i];
       const double v_ff = std::clamp(ref_v[i], -s.max_com_speed, s.max_com_speed);
       const double vmax = std::min(s.max_com_speed, std::sqrt(2.0 * a * std::abs(e)) + std::abs(v_ff));
       const double v = std::clamp(v_ff + s.k_com * e, -vmax, vmax);
@@ -467,6 +581,7 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
     problem_.A.row(e) = dt * (n.x() * J3_.row(0) + n.y() * J3_.row(1));
     problem_.uA[e] = offset - n.dot(c);
   }
+  addTorqueRows();
   const auto t2 = Clock::now();
   out.min_distance = 1e9;
   if (s.self_collision) {
@@ -476,8 +591,8 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
     out.min_distance = stats.min_distance;
     out.min_pair = stats.min_pair;
     for (int k = 0; k < collision_rows_.count; ++k) {
-      problem_.A.row(kPolygonRows + k) = collision_rows_.A.row(k);
-      problem_.lA[kPolygonRows + k] = collision_rows_.lower[k];
+      problem_.A.row(kPolygonRows + kTorqueRows + k) = collision_rows_.A.row(k);
+      problem_.lA[kPolygonRows + kTorqueRows + k] = collision_rows_.lower[k];
     }
   }
   const auto t3 = Clock::now();
