@@ -45,6 +45,11 @@ struct SessionOptions {
   bool udp_baseline = false;    // no-compensation baseline from a second UDP session
   std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in
   std::string out_dir;          // children's logs and series; report.txt
+  // "mujoco": the robot process steps a MuJoCo plant (hil/plant, the replay's
+  // --plant model) with its joint commands after each tick's timed window and
+  // reports falls, slip and CoP margin. Empty: no plant.
+  std::string plant;
+  std::string urdf;             // the plant's URDF (prescient-hil's default: iCubNancy01)
   std::string inject_crash;     // test only: "operator" | "relay" | "robot" aborts 1 s in
   bool progress = true;
 };
@@ -82,6 +87,16 @@ struct SessionRun {
   Spread wake_late_us;            // wake-up - deadline
   std::string scheduling;         // what the robot got (SCHED_FIFO or not, mlockall)
   double startup_slack_s = 0;     // robot ready this long before the epoch
+  // With a plant (SessionOptions::plant): what the robot process's plant reported.
+  struct Plant {
+    bool on = false;
+    bool fell = false, fell_absolute = false;  // the replay's rules (plant/plant.hpp)
+    std::string fall_rule;
+    double fall_time = -1, max_drop_vs_command = 0, max_tilt_vs_command_deg = 0, max_root_drop = 0, max_tilt_deg = 0;
+    double slip_mm = 0, margin_min = 0, margin_p1 = 0;
+    int ticks = 0, ticks_outside = 0, ticks_below_1cm = 0, saturated_ticks = 0;
+    double track_rms_deg = 0, wall_s = 0, step_us_max = 0;
+  } plant;
 };
 
 struct SessionResult {

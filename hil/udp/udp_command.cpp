@@ -1,6 +1,7 @@
 // `prescient-hil udp --dataset multiple_tasks --motion <index|name|file> --tau-f 750ms --tau-b 750ms
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b] [--duration s]
 //    [--tau-b-link MEAN[,STD]] [--measure-tau-b]  (the relay delays the robot's feedback by the true return delay)
+//    [--plant mujoco [--urdf U]]  (the robot process steps the replay's MuJoCo plant with its commands)
 //    [--baseline replay|udp] [--no-rt] [--warm 500us] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
 // The real link over UDP (see udp/udp.hpp): operator, delay relay and robot as
 // three processes on loopback; prints the Table S2-style report of the
@@ -40,6 +41,9 @@ double parseProbability(const std::string& option, const std::string& v) {
 int runUdp(const std::vector<std::string>& args) {
   SessionOptions o;
   o.data_dir = PRESCIENT_DATASETS_DIR;
+#ifdef PRESCIENT_NANCY_URDF
+  o.urdf = PRESCIENT_NANCY_URDF;
+#endif
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() -> const std::string& {
       if (i + 1 >= args.size()) throw codegen::CodegenError("option " + args[i] + " needs a value");
@@ -77,6 +81,10 @@ int runUdp(const std::vector<std::string>& args) {
     else if (a == "--data") o.data_dir = value();
     else if (a == "--out") o.out_dir = value();
     else if (a == "--quiet") o.progress = false;
+    else if (a == "--plant") {
+      o.plant = value();
+      if (o.plant != "mujoco") throw codegen::CodegenError("--plant: unknown plant '" + o.plant + "' (known: mujoco)");
+    } else if (a == "--urdf") o.urdf = value();
     else if (a == "--inject-crash") o.inject_crash = value();  // tests only
     else throw codegen::CodegenError("unknown option '" + a + "'");
   }

@@ -14,11 +14,15 @@
 #include <fstream>
 #include <memory>
 
+#include "common/demo_csv.hpp"
 #include "common/rng.hpp"
 #include "common/stats.hpp"
 #include "prescient/multiple_tasks/promp_tables.hpp"
 #include "udp/udp.hpp"
 #include "udp/udp_internal.hpp"
+#ifdef PRESCIENT_HAVE_PLANT
+#include "plant/mujoco_plant.hpp"
+#endif
 
 namespace prescient::hil::udp {
 
@@ -299,6 +303,12 @@ int relayMain(const std::vector<std::string>& args) {
 // ---------------------------------------------------------------------------
 // udp-robot --fd 3 --epoch-ns E --ticks K --tau-f s --jitter s --tau-b s --estimate-tau-b 0|1 --relay-port P [--measure-tau-b 0|1]
 //           --compensation 0|1 --realtime 0|1 --out PREFIX [--crash-at s]
+//           [--motion-file F] [--plant mujoco --urdf U]
+// The robot starts at the motion's first posture, feet flat (standingBase, as
+// the replay), or at home without --motion-file. With --plant, the replay's
+// MuJoCo plant starts there too and is stepped with the tick's joint commands
+// after the tick's timed window (the tick's work and lateness do not include
+// it); its falls, slip and CoP margin go into PREFIX.txt (plant_*).
 // Writes PREFIX.csv (per tick: nominal index, actual time, lateness, work,
 // controller total, reference and executed channels) and PREFIX.txt (counters).
 int robotMain(const std::vector<std::string>& args) {
@@ -325,9 +335,29 @@ int robotMain(const std::vector<std::string>& args) {
   const bool stamps = enableArrivalStamps(fd);
 
   // ---- start-up: everything the loop touches is allocated here ----
+  ik::NancyIk::JointVector q0 = ik::homePosture();
+  kinematics::Pose base0;
+  if (a.has("--motion-file")) {
+    const Demonstration demo = readDemo(a.str("--motion-file"));
+    if (!demo.joints.empty()) q0 = demo.joints.front();
+    base0 = standingBase(q0);  // feet flat, where the replay starts
+  }
+  const std::string plant_name = a.has("--plant") ? a.str("--plant") : "";
+#ifdef PRESCIENT_HAVE_PLANT
+  std::unique_ptr<MujocoPlant> plant;
+  if (plant_name == "mujoco") {
+    plant = std::make_unique<MujocoPlant>(plant::buildMjcf(nancyMjcfOptions(a.str("--urdf"))));
+    plant->reset(base0, q0);  // where the controller starts
+    plant->reserve(ticks + 1);
+  } else if (!plant_name.empty()) {
+    throw Error("udp-robot: unknown plant '" + plant_name + "' (known: mujoco)");
+  }
+#else
+  if (!plant_name.empty()) throw Error("udp-robot: built without the MuJoCo plant (hil/plant)");
+#endif
+  std::vector<double> plant_us(static_cast<std::size_t>(ticks) + 1, 0.0);
   auto ctl = std::make_unique<C>();
-  const controller::Status init =
-      ctl->init(mt::kSet, replaySettings<mt::Sizes>(dm, compensation), kinematics::Pose{}, ik::homePosture());
+  const controller::Status init = ctl->init(mt::kSet, replaySettings<mt::Sizes>(dm, compensation), base0, q0);
   if (init != controller::Status::kOk) throw Error("udp-robot: controller init failed (status " + fmt(static_cast<int>(init)) + ")");
   int joint_of[kChannels];
   (void)controller::postureJointMap<kinematics::NancyRobot>(joint_of);
@@ -407,6 +437,12 @@ int robotMain(const std::vector<std::string>& args) {
     late_starts += late;
     overruns += overrun;
     misses += late || overrun;
+#ifdef PRESCIENT_HAVE_PLANT
+    if (plant) {  // after the timed window: the physics does not count as the tick's work
+      plant->step(out.q);
+      plant_us[i] = static_cast<double>(monoNs() - end) * 1e-3;
+    }
+#endif
     maybeCrash(crash_at, epoch);
   }
 
@@ -459,6 +495,32 @@ int robotMain(const std::vector<std::string>& args) {
   append(kv, spreadKv("work_us", work_us));
   append(kv, spreadKv("tick_us", ctl_us));
   append(kv, spreadKv("wake_late_us", late_us));
+#ifdef PRESCIENT_HAVE_PLANT
+  if (plant) {
+    const PlantMetrics& m = plant->metrics();
+    const std::vector<std::pair<std::string, std::string>> pk = {
+        {"plant", plant_name},
+        {"plant_fell", m.fell ? "1" : "0"},
+        {"plant_fall_rule", m.fall_rule.empty() ? "-" : m.fall_rule},
+        {"plant_fall_time", fmt(m.fall_time)},
+        {"plant_max_drop_vs_command", fmt(m.max_drop_vs_command)},
+        {"plant_max_tilt_vs_command_deg", fmt(m.max_tilt_vs_command_deg)},
+        {"plant_fell_absolute", m.fell_absolute ? "1" : "0"},
+        {"plant_max_root_drop", fmt(m.max_root_drop)},
+        {"plant_max_tilt_deg", fmt(m.max_tilt_deg)},
+        {"plant_slip_mm", fmt(m.slipMax())},
+        {"plant_margin_min", fmt(m.marginMin())},
+        {"plant_margin_p1", fmt(m.marginQuantile(0.01))},
+        {"plant_ticks", fmt(m.ticks)},
+        {"plant_ticks_outside", fmt(m.ticksOutside())},
+        {"plant_ticks_below_1cm", fmt(m.ticksBelow(0.01))},
+        {"plant_saturated_ticks", fmt(m.saturated_ticks)},
+        {"plant_track_rms_deg", fmt(m.trackRms() * 180 / M_PI)},
+        {"plant_wall_s", fmt(m.wall_s)}};
+    append(kv, pk);
+    append(kv, spreadKv("plant_step_us", plant_us));
+  }
+#endif
   writeKeyValues(out_prefix + ".txt", kv);
   return 0;
 }

@@ -32,6 +32,8 @@ double rightHandRms(const ChannelVector& rms) { return std::sqrt(rms.segment<3>(
 
 namespace {
 
+constexpr double kPlantStartupS = 3.0;  // extra start-up margin with --plant: MJCF build, compile, 1 s of settling
+
 volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void onSignal(int) { g_interrupted = 1; }
 
@@ -253,6 +255,28 @@ SessionRun readRun(const std::string& prefix) {
   r.work_us = kvSpread(rk, "work_us", rf);
   r.tick_us = kvSpread(rk, "tick_us", rf);
   r.wake_late_us = kvSpread(rk, "wake_late_us", rf);
+  if (rk.count("plant")) {
+    SessionRun::Plant& p = r.plant;
+    p.on = true;
+    p.fell = kvNum(rk, "plant_fell", rf) != 0;
+    p.fell_absolute = kvNum(rk, "plant_fell_absolute", rf) != 0;
+    p.fall_rule = rk.at("plant_fall_rule");
+    p.fall_time = kvNum(rk, "plant_fall_time", rf);
+    p.max_drop_vs_command = kvNum(rk, "plant_max_drop_vs_command", rf);
+    p.max_tilt_vs_command_deg = kvNum(rk, "plant_max_tilt_vs_command_deg", rf);
+    p.max_root_drop = kvNum(rk, "plant_max_root_drop", rf);
+    p.max_tilt_deg = kvNum(rk, "plant_max_tilt_deg", rf);
+    p.slip_mm = kvNum(rk, "plant_slip_mm", rf);
+    p.margin_min = kvNum(rk, "plant_margin_min", rf);
+    p.margin_p1 = kvNum(rk, "plant_margin_p1", rf);
+    p.ticks = static_cast<int>(kvNum(rk, "plant_ticks", rf));
+    p.ticks_outside = static_cast<int>(kvNum(rk, "plant_ticks_outside", rf));
+    p.ticks_below_1cm = static_cast<int>(kvNum(rk, "plant_ticks_below_1cm", rf));
+    p.saturated_ticks = static_cast<int>(kvNum(rk, "plant_saturated_ticks", rf));
+    p.track_rms_deg = kvNum(rk, "plant_track_rms_deg", rf);
+    p.wall_s = kvNum(rk, "plant_wall_s", rf);
+    p.step_us_max = kvNum(rk, "plant_step_us_max", rf);
+  }
   r.sent = u(kvNum(ok, "sent", of));
   r.send_late_us = kvSpread(ok, "send_late_us", of);
   r.relay_received = u(kvNum(xk, "received", xf));
@@ -273,7 +297,9 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
   Fd robot_sock(boundUdpSocket(robot_port)), relay_sock(boundUdpSocket(relay_port)), operator_sock(boundUdpSocket(operator_port));
   const DelayModel& dm = o.delay;
   const int ticks = sessionTicks(demo, dm);
-  const std::int64_t epoch = monoNs() + static_cast<std::int64_t>(o.start_margin * 1e9);
+  // The plant's start-up (URDF -> MJCF, compile, 1 s of settling physics) comes before the epoch too.
+  const double margin = o.start_margin + (o.plant.empty() ? 0.0 : kPlantStartupS);
+  const std::int64_t epoch = monoNs() + static_cast<std::int64_t>(margin * 1e9);
   const std::int64_t until = (static_cast<std::int64_t>(ticks) + 5) * 10000000LL;
   auto crash = [&](const char* role) -> std::vector<std::string> {
     if (o.inject_crash == role) return {"--crash-at", "1"};
@@ -283,7 +309,9 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
                                          "--jitter", fmt(dm.jitter), "--tau-b", fmt(dm.tau_b), "--estimate-tau-b",
                                          dm.estimate_tau_b ? "1" : "0", "--measure-tau-b", dm.measure_tau_b ? "1" : "0", "--relay-port",
                                          fmt(relay_port), "--compensation", compensation ? "1" : "0", "--realtime",
-                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--out", prefix + "-robot"};
+                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--out", prefix + "-robot",
+                                         "--motion-file", motion_file};
+  if (!o.plant.empty()) robot_args.insert(robot_args.end(), {"--plant", o.plant, "--urdf", o.urdf});
   std::vector<std::string> relay_args = {"--fd", "3", "--to-port", fmt(robot_port), "--back-port", fmt(operator_port),
                                          "--tau-b-link", fmt(dm.trueTauB()), "--tau-b-link-std", fmt(dm.tau_b_link_std), "--epoch-ns", fmt(epoch), "--until-ns", fmt(until),
                                          "--tau-f", fmt(dm.tau_f), "--jitter", fmt(dm.jitter), "--loss", fmt(dm.loss), "--duplicate",
@@ -330,7 +358,7 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
   }
   const std::int64_t give_up = epoch + static_cast<std::int64_t>(ticks) * 10000000LL + 15000000000LL;
   if (o.progress) std::fprintf(stderr, "[udp] %s session: %.1f s of robot ticks after a %.1f s start-up margin\n",
-                               compensation ? "compensated" : "uncompensated", ticks * 0.01, o.start_margin);
+                               compensation ? "compensated" : "uncompensated", ticks * 0.01, margin);
   while (failure.empty()) {
     bool alive = false;
     for (auto& c : children) {
@@ -367,6 +395,7 @@ SessionResult runSession(const SessionOptions& o) {
   if (!(o.start_margin >= 0.05 && o.start_margin <= 30)) throw Error("udp: --start-margin must be within [0.05, 30] s");
   if (!o.inject_crash.empty() && o.inject_crash != "robot" && o.inject_crash != "relay" && o.inject_crash != "operator")
     throw Error("udp: --inject-crash takes robot, relay or operator");
+  if (!o.plant.empty() && (o.plant != "mujoco" || o.urdf.empty())) throw Error("udp: --plant mujoco needs a URDF (--urdf)");
   if (access(o.exe.c_str(), X_OK) != 0) throw Error("udp: " + o.exe + ": not executable");
   const auto tests = loadDatasetSplit(o.data_dir, o.dataset, "test");
   const std::pair<DemoInfo, Demonstration>* pick = nullptr;
@@ -503,6 +532,18 @@ std::string formatSession(const SessionResult& r, const SessionOptions& o) {
                   x.wake_late_us.p99, x.wake_late_us.max, x.work_us.median, x.work_us.p99, x.work_us.max, x.tick_us.median, x.tick_us.p99,
                   x.tick_us.max);
     s << line;
+    if (x.plant.on) {
+      const SessionRun::Plant& p = x.plant;
+      std::snprintf(line, sizeof line,
+                    "  plant (%s, stepped after each tick's timed window, max %.0f us): %s; vs the commanded root: drop %.1f cm, tilt %.1f deg; "
+                    "absolute: drop %.1f cm, tilt %.1f deg%s; slip %.2f mm; CoP margin min %.2f cm, p1 %.2f cm, outside %d, < 1 cm %d of %d "
+                    "ticks; torque-saturated ticks %d; joint tracking RMS %.3f deg; physics %.2f s\n",
+                    o.plant.c_str(), p.step_us_max, p.fell ? ("FELL (" + p.fall_rule + " at " + fmt(p.fall_time) + " s)").c_str() : "no fall",
+                    100 * p.max_drop_vs_command, p.max_tilt_vs_command_deg, 100 * p.max_root_drop, p.max_tilt_deg,
+                    p.fell_absolute ? " (a fall by the absolute rule)" : "", p.slip_mm, 100 * p.margin_min, 100 * p.margin_p1, p.ticks_outside,
+                    p.ticks_below_1cm, p.ticks, p.saturated_ticks, p.track_rms_deg, p.wall_s);
+      s << line;
+    }
   };
   runText("compensated", r.comp);
   std::snprintf(line, sizeof line, "  (the in-process replay's robot, same network: %llu delivered, %llu dropped (%llu late))\n",

@@ -376,6 +376,91 @@ TEST(WholeBodyIk, ZmpStaysInsideThePolygonOnAFastSidewaysReach) {
   EXPECT_LT(hand_err, 0.02);
 }
 
+// Issue 12 (PutasideBox): a CoM reference over one sole is held between the
+// soles, at min_load_share of the line from the right to the left sole centre
+// (oracle: the soles' rectangles and FK, not the IK's own numbers).
+TEST(WholeBodyIk, ComReferenceOverOneSoleIsHeldBetweenTheSoles) {
+  Fixture f;
+  const auto k0 = f.now();
+  const auto& s = f.ik->settings();
+  Eigen::Vector2d c[2];
+  const int frames[2] = {gen::kFrameLeftSole, gen::kFrameRightSole};
+  for (int i = 0; i < 2; ++i) {
+    const auto& X = k0.framePose(frames[i]);
+    c[i] = (X.p + X.R * Eigen::Vector3d(0.5 * (s.sole[i].x_min + s.sole[i].x_max), 0.5 * (s.sole[i].y_min + s.sole[i].y_max), 0)).head<2>();
+  }
+  const Eigen::Vector2d u = c[0] - c[1];
+  for (double side : {+1.0, -1.0}) {
+    Fixture g;
+    g.refs.com_y = (side > 0 ? c[0] : c[1]).y();  // right over a sole centre
+    TestIk::Result res;
+    for (int t = 0; t < 400; ++t) ASSERT_EQ(g.ik->step(g.refs, res), prescient::ik::Status::kOk) << "tick " << t;
+    const auto k = g.now();
+    const double at = (k.com().head<2>() - c[1]).dot(u) / u.squaredNorm();
+    std::printf("[ik] CoM reference over the %s sole: CoM at %.3f of the right-to-left sole line (bound %.2f)\n", side > 0 ? "left" : "right", at,
+                s.min_load_share);
+    EXPECT_NEAR(at, side > 0 ? 1.0 - s.min_load_share : s.min_load_share, 2e-3);
+  }
+}
+
+// Issue 12 (PutasideBox): a deep squat with the hands straight down (the pelvis upright) puts the knees
+// ahead of the CoM; the static gravity torque of every leg joint (recomputed
+// here from FK: foot reaction at (c_x, y_sole), load share by the CoM's lateral
+// position + 0.1) stays within support_torque_fraction (0.3 here) x its URDF effort plus
+// the linearisation's slack, while the same squat without the rows exceeds it.
+TEST(WholeBodyIk, DeepSquatKeepsTheStaticLegTorquesWithinTheirBound) {
+  auto worst = [](bool rows, double* depth) {
+    auto s = prescient::test::testSettings();
+    constexpr double kFraction = 0.3;  // tighter than the default (0.6): the squat needs more, the rows must bind
+    s.support_torque_fraction = rows ? kFraction : 0;
+    auto ik = std::make_unique<TestIk>();
+    EXPECT_EQ(ik->init(s, Pose{}, prescient::test::testHome()), prescient::ik::Status::kOk);
+    Refs r;
+    const auto& k0 = ik->kinematics();
+    r.hand_position[0] = k0.framePose(gen::kFrameLeftHand).p;
+    r.hand_position[1] = k0.framePose(gen::kFrameRightHand).p;
+    r.com_x = k0.com().x();
+    r.com_y = k0.com().y();
+    const double z0 = k0.framePose(gen::kFrameRoot).p.z();
+    r.posture = prescient::test::testHome();
+    double ratio = 0;
+    TestIk::Result res;
+    for (int t = 0; t < 600; ++t) {
+      const double u = std::min(1.0, t / 300.0), sm = u * u * u * (10 - 15 * u + 6 * u * u);
+      r.waist_z = z0 - 0.30 * sm;  // 30 cm down in 3 s, the hands straight down with it, 6 cm back (x is back): the pelvis upright
+      r.hand_position[0] = k0.framePose(gen::kFrameLeftHand).p + sm * Eigen::Vector3d(0.06, 0, -0.30);
+      r.hand_position[1] = k0.framePose(gen::kFrameRightHand).p + sm * Eigen::Vector3d(0.06, 0, -0.30);
+
+      EXPECT_EQ(ik->step(r, res), prescient::ik::Status::kOk) << "tick " << t;
+      const auto& k = ik->kinematics();
+      const double yl = k.framePose(gen::kFrameLeftSole).p.y(), yr = k.framePose(gen::kFrameRightSole).p.y();
+      const double left = std::clamp((k.com().y() - yr) / (yl - yr), 0.0, 1.0);
+      for (int j = 0; j < gen::kDofs; ++j) {
+        const int b = gen::kJointTable[j].body;
+        int foot = -1;
+        for (int f = 0; f < 2; ++f)
+          for (int x = gen::kFrameTable[f == 0 ? gen::kFrameLeftSole : gen::kFrameRightSole].body; x > 0; x = gen::kBodyTable[x].parent)
+            if (x == b) foot = f;
+        if (foot < 0) continue;
+        const double share = std::min(1.0, (foot == 0 ? left : 1 - left) + 0.1);
+        const Eigen::Vector3d& a = k.jointAxis(b);
+        const Eigen::Vector3d& o = k.bodyPose(b).p;
+        const double dy = k.framePose(foot == 0 ? gen::kFrameLeftSole : gen::kFrameRightSole).p.y() - o.y(), dx = k.com().x() - o.x();
+        const double tau = share * k.totalMass() * 9.81 * (a.x() * dy - a.y() * dx);
+        ratio = std::max(ratio, std::abs(tau) / kFraction / gen::kJointTable[j].max_effort);
+      }
+    }
+    *depth = z0 - ik->kinematics().framePose(gen::kFrameRoot).p.z();
+    return ratio;
+  };
+  double depth_rows = 0, depth_free = 0;
+  const double with = worst(true, &depth_rows), without = worst(false, &depth_free);
+  std::printf("[ik] 30 cm squat, hands down and back: worst static leg torque / bound %.3f with the rows (root down %.3f m), %.3f without (%.3f m)\n", with,
+              depth_rows, without, depth_free);
+  EXPECT_GT(without, 1.0);  // the case the rows are for
+  EXPECT_LE(with, 1.02);
+}
+
 TEST(WholeBodyIk, InfeasibleQpHoldsPostureAndReportsIt) {
   Fixture f;
   TestIk::Result res;

@@ -230,8 +230,12 @@ TEST(Plant, StandsStillAtHome) {
   for (int i = 0; i < 300; ++i) p.step(ik::homePosture());
   const PlantMetrics& M = p.metrics();
   EXPECT_FALSE(M.fell);
+  EXPECT_FALSE(M.fell_absolute);
   EXPECT_LT(M.slipMax(), 0.1);
   EXPECT_LT(M.max_root_drop, 0.001);
+  // Standing on its commands: the simulated root is where the commands put it (the fall rule's reference).
+  EXPECT_LT(M.max_drop_vs_command, 0.01);
+  EXPECT_LT(M.max_tilt_vs_command_deg, 2.0);  // measured 1.0 deg: the servos' static sag under gravity
   EXPECT_GT(M.marginMin(), 0.05);  // the CoP is near the middle of the two feet
   EXPECT_EQ(M.saturated_ticks, 0);
   // Position servos under gravity: a static error (measured 0.011 rad at

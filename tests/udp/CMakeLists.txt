@@ -10,3 +10,13 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING AND TARGET prescient_hil_ud
     PRESCIENT_HIL_EXE="$<TARGET_FILE:prescient-hil>"
     PRESCIENT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endif()
+# The UDP robot role with the MuJoCo plant (issue 12): a short session, no fall, slip bound.
+if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING AND TARGET prescient_hil_udp AND TARGET prescient_hil_plant)
+  prescient_add_test(udp_plant_test SOURCES udp_plant_test.cpp LIBS prescient_hil_udp LABELS realtime TIMEOUT 90)
+  add_dependencies(udp_plant_test datasets prescient-hil)
+  target_compile_definitions(udp_plant_test PRIVATE
+    PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets"
+    PRESCIENT_HIL_EXE="$<TARGET_FILE:prescient-hil>"
+    PRESCIENT_NANCY_URDF="${PRESCIENT_SHARED_DIR}/robots/icub-models/iCub/robots/iCubNancy01/model.urdf"
+    PRESCIENT_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endif()
