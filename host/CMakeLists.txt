@@ -1,8 +1,8 @@
 # Host code shared by the generator (codegen/) and the HIL tools (hil/): the
-# error type, numbers, output, sub-commands, hashes, order statistics
+# error type, the numeric CSV reader, numbers, output, sub-commands, hashes, order statistics
 # (common/), and the ProMP trainer with its in-memory tables (promp/). Host
 # code may throw (common/error.hpp); the runtime may not.
-add_library(prescient_host_common STATIC common/sha256.cpp common/output.cpp common/subcommand.cpp common/xml_guard.cpp)
+add_library(prescient_host_common STATIC common/csv.cpp common/sha256.cpp common/output.cpp common/subcommand.cpp common/xml_guard.cpp)
 target_include_directories(prescient_host_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(prescient_host_common PRIVATE ${PRESCIENT_WARN_FLAGS})
 

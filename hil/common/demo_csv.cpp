@@ -1,10 +1,10 @@
 #include "common/demo_csv.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "common/csv.hpp"
 #include "common/output.hpp"
 
 namespace prescient::hil {
@@ -19,21 +19,6 @@ std::vector<std::string> expectedColumns(bool with_joints) {
   if (with_joints)
     for (int j = 0; j < gen::kDofs; ++j) cols.push_back(std::string("q_") + gen::kJointTable[j].name + "[rad]");
   return cols;
-}
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char ch : line) {
-    if (ch == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (ch != '\r') {
-      cur += ch;
-    }
-  }
-  out.push_back(cur);
-  return out;
 }
 
 }  // namespace
@@ -64,59 +49,48 @@ std::string formatDemo(const Demonstration& d, const std::string& name) {
 }
 
 Demonstration readDemo(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CodegenError(path + ": cannot open demonstration");
+  const std::vector<std::string> full = expectedColumns(true);
+  std::vector<std::string> expected;
+  codegen::CsvOptions options;
+  options.headerRows = 1;
+  options.minRows = 1;
+  // The header first: with every joint column or with the references only.
+  options.checkHeader = [&](const codegen::NumericCsv& csv) {
+    const std::vector<std::string>& header = csv.header;
+    expected = expectedColumns(header.size() == full.size());
+    for (std::size_t c = 0; c < expected.size(); ++c) {
+      if (c >= header.size())
+        throw CodegenError(path + ":1: channel '" + expected[c] + "' missing (header has " + std::to_string(header.size()) + " columns)");
+      if (header[c] != expected[c])
+        throw CodegenError(path + ":1: column " + std::to_string(c) + ": expected channel '" + expected[c] + "', found '" + header[c] + "'");
+    }
+    if (header.size() != expected.size())
+      throw CodegenError(path + ":1: column " + std::to_string(expected.size()) + ": unexpected extra column '" + header[expected.size()] + "'");
+  };
+  const codegen::NumericCsv csv = codegen::readNumericCsv(path, options);
+  const bool with_joints = csv.columns == full.size();
   Demonstration d;
   d.name = path;
-  std::string line;
-  if (!std::getline(in, line)) throw CodegenError(path + ":1: empty file (no header)");
-  const std::vector<std::string> header = split(line);
-  const std::vector<std::string> full = expectedColumns(true);
-  const bool with_joints = header.size() == full.size();
-  const std::vector<std::string> expected = expectedColumns(with_joints);
-  for (std::size_t c = 0; c < expected.size(); ++c) {
-    if (c >= header.size())
-      throw CodegenError(path + ":1: channel '" + expected[c] + "' missing (header has " + std::to_string(header.size()) + " columns)");
-    if (header[c] != expected[c])
-      throw CodegenError(path + ":1: column " + std::to_string(c + 1) + ": expected channel '" + expected[c] + "', found '" + header[c] + "'");
-  }
-  if (header.size() != expected.size())
-    throw CodegenError(path + ":1: unexpected extra column '" + header[expected.size()] + "'");
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line == "\r") continue;
-    const std::vector<std::string> f = split(line);
-    if (f.size() != expected.size())
-      throw CodegenError(path + ":" + std::to_string(lineno) + ": ragged row: " + std::to_string(f.size()) + " fields, header has " +
-                         std::to_string(expected.size()));
-    std::vector<double> v(f.size());
-    for (std::size_t c = 0; c < f.size(); ++c) {
-      const char* b = f[c].data();
-      const char* e = b + f[c].size();
-      const auto res = std::from_chars(b, e, v[c]);
-      if (res.ec != std::errc() || res.ptr != e || !std::isfinite(v[c]))
-        throw CodegenError(path + ":" + std::to_string(lineno) + ": channel '" + expected[c] + "': not a finite number: '" + f[c] + "'");
-    }
-    if (!d.time.empty() && !(v[0] > d.time.back()))
-      throw CodegenError(path + ":" + std::to_string(lineno) + ": channel 'time[s]': time does not increase");
-    d.time.push_back(v[0]);
+  for (std::size_t r = 0; r < csv.rows(); ++r) {
+    const double t = csv.at(r, 0);
+    if (!d.time.empty() && !(t > d.time.back())) csv.fail(r, 0, "time does not increase (" + codegen::formatDouble(t) + " s after " + codegen::formatDouble(d.time.back()) + " s)");
+    d.time.push_back(t);
     ChannelVector y;
-    for (int c = 0; c < controller::kChannels; ++c) y[c] = v[1 + static_cast<std::size_t>(c)];
+    for (int c = 0; c < controller::kChannels; ++c) y[c] = csv.at(r, 1 + static_cast<std::size_t>(c));
     d.reference.push_back(y);
     if (with_joints) {
       JointVector q;
       for (int j = 0; j < gen::kDofs; ++j) {
-        q[j] = v[1 + controller::kChannels + static_cast<std::size_t>(j)];
+        const std::size_t col = 1 + controller::kChannels + static_cast<std::size_t>(j);
+        q[j] = csv.at(r, col);
         const auto& J = gen::kJointTable[j];
         if (q[j] < J.lower - 1e-9 || q[j] > J.upper + 1e-9)
-          throw CodegenError(path + ":" + std::to_string(lineno) + ": channel 'q_" + J.name + "': " + codegen::formatDouble(q[j]) +
-                             " rad is outside the joint limits [" + codegen::formatDouble(J.lower) + ", " + codegen::formatDouble(J.upper) + "]");
+          csv.fail(r, col, codegen::formatDouble(q[j]) + " rad is outside the joint limits [" + codegen::formatDouble(J.lower) + ", " +
+                               codegen::formatDouble(J.upper) + "]");
       }
       d.joints.push_back(q);
     }
   }
-  if (d.time.empty()) throw CodegenError(path + ":2: no samples");
   return d;
 }
 

@@ -32,8 +32,9 @@ std::string demoHeader(bool with_joints);
 /// codegen::CodegenError naming `name` (the file), the line and the channel.
 std::string formatDemo(const Demonstration& d, const std::string& name = "demonstration");
 
-/// Reads and validates a demonstration. Throws codegen::CodegenError with one
-/// line naming the file, the line and the channel: missing/unknown channel in
+/// Reads and validates a demonstration (the rows by host/common/csv.hpp, the
+/// one CSV reader). Throws codegen::CodegenError with one line naming the file,
+/// the line, the column (from 0) and its channel: missing/unknown channel in
 /// the header, ragged row, non-number or NaN/inf, time not increasing,
 /// a joint outside the robot's limits.
 Demonstration readDemo(const std::string& path);

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/csv.hpp"
 #include "common/output.hpp"
 #include "prescient/ik/icub_nancy01.hpp"
 
@@ -50,36 +51,24 @@ Vec3 relativeRotation(const XsensFrame& f, const XsensFrame& f0, int parent, int
 }  // namespace
 
 std::vector<XsensFrame> readXsensSegments(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw codegen::CodegenError(path + ": cannot open Xsens recording");
+  codegen::CsvOptions options;
+  options.minRows = 2;
+  const codegen::NumericCsv csv = codegen::readNumericCsv(path, options);
+  if (csv.columns != 23 * 7)
+    throw codegen::CodegenError(path + ":" + std::to_string(csv.lines[0]) + ": " + std::to_string(csv.columns) +
+                                " columns, expected 161 (23 segments x 7)");
   std::vector<XsensFrame> frames;
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty()) continue;
-    std::vector<double> v;
-    std::stringstream ss(line);
-    std::string field;
-    while (std::getline(ss, field, ',')) {
-      char* end = nullptr;
-      const double x = std::strtod(field.c_str(), &end);
-      if (end == field.c_str() || !std::isfinite(x))
-        throw codegen::CodegenError(path + ":" + std::to_string(lineno) + ": field " + std::to_string(v.size() + 1) + ": not a finite number");
-      v.push_back(x);
-    }
-    if (v.size() != 23 * 7)
-      throw codegen::CodegenError(path + ":" + std::to_string(lineno) + ": " + std::to_string(v.size()) + " fields, expected 161 (23 segments x 7)");
+  for (std::size_t r = 0; r < csv.rows(); ++r) {
     XsensFrame f;
     for (int s = 0; s < 23; ++s) {
-      f.position[s] = Vec3(v[7 * s], v[7 * s + 1], v[7 * s + 2]);
-      Eigen::Quaterniond q(v[7 * s + 3], v[7 * s + 4], v[7 * s + 5], v[7 * s + 6]);
-      if (q.norm() < 1e-6) throw codegen::CodegenError(path + ":" + std::to_string(lineno) + ": segment " + std::to_string(s) + ": zero quaternion");
+      const std::size_t c = 7 * static_cast<std::size_t>(s);
+      f.position[s] = Vec3(csv.at(r, c), csv.at(r, c + 1), csv.at(r, c + 2));
+      Eigen::Quaterniond q(csv.at(r, c + 3), csv.at(r, c + 4), csv.at(r, c + 5), csv.at(r, c + 6));
+      if (q.norm() < 1e-6) csv.fail(r, c + 3, "segment " + std::to_string(s) + ": zero quaternion");
       f.orientation[s] = q.normalized();  // the file stores it x 180/pi
     }
     frames.push_back(f);
   }
-  if (frames.size() < 2) throw codegen::CodegenError(path + ": fewer than 2 samples");
   return frames;
 }
 

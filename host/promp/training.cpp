@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/csv.hpp"
 #include "common/output.hpp"
 #include "common/sha256.hpp"
 #include "prescient/promp/basis.hpp"
@@ -14,6 +15,8 @@ namespace prescient::promp::training {
 namespace {
 
 using codegen::CodegenError;
+using codegen::CsvOptions;
+using codegen::NumericCsv;
 
 [[noreturn]] void fail(const std::string& file, int line, const std::string& what) {
   throw CodegenError(file + ":" + std::to_string(line) + ": " + what);
@@ -234,56 +237,16 @@ double engineBytes(int tasks, int trajectories, int basis, int maxAlphas, int ma
 
 Demo readDemo(const std::string& path, const std::string& name, int headerRows, std::vector<std::string>* header) {
   const std::string text = codegen::readFile(path);
+  CsvOptions options;
+  options.headerRows = headerRows;
+  options.minRows = 2;
+  const NumericCsv csv = codegen::parseNumericCsv(text, path, options);
+  if (header) *header = csv.header;
   Demo d;
   d.name = name;
   d.sha256 = codegen::sha256Hex(text);
-  std::vector<std::vector<double>> rows;
-  std::istringstream in(text);
-  std::string raw;
-  int line = 0;
-  std::size_t width = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    if (line <= headerRows) {
-      if (header && line == headerRows) {
-        header->clear();
-        std::string cell;
-        std::istringstream hs(raw);
-        while (std::getline(hs, cell, ',')) header->push_back(cell);
-      }
-      continue;
-    }
-    if (raw.find_first_not_of(" \t") == std::string::npos) fail(path, line, "empty row");
-    std::vector<double> r;
-    std::size_t pos = 0;
-    int col = 0;
-    while (true) {
-      const std::size_t comma = raw.find(',', pos);
-      std::string tok = raw.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-      const auto a = tok.find_first_not_of(" \t");
-      const auto b = tok.find_last_not_of(" \t");
-      tok = a == std::string::npos ? std::string() : tok.substr(a, b - a + 1);
-      const char* s = tok.c_str();
-      char* e = nullptr;
-      const double v = std::strtod(s, &e);
-      if (tok.empty() || e == s || *e != '\0')
-        fail(path, line, "column " + std::to_string(col) + ": not a number: '" + tok + "'");
-      if (!std::isfinite(v)) fail(path, line, "column " + std::to_string(col) + ": non-finite value '" + tok + "'");
-      r.push_back(v);
-      ++col;
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
-    }
-    if (rows.empty()) width = r.size();
-    if (r.size() != width)
-      fail(path, line, "ragged row: " + std::to_string(r.size()) + " columns, row 1 has " + std::to_string(width));
-    rows.push_back(std::move(r));
-  }
-  if (rows.size() < 2) fail(path, line, "fewer than 2 rows");
-  d.rows.resize(Eigen::Index(rows.size()), Eigen::Index(width));
-  for (std::size_t i = 0; i < rows.size(); ++i)
-    for (std::size_t j = 0; j < width; ++j) d.rows(Eigen::Index(i), Eigen::Index(j)) = rows[i][j];
+  d.rows = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      csv.values.data(), Eigen::Index(csv.rows()), Eigen::Index(csv.columns));
   return d;
 }
 

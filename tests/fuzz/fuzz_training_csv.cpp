@@ -1,5 +1,6 @@
 // Fuzz target: the ProMP trainer's demonstration reader
-// (host/promp/training.cpp readDemo). The first input byte picks the
+// (host/promp/training.cpp readDemo, its rows by host/common/csv.hpp, the
+// reader fuzz_demo_csv also reaches). The first input byte picks the
 // header rows (0-2); the rest is the file. Invariants: only CodegenError
 // naming the file; a demo read is rectangular and finite, and with header
 // rows it returns one header name per column.
@@ -21,8 +22,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   FUZZ_CHECK(d.rows.allFinite(), "non-finite value read");
   FUZZ_CHECK(d.sha256.size() == 64, "sha256 '%s'", d.sha256.c_str());
-  // N1 (found by this target): a header row with fewer names than the data has columns is accepted.
-  if (header_rows > 0 && d.rows.rows() > 0 && !fuzz::masked("N1"))
+  // N1 (found by this target, fixed): a header row with fewer names than the data has columns was accepted.
+  if (header_rows > 0 && d.rows.rows() > 0)
     FUZZ_CHECK(header.size() == static_cast<std::size_t>(d.rows.cols()), "%zu header names for %ld columns", header.size(),
                (long)d.rows.cols());
   return 0;

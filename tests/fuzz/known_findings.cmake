@@ -8,6 +8,6 @@
 # PRESCIENT_FUZZ) the test fuzz_known_<F> runs the reproducers unmasked and
 # fails as soon as they stop failing: the reminder to remove the line.
 set(PRESCIENT_FUZZ_KNOWN_FINDINGS
-  # Found by these fuzzers (not in issue 13):
-  N1   # training readDemo: a header row with fewer names than the data's columns is accepted (corpus/training_csv/repro-N1-*)
+  # Found by these fuzzers (not in issue 13): none left (N1, a training
+  # header with fewer names than columns, was fixed by the one CSV reader).
 )

@@ -209,7 +209,7 @@ TEST(Datasets, ReaderRejectsBadFilesNamingFileLineAndChannel) {
   std::size_t pos = 0;
   for (int c = 0; c < 4; ++c) pos = nan_row.find(',', pos) + 1;
   nan_row.replace(pos, nan_row.find(',', pos) - pos, "nan");
-  expectBadFile("nan", header + nan_row, ":2: channel 'l_hand_x[m]'");
+  expectBadFile("nan", header + nan_row, ":2: column 4 'l_hand_x[m]': non-finite value 'nan'");
   // Joint outside its limits: r_elbow far past its upper limit.
   std::string limit_row = row;
   const std::string col = "q_r_elbow[rad]";
@@ -218,7 +218,7 @@ TEST(Datasets, ReaderRejectsBadFilesNamingFileLineAndChannel) {
   pos = 0;
   for (int c = 0; c < index; ++c) pos = limit_row.find(',', pos) + 1;
   limit_row.replace(pos, limit_row.find(',', pos) - pos, "3.0");
-  expectBadFile("limits", header + limit_row, "q_r_elbow");
+  expectBadFile("limits", header + limit_row, ":2: column " + std::to_string(index) + " 'q_r_elbow[rad]': 3.0 rad is outside the joint limits");
   expectBadFile("empty", "", ":1:");
 }
 

@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "common/csv.hpp"
 #include "common/output.hpp"
 #include "prescient/promp/basis.hpp"
 #include "prescient/promp/primitive_set.hpp"
@@ -387,7 +388,7 @@ TEST_F(Cli, MissingDemonstration) {
 TEST_F(Cli, RaggedRow) {
   writeGood();
   write("d3.csv", demo(100, 0.45) + "1,2,3\n");
-  expectFailure("d3.csv:101: ragged row: 3 columns, row 1 has 4");
+  expectFailure("d3.csv:101: ragged row: 3 columns, row 1 (line 1) has 4");
 }
 
 TEST_F(Cli, NaNValue) {
@@ -442,6 +443,47 @@ TEST_F(Cli, RegeneratesTheCommittedPutasideBoxTablesByteForByte) {
   EXPECT_EQ(prescient::codegen::readFile((dir / "gen/promp_tables.hpp").string()),
             prescient::codegen::readFile(src + "/generated/prescient/putaside_box/promp_tables.hpp"))
       << "generated/prescient/putaside_box is stale: regenerate it (see codegen/promp/README.md)";
+}
+
+// The host's one CSV reader (host/common/csv.hpp): every message names the
+// file, the line, the column (from 0) and its header name, and what is wrong.
+std::string csvError(const std::string& text, int header_rows, std::size_t min_rows = 1) {
+  prescient::codegen::CsvOptions o;
+  o.headerRows = header_rows;
+  o.minRows = min_rows;
+  try {
+    (void)prescient::codegen::parseNumericCsv(text, "t.csv", o);
+  } catch (const CodegenError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(NumericCsv, EveryErrorNamesFileLineColumnAndWhat) {
+  EXPECT_EQ(csvError("a[m],b[m]\n1,2\n3,nan\n", 1), "t.csv:3: column 1 'b[m]': non-finite value 'nan'");
+  EXPECT_EQ(csvError("1,2\n3, x\n", 0), "t.csv:2: column 1: not a number: 'x'");
+  EXPECT_EQ(csvError("1,2\n3,0x10\n", 0), "t.csv:2: column 1: not a number: '0x10'");
+  EXPECT_EQ(csvError("1,1e999\n", 0), "t.csv:1: column 1: out of the range of a double: '1e999'");
+  EXPECT_EQ(csvError("1,2\n3,\n", 0), "t.csv:2: column 1: not a number: ''");
+  EXPECT_EQ(csvError("1,2\n\n3,4\n", 0), "t.csv:2: empty row");
+  EXPECT_EQ(csvError("1,2\n3\n", 0), "t.csv:2: ragged row: 1 columns, row 1 (line 1) has 2");
+  EXPECT_EQ(csvError("", 1), "t.csv:1: empty file (no header)");
+  EXPECT_EQ(csvError("x\n", 2), "t.csv:1: the file ends within its 2 header rows");
+  EXPECT_EQ(csvError("1,2\n", 0, 2), "t.csv:1: 1 data rows, at least 2 needed");
+  // N1 (fuzz_training_csv): a header with fewer names than the rows have columns.
+  EXPECT_EQ(csvError("a\n1,2\n", 1), "t.csv:2: ragged row: 2 columns, the header (line 1) has 1");
+}
+
+TEST(NumericCsv, ReadsBlanksPlusSignsAndCarriageReturnsExactly) {
+  const prescient::codegen::NumericCsv c =
+      prescient::codegen::parseNumericCsv("free text\nx,y\r\n +1.5 ,-2e-3\r\n0.1,3\n", "t.csv", {2, 1, {}});
+  ASSERT_EQ(c.rows(), 2u);
+  ASSERT_EQ(c.columns, 2u);
+  EXPECT_EQ(c.header, (std::vector<std::string>{"x", "y"}));
+  EXPECT_EQ(c.at(0, 0), 1.5);
+  EXPECT_EQ(c.at(0, 1), -2e-3);
+  EXPECT_EQ(c.at(1, 0), 0.1);  // round-trip exact (from_chars)
+  EXPECT_EQ(c.lines, (std::vector<int>{3, 4}));
 }
 
 }  // namespace
