@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 
+#include "engine_access.hpp"
 #include "prescient/promp/engine.hpp"
 #include "synthetic.hpp"
 
@@ -59,7 +60,7 @@ void BM_ConditionAllTrajectories(benchmark::State& state) {  // (S19-S23), one o
   double tStar = 1.0;
   const E::Vector y = s.y0;
   for (auto _ : state) {
-    s.engine->stepCondition(tStar, y);
+    prescient::promp::EngineAccess::stepCondition(*s.engine, tStar, y);
     tStar += kDt;
     benchmark::ClobberMemory();
   }
@@ -71,7 +72,7 @@ void BM_RecognitionUpdateKTasks(benchmark::State& state) {  // (S17), one observ
   double tStar = 0.0;
   const E::Vector y = s.y0;
   for (auto _ : state) {
-    s.engine->stepRecognitionDistance(tStar, y);
+    prescient::promp::EngineAccess::stepRecognitionDistance(*s.engine, tStar, y);
     tStar += kDt;
     benchmark::ClobberMemory();
   }

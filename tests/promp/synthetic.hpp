@@ -5,6 +5,7 @@
 #include <memory>
 #include <random>
 
+#include "basis_oracle.hpp"
 #include "prescient/promp/basis.hpp"
 #include "prescient/promp/primitive_set.hpp"
 

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <random>
 
+#include "basis_oracle.hpp"
 #include "prescient/promp/basis.hpp"
 #include "prescient/promp/conditioning.hpp"
 

@@ -14,6 +14,7 @@
 #include <memory>
 #include <random>
 
+#include "basis_oracle.hpp"
 #include "prescient/promp/engine.hpp"
 #include "support/alloc_counter.hpp"
 #include "synthetic.hpp"

@@ -12,6 +12,7 @@
 
 #include "common/csv.hpp"
 #include "common/output.hpp"
+#include "basis_oracle.hpp"
 #include "prescient/promp/basis.hpp"
 #include "prescient/promp/primitive_set.hpp"
 #include "promp/training.hpp"

@@ -332,15 +332,6 @@ class Engine {
     return query(lastTime_ + ahead, step, out);
   }
 
-  /// Building blocks of observe(), public for benchmarks and tests only (they
-  /// change the state without the state machine's checks):
-  /// the S17 distance update of all K tasks for one observation at t* ...
-  void stepRecognitionDistance(double tStar, const Vector& y) noexcept { accumulateDistance(tStar, y); }
-  /// ... and the S19-S23 conditioning of all N trajectories (needs a recognised task).
-  void stepCondition(double tStar, const Vector& y) noexcept {
-    if (mode_ == Mode::kPredicting) condition(tStar, y);
-  }
-
   Mode mode() const noexcept { return mode_; }
   /// Recognised task k^ (S17), -1 before recognition.
   int task() const noexcept { return task_; }
@@ -375,6 +366,9 @@ class Engine {
   const Settings& settings() const noexcept { return settings_; }
 
  private:
+  // The benchmarks reach observe()'s building blocks through this (bench/ and
+  // tests/ only, engine_access.hpp there; not part of the API).
+  friend struct EngineAccess;
   using TaskMeans = Eigen::Map<const Eigen::Matrix<double, N, M, Eigen::RowMajor>>;
 
   static bool validSet(const Set& s) noexcept {
