@@ -1,4 +1,5 @@
-// Capsule fitting, segment distance and a host-side FK used for pair pruning.
+// Capsule fitting, segment distance, and the body tree the pair pruning runs
+// the runtime's forward pass on.
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -122,13 +123,23 @@ GenCapsule fitCapsule(const std::vector<Eigen::Vector3d>& pts) {
   return best;
 }
 
-void forwardKinematics(const GenRobot& robot, const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& poses) {
-  poses.resize(robot.bodies.size());
-  poses[0] = Eigen::Isometry3d::Identity();
-  for (std::size_t i = 1; i < robot.bodies.size(); ++i) {
-    const GenBody& b = robot.bodies[i];
-    poses[i] = poses[static_cast<std::size_t>(b.parent)] * b.origin * Eigen::AngleAxisd(q[b.dof], b.axis);
+GenBodyTree bodyTree(const GenRobot& robot) {
+  GenBodyTree t;
+  for (const GenBody& b : robot.bodies) {
+    t.parent.push_back(b.parent);
+    t.dof.push_back(b.dof);
+    t.origin_R.push_back(b.origin.linear());
+    t.origin_p.push_back(b.origin.translation());
+    t.axis.push_back(b.axis);
   }
+  return t;
+}
+
+void forwardKinematics(const GenBodyTree& tree, const Eigen::VectorXd& q, std::vector<kinematics::Pose>& poses) {
+  poses.resize(tree.parent.size());
+  const kinematics::BodyTreeView view{static_cast<int>(tree.parent.size()), tree.parent.data(), tree.dof.data(),
+                                      tree.origin_R.data(), tree.origin_p.data(), tree.axis.data()};
+  kinematics::bodyPoses(view, kinematics::Pose{}, q.data(), poses.data(), nullptr);
 }
 
 }  // namespace prescient::codegen

@@ -521,17 +521,19 @@ GenRobot buildRobot(const RobotGenOptions& o) {
     return -1;
   };
   const int nq = static_cast<int>(robot.joints.size());
-  auto pairDistance = [&](const std::vector<Eigen::Isometry3d>& X, int a, int b) {
+  auto pairDistance = [&](const std::vector<kinematics::Pose>& X, int a, int b) {
     const GenCapsule& A = robot.capsules[static_cast<std::size_t>(a)];
     const GenCapsule& B = robot.capsules[static_cast<std::size_t>(b)];
     const auto& XA = X[static_cast<std::size_t>(A.body)];
     const auto& XB = X[static_cast<std::size_t>(B.body)];
-    return segmentDistance(XA * A.p0, XA * A.p1, XB * B.p0, XB * B.p1) - A.radius - B.radius;
+    auto world = [](const kinematics::Pose& P, const Eigen::Vector3d& x) -> Eigen::Vector3d { return P.R * x + P.p; };
+    return segmentDistance(world(XA, A.p0), world(XA, A.p1), world(XB, B.p0), world(XB, B.p1)) - A.radius - B.radius;
   };
+  const GenBodyTree tree = bodyTree(robot);
   Eigen::VectorXd home(nq);
   for (int i = 0; i < nq; ++i) home[i] = robot.joints[static_cast<std::size_t>(i)].home;
-  std::vector<Eigen::Isometry3d> X;
-  forwardKinematics(robot, home, X);
+  std::vector<kinematics::Pose> X;
+  forwardKinematics(tree, home, X);
 
   PairReport& rep = robot.pair_report;
   rep.samples = o.pair_samples;
@@ -555,7 +557,7 @@ GenRobot buildRobot(const RobotGenOptions& o) {
       const GenJoint& j = robot.joints[static_cast<std::size_t>(i)];
       q[i] = j.lower + (j.upper - j.lower) * rng.uniform();
     }
-    forwardKinematics(robot, q, X);
+    forwardKinematics(tree, q, X);
     for (std::size_t k = 0; k < candidates.size(); ++k) {
       const double d = pairDistance(X, candidates[k].first, candidates[k].second);
       if (d < best[k]) { best[k] = d; best_q[k] = q; }
@@ -575,7 +577,7 @@ GenRobot buildRobot(const RobotGenOptions& o) {
         const GenJoint& j = robot.joints[static_cast<std::size_t>(i)];
         y[i] = std::clamp(y[i] + step * (j.upper - j.lower) * (rng.uniform() - 0.5), j.lower, j.upper);
       }
-      forwardKinematics(robot, y, X);
+      forwardKinematics(tree, y, X);
       const double dy = pairDistance(X, candidates[k].first, candidates[k].second);
       if (dy < d) { d = dy; x = y; } else if (it % 50 == 49) { step *= 0.5; }
     }

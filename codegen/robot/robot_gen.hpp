@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "prescient/kinematics/kinematics.hpp"
+
 namespace prescient::codegen {
 
 struct JointSpec {           // one row of the joint table
@@ -129,7 +131,17 @@ GenCapsule fitCapsule(const std::vector<Eigen::Vector3d>& points);
 double segmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
                        const Eigen::Vector3d& q1, Eigen::Vector3d* cp = nullptr, Eigen::Vector3d* cq = nullptr);
 
-/// Poses of all bodies (world) for a base pose and joint positions.
-void forwardKinematics(const GenRobot& robot, const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& poses);
+/// The parsed robot's body tree in the form the runtime's forward pass reads
+/// (kinematics::bodyPoses, the project's one FK), filled once at run time.
+struct GenBodyTree {
+  std::vector<int> parent, dof;
+  std::vector<Eigen::Matrix3d> origin_R;
+  std::vector<Eigen::Vector3d> origin_p, axis;
+};
+GenBodyTree bodyTree(const GenRobot& robot);
+
+/// Poses of all bodies (world, base at the origin) for joint positions q:
+/// kinematics::bodyPoses over the tree.
+void forwardKinematics(const GenBodyTree& tree, const Eigen::VectorXd& q, std::vector<kinematics::Pose>& poses);
 
 }  // namespace prescient::codegen

@@ -27,6 +27,46 @@ enum class Status {
   kNotUpdated,      // results requested before a successful update()
   kBadIndex,        // frame or body index out of range
 };
+const char* toString(Status s) noexcept;
+
+/// A body tree as one forward pass reads it (model/robot_model.hpp conventions):
+/// body b > 0 hangs from parent[b] (parents precede children, body 0 is the
+/// base) at origin_R[b], origin_p[b] in the parent's frame and turns by
+/// q[dof[b]] about axis[b] (unit, in its own frame). Views arrays the caller owns:
+/// Kinematics<Robot> its fixed-size copy of the generated tables, the generator
+/// (codegen/robot/geometry.cpp) the robot it has just parsed from the URDF.
+struct BodyTreeView {
+  int bodies = 0;
+  const int* parent = nullptr;
+  const int* dof = nullptr;
+  const Eigen::Matrix3d* origin_R = nullptr;
+  const Eigen::Vector3d* origin_p = nullptr;
+  const Eigen::Vector3d* axis = nullptr;
+};
+
+/// The forward pass, the one implementation of forward kinematics in the
+/// project: X_b = X_parent(b) * origin_b * Rot(axis_b, q[dof_b]) for every
+/// body (pose[0] = base), and each joint's axis in the world, world_axis[b]
+/// (b > 0; may be null). q must be finite (Kinematics::update checks it).
+inline void bodyPoses(const BodyTreeView& tree, const Pose& base, const double* q, Pose* pose,
+                      Eigen::Vector3d* world_axis) noexcept {
+  pose[0] = base;
+  for (int b = 1; b < tree.bodies; ++b) {
+    const Pose& P = pose[tree.parent[b]];
+    // Joint frame in the world, then the rotation about the joint axis
+    // (Rodrigues: R = I + s K + (1 - c) K^2, K = [axis]x).
+    const Eigen::Matrix3d Rj = P.R * tree.origin_R[b];
+    const Eigen::Vector3d& a = tree.axis[b];
+    const double s = std::sin(q[tree.dof[b]]), c = std::cos(q[tree.dof[b]]), v = 1.0 - c;
+    Eigen::Matrix3d Rq;
+    Rq << c + v * a.x() * a.x(), v * a.x() * a.y() - s * a.z(), v * a.x() * a.z() + s * a.y(),
+        v * a.x() * a.y() + s * a.z(), c + v * a.y() * a.y(), v * a.y() * a.z() - s * a.x(),
+        v * a.x() * a.z() - s * a.y(), v * a.y() * a.z() + s * a.x(), c + v * a.z() * a.z();
+    pose[b].p = P.p + P.R * tree.origin_p[b];
+    pose[b].R.noalias() = Rj * Rq;
+    if (world_axis) world_axis[b].noalias() = Rj * a;  // the axis is invariant under its own rotation
+  }
+}
 
 /// Kinematics of the robot described by `Robot` (a generated traits struct,
 /// e.g. prescient::generated::icub_nancy01::Robot).
@@ -125,22 +165,7 @@ Kinematics<Robot>::Kinematics() noexcept {
 template <class Robot>
 Status Kinematics<Robot>::update(const Pose& base, const JointVector& q) noexcept {
   if (!q.allFinite() || !base.R.allFinite() || !base.p.allFinite()) return Status::kNonFiniteInput;
-  body_[0] = base;
-  for (int b = 1; b < kBodies; ++b) {
-    const Pose& P = body_[parent_[b]];
-    // Joint frame in the world, then the rotation about the joint axis
-    // (Rodrigues: R = I + s K + (1 - c) K^2, K = [axis]x).
-    const Eigen::Matrix3d Rj = P.R * origin_R_[b];
-    const Eigen::Vector3d& a = axis_local_[b];
-    const double s = std::sin(q[dof_[b]]), c = std::cos(q[dof_[b]]), v = 1.0 - c;
-    Eigen::Matrix3d Rq;
-    Rq << c + v * a.x() * a.x(), v * a.x() * a.y() - s * a.z(), v * a.x() * a.z() + s * a.y(),
-        v * a.x() * a.y() + s * a.z(), c + v * a.y() * a.y(), v * a.y() * a.z() - s * a.x(),
-        v * a.x() * a.z() - s * a.y(), v * a.y() * a.z() + s * a.x(), c + v * a.z() * a.z();
-    body_[b].p = P.p + P.R * origin_p_[b];
-    body_[b].R.noalias() = Rj * Rq;
-    axis_[b].noalias() = Rj * a;  // the axis is invariant under its own rotation
-  }
+  bodyPoses(BodyTreeView{kBodies, parent_, dof_, origin_R_, origin_p_, axis_local_}, base, q.data(), body_, axis_);
   for (int f = 0; f < kFrames; ++f) {
     const Pose& B = body_[frame_body_[f]];
     frame_[f].R.noalias() = B.R * frame_R_[f];
