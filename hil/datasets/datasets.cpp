@@ -349,8 +349,8 @@ Demonstration track(const std::string& name, std::vector<ChannelVector> refs, do
   auto ik = std::make_unique<ik::NancyIk>();
   auto settings = ik::icubSettings();
   settings.dt = 1.0 / rate;
-  if (ik->init(settings, kinematics::Pose{}, ik::homePosture()) != ik::Status::kOk)
-    throw codegen::CodegenError(name + ": IK init failed");
+  if (const ik::Status st = ik->init(settings, kinematics::Pose{}, ik::homePosture()); st != ik::Status::kOk)
+    throw codegen::CodegenError(name + ": IK init failed (" + ik::toString(st) + ")");
   const JointVector rest = ik::homePosture();
   ik::NancyIk::ReferencesT r;
   ik::NancyIk::Result res;

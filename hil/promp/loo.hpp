@@ -110,9 +110,12 @@ FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std
           return out;
         });
       }
-      if (engine->init(set, settings) != promp::Status::kOk) throw codegen::CodegenError("engine init failed");
+      auto check = [](promp::Status st, const char* what) {
+        if (st != promp::Status::kOk) throw codegen::CodegenError(std::string(what) + " failed (" + promp::toString(st) + ")");
+      };
+      check(engine->init(set, settings), "engine init");
       auto engineAt = [&](double t) {
-        if (engine->query(t, 0.0, *pred) != promp::Status::kOk) throw codegen::CodegenError("query failed");
+        check(engine->query(t, 0.0, *pred), "query");
         return Vector(pred->command);
       };
       int stage = 1;
@@ -121,7 +124,7 @@ FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std
       int aheadCount[2] = {0, 0};
       for (int r = 0; r < int(y.rows()); ++r) {
         const double t = r / rate;
-        if (engine->observe(t, row(r)) != promp::Status::kOk) throw codegen::CodegenError("observe failed");
+        check(engine->observe(t, row(r)), "observe");
         if (!fr.recognised && engine->mode() == promp::Mode::kPredicting) {
           fr.recognised = true;
           fr.alphaHat = engine->alpha();

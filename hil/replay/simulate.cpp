@@ -38,8 +38,8 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
   // the same in both runs; without a recorded posture, at home.
   const ik::NancyIk::JointVector q0 = demo.joints.empty() ? ik::homePosture() : demo.joints.front();
   const kinematics::Pose base0 = standingBase(q0);  // feet flat, as the demonstration's IK had them
-  if (ctl->init(set, s, base0, q0) != Status::kOk) {
-    throw codegen::CodegenError(demo.name + ": controller init failed");
+  if (const Status st = ctl->init(set, s, base0, q0); st != Status::kOk) {
+    throw codegen::CodegenError(demo.name + ": controller init failed (" + toString(st) + ")");
   }
   int joint_of[kChannels];
   (void)postureJointMap<kinematics::NancyRobot>(joint_of);
@@ -61,7 +61,8 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
   {
     link::FeedbackReceiverSettings fs;
     fs.key = key;
-    if (operator_side.init(fs) != link::InitStatus::kOk) throw codegen::CodegenError("feedback receiver init failed");
+    if (const link::InitStatus st = operator_side.init(fs); st != link::InitStatus::kOk)
+      throw codegen::CodegenError(std::string("feedback receiver init failed (") + link::toString(st) + ")");
   }
   // A link freeze (DelayModel::freeze_*): what would arrive during it arrives at its end, at once.
   auto arrival = [&dm](double a) { return dm.freeze_s > 0 && a >= dm.freeze_at && a < dm.freeze_at + dm.freeze_s ? dm.freeze_at + dm.freeze_s : a; };

@@ -102,7 +102,8 @@ int operatorMain(const std::vector<std::string>& args) {
   {
     link::FeedbackReceiverSettings fs;
     fs.key = key;
-    if (feedback.init(fs) != link::InitStatus::kOk) throw Error("udp-operator: feedback receiver init failed");
+    if (const link::InitStatus st = feedback.init(fs); st != link::InitStatus::kOk)
+      throw Error(std::string("udp-operator: feedback receiver init failed (") + link::toString(st) + ")");
   }
   const bool stamps = enableArrivalStamps(fd);
   std::array<std::uint8_t, kPacket> bytes{};
@@ -328,7 +329,7 @@ int robotMain(const std::vector<std::string>& args) {
   auto ctl = std::make_unique<C>();
   const controller::Status init =
       ctl->init(mt::kSet, replaySettings<mt::Sizes>(dm, compensation), kinematics::Pose{}, ik::homePosture());
-  if (init != controller::Status::kOk) throw Error("udp-robot: controller init failed (status " + fmt(static_cast<int>(init)) + ")");
+  if (init != controller::Status::kOk) throw Error(std::string("udp-robot: controller init failed (") + controller::toString(init) + ")");
   int joint_of[kChannels];
   (void)controller::postureJointMap<kinematics::NancyRobot>(joint_of);
   const std::size_t n = static_cast<std::size_t>(ticks) + 1;

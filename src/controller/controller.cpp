@@ -25,4 +25,16 @@ const char* toString(GuardResult r) noexcept {
   return "?";
 }
 
+const char* toString(Status s) noexcept {
+  switch (s) {
+    case Status::kOk: return "ok";
+    case Status::kNotInitialised: return "not-initialised";
+    case Status::kInvalidArgument: return "invalid-argument";
+    case Status::kIkInitFailed: return "ik-init-failed";
+    case Status::kPrompInitFailed: return "promp-init-failed";
+    case Status::kLinkInitFailed: return "link-init-failed";
+  }
+  return "?";
+}
+
 }  // namespace prescient::controller

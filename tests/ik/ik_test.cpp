@@ -51,7 +51,7 @@ TEST(WholeBodyIk, ReachesReachableHandTargetHoldsFeetAndCom) {
   TestIk::Result res;
   double err_2s = 1e9, feet = 0, com = 0;
   for (int t = 0; t < 1000; ++t) {
-    ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk) << "tick " << t << " qp " << static_cast<int>(res.qp_status);
+    ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk) << "tick " << t << " qp " << prescient::qp::toString(res.qp_status);
     const auto k = f.now();
     feet = std::max({feet, (k.framePose(gen::kFrameLeftSole).p - l0).norm(), (k.framePose(gen::kFrameRightSole).p - r0).norm()});
     com = std::max(com, std::abs(k.com().x() - f.refs.com_x));

@@ -14,6 +14,7 @@ enum class Status : std::uint8_t {
   kInvalidArgument,  ///< non-finite input or non-positive scale
   kNotStarted,       ///< step() before start()
 };
+const char* toString(Status s) noexcept;
 
 /// beta(i) = 1 / (1 + exp(-12 (i / dy - 1/2))) (S28) for i = 0 .. dy; 1 when dy == 0.
 double sigmoidWeight(int i, int dy) noexcept;

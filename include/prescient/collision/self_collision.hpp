@@ -44,6 +44,7 @@ enum class Status {
   kBadSettings,     // need 0 <= d_s < d_i, xi > 0
   kRowsTruncated,   // more close pairs than row capacity: the closest were kept
 };
+const char* toString(Status s) noexcept;
 
 template <int kVelocities, int kMaxRows>
 struct DamperRows {

@@ -57,6 +57,7 @@ enum class Mode : std::uint8_t {
 const char* toString(Mode m) noexcept;
 
 enum class Status : std::uint8_t { kOk = 0, kNotInitialised, kInvalidArgument, kIkInitFailed, kPrompInitFailed, kLinkInitFailed };
+const char* toString(Status s) noexcept;
 
 struct StageTimes {
   double link_us = 0, promp_us = 0, blend_us = 0, ik_us = 0, total_us = 0;

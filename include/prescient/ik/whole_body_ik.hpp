@@ -54,6 +54,7 @@ enum class Status {
   kInvalidReference, // NaN/inf in the references: posture held
   kBadState,         // initial state not finite or outside the joint limits
 };
+const char* toString(Status s) noexcept;
 
 template <int kDofs>
 struct Settings {
