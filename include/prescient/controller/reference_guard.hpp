@@ -11,7 +11,9 @@
 //  - Cartesian channels: a workspace box (world frame = the robot's root frame
 //    at init; DROPPED outside it):
 //      hands    root(init) +- (chain length root -> hand + workspace_margin), per axis;
-//      CoM x,y  the soles' origins(init) +- (foot_extent + workspace_margin);
+//      CoM x,y  the soles' support rectangles (Robot::soles(), from the
+//               collision meshes) at init, both feet's corners, +- (foot_extent
+//               + workspace_margin);
 //      waist z  [lowest sole - margin, highest sole + chain length sole -> root + margin].
 //    Chain length = sum of the body origins' and the frame offset's
 //    translation norms along the kinematic chain: no posture reaches further.
@@ -37,7 +39,7 @@ struct ReferenceGuardSettings {
   bool enabled = true;
   double posture_margin = 0.35;          // [rad] beyond a joint limit that is still clamped (20 deg)
   double workspace_margin = 0.10;        // [m] added to every Cartesian box
-  double foot_extent = 0.15;             // [m] CoM box half-size around the soles (iCub sole: 15.6 x 6.1 cm)
+  double foot_extent = 0.15;             // [m] CoM box beyond the soles' support rectangles (robot-independent allowance)
   double max_hand_speed = 3.0;           // [m/s] per axis (human reaching peaks at ~1-2 m/s)
   double max_body_speed = 1.0;           // [m/s] per axis, CoM x/y and waist z
   double max_joint_speed = 10.0;         // [rad/s] postural channels
@@ -83,7 +85,9 @@ class ReferenceGuardT {
     if (!ok || Robot::kChannels != kN || !validChannelTable<Robot>()) return false;
     settings_ = s;
     const Eigen::Vector3d root = k.framePose(Robot::kFrameRoot).p;
-    const Eigen::Vector3d sole[2] = {k.framePose(Robot::kFrameLeftSole).p, k.framePose(Robot::kFrameRightSole).p};
+    static_assert(Robot::kHasSoles, "the guard's CoM box needs the robot's sole rectangles (LeftSole, RightSole frames)");
+    const int sole_frame[2] = {Robot::kFrameLeftSole, Robot::kFrameRightSole};
+    const Eigen::Vector3d sole[2] = {k.framePose(sole_frame[0]).p, k.framePose(sole_frame[1]).p};
     const double m = s.workspace_margin;
     for (int c = 0; c < kN; ++c) {
       if (Robot::channels()[c].kind == ChannelKind::kPostural) {
@@ -108,8 +112,23 @@ class ReferenceGuardT {
       }
     }
     for (int a = 0; a < 2; ++a) {
-      lo_[kComX + a] = std::fmin(sole[0][a], sole[1][a]) - s.foot_extent - m;
-      hi_[kComX + a] = std::fmax(sole[0][a], sole[1][a]) + s.foot_extent + m;
+      lo_[kComX + a] = std::fmin(sole[0][a], sole[1][a]);
+      hi_[kComX + a] = std::fmax(sole[0][a], sole[1][a]);
+    }
+    for (int f = 0; f < 2; ++f) {  // every corner of both support rectangles, in the world
+      const model::SoleRectangle& r = Robot::soles()[f];
+      const kinematics::Pose& P = k.framePose(sole_frame[f]);
+      for (int corner = 0; corner < 4; ++corner) {
+        const Eigen::Vector3d c = P.p + P.R * Eigen::Vector3d(corner & 1 ? r.x_max : r.x_min, corner & 2 ? r.y_max : r.y_min, 0.0);
+        for (int a = 0; a < 2; ++a) {
+          lo_[kComX + a] = std::fmin(lo_[kComX + a], c[a]);
+          hi_[kComX + a] = std::fmax(hi_[kComX + a], c[a]);
+        }
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      lo_[kComX + a] -= s.foot_extent + m;
+      hi_[kComX + a] += s.foot_extent + m;
     }
     const double leg = std::fmax(chainLength<Robot>(Robot::kFrameRoot, Robot::kFrameLeftSole),
                                  chainLength<Robot>(Robot::kFrameRoot, Robot::kFrameRightSole));
