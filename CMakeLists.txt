@@ -14,6 +14,13 @@ project(prescient VERSION 0.1.0 LANGUAGES C CXX)
 #                         same targets build with a main that replays files.
 #   PRESCIENT_SHARED_DIR  the shared data folder (robots, demos, QP set); tests
 #                         that need it skip themselves when it is absent.
+#   PRESCIENT_HOST_DATASETS_DIR  without the host tools (the aarch64 build of
+#                         toolchain/cross-test.sh): a host build's datasets
+#                         folder (<build>/datasets, `prescient-hil datasets`).
+#                         When set, the replay libraries are built for the
+#                         target too and the replayed controller test
+#                         (controller_test) reads them there: qemu-user sees
+#                         the host's file system.
 # ---------------------------------------------------------------------------
 option(PRESCIENT_HOST_TOOLS "Build host tools (codegen, hil)" ON)
 option(PRESCIENT_TESTS "Build unit tests" ON)
@@ -25,6 +32,7 @@ set(PRESCIENT_SHARED_DIR "${_prescient_default_shared}" CACHE PATH "Path to the 
 # Developer convenience: leave modules out of a build (e.g. "qp;promp") while
 # another module is being worked on in the same tree. Empty in CI.
 set(PRESCIENT_SKIP_MODULES "" CACHE STRING "Modules (src/, tests/, hil/, codegen/ parts) to leave out")
+set(PRESCIENT_HOST_DATASETS_DIR "" CACHE PATH "Without the host tools: a host build's datasets folder, for the replayed controller test")
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -79,6 +87,15 @@ add_subdirectory(src)
 if(PRESCIENT_HOST_TOOLS)
   add_subdirectory(host)
   add_subdirectory(codegen)
+  add_subdirectory(hil)
+elseif(PRESCIENT_TESTS AND PRESCIENT_HOST_DATASETS_DIR)
+  # The libraries the replayed controller test needs (host/, hil/ common,
+  # datasets and replay), no tools; the datasets are the host build's.
+  if(NOT EXISTS ${PRESCIENT_HOST_DATASETS_DIR}/manifest.csv)
+    message(FATAL_ERROR "PRESCIENT_HOST_DATASETS_DIR=${PRESCIENT_HOST_DATASETS_DIR} has no manifest.csv "
+                        "(build the host's `datasets` target first)")
+  endif()
+  add_subdirectory(host)
   add_subdirectory(hil)
 endif()
 

@@ -2,6 +2,11 @@ add_library(prescient_hil_datasets STATIC ${CMAKE_CURRENT_SOURCE_DIR}/datasets.c
 target_include_directories(prescient_hil_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prescient_hil_datasets PUBLIC prescient_hil_common)
 target_compile_options(prescient_hil_datasets PRIVATE ${PRESCIENT_WARN_FLAGS})
+if(NOT TARGET prescient-hil)
+  # A cross build's tests read the host build's datasets (PRESCIENT_HOST_DATASETS_DIR).
+  set(PRESCIENT_DATASETS_DIR ${PRESCIENT_HOST_DATASETS_DIR} CACHE INTERNAL "generated datasets")
+  return()
+endif()
 target_sources(prescient-hil PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/datasets_command.cpp)
 target_link_libraries(prescient-hil PRIVATE prescient_hil_datasets)
 

@@ -1,13 +1,19 @@
 # Runtime-only: transitions and the jitter buffer (also on the target).
 prescient_add_test(transition_test SOURCES transition_test.cpp)
+# Runtime-only (also on the target): every status enum's toString().
+prescient_add_test(status_names_test SOURCES status_names_test.cpp)
 prescient_add_test(benefit_gate_test SOURCES benefit_gate_test.cpp)
 # The controller tick on the committed Multiple Tasks tables, driven by a test
-# motion of the datasets generated at build time.
-if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
+# motion of the datasets generated at build time. Also on the target: the
+# cross build (toolchain/cross-test.sh) builds the replay library for it and
+# reads the host build's datasets (PRESCIENT_HOST_DATASETS_DIR).
+if(TARGET prescient_hil_replay)
   prescient_add_test(controller_test SOURCES controller_test.cpp LIBS prescient_hil_replay)
-  add_dependencies(controller_test datasets)
+  if(TARGET datasets)
+    add_dependencies(controller_test datasets)
+  endif()
   target_compile_definitions(controller_test PRIVATE
-    PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets"
+    PRESCIENT_DATASETS_DIR="${PRESCIENT_DATASETS_DIR}"
     PRESCIENT_GOLDEN="${PROJECT_SOURCE_DIR}/tests/golden/controller_bottle_table_00.csv")
 endif()
 # Runtime-only (also on the target): the shipped configuration and iCubGenova03
