@@ -8,13 +8,20 @@ prescient_add_test(benefit_gate_test SOURCES benefit_gate_test.cpp)
 # cross build (toolchain/cross-test.sh) builds the replay library for it and
 # reads the host build's datasets (PRESCIENT_HOST_DATASETS_DIR).
 if(TARGET prescient_hil_replay)
+  # The target's floating point (its libm) differs in the last bits: from tick
+  # 760 on an active-set choice of the IK goes the other way and the stream
+  # moves by up to 1.6e-3 rad, so the target has its own golden stream.
+  set(_golden_suffix "")
+  if(CMAKE_CROSSCOMPILING)
+    set(_golden_suffix "_${CMAKE_SYSTEM_PROCESSOR}")
+  endif()
   prescient_add_test(controller_test SOURCES controller_test.cpp LIBS prescient_hil_replay)
   if(TARGET datasets)
     add_dependencies(controller_test datasets)
   endif()
   target_compile_definitions(controller_test PRIVATE
     PRESCIENT_DATASETS_DIR="${PRESCIENT_DATASETS_DIR}"
-    PRESCIENT_GOLDEN="${PROJECT_SOURCE_DIR}/tests/golden/controller_bottle_table_00.csv")
+    PRESCIENT_GOLDEN="${PROJECT_SOURCE_DIR}/tests/golden/controller_bottle_table_00${_golden_suffix}.csv")
 endif()
 # Runtime-only (also on the target): the shipped configuration and iCubGenova03
 # driven by a synthetic delayed operator.
