@@ -212,8 +212,10 @@ class WholeBodyIk {
   }
   void buildSupportPolygon() noexcept;
   void addTorqueRows() noexcept;
-  // Load share of sole f and the lever d = p_f - o_j of joint j's body origin (see the header comment).
+  // Load share of sole f (see the header comment).
   double loadShare(const Kinematics& k, int f) const noexcept;
+  // staticSupportTorque with the chain's sole load share already computed (the IK's tick: once per sole).
+  double supportTorque(const Kinematics& k, int j, double share) const noexcept;
   void anchorBase() noexcept;
   void projectFeet() noexcept;
   // Adds w |J nu - xdot|^2 to the cost. Coefficient-based products only
@@ -364,13 +366,18 @@ double WholeBodyIk<Robot, R>::loadShare(const Kinematics& k, int f) const noexce
 template <class Robot, int R>
 double WholeBodyIk<Robot, R>::staticSupportTorque(const Kinematics& k, int j) const noexcept {
   if (j < 0 || j >= kDofs || support_foot_[j] < 0) return 0;
+  return supportTorque(k, j, loadShare(k, support_foot_[j]));
+}
+
+template <class Robot, int R>
+double WholeBodyIk<Robot, R>::supportTorque(const Kinematics& k, int j, double share) const noexcept {
   const int f = support_foot_[j];
   const int b = Robot::joints()[j].body;
   const Eigen::Vector3d& a = k.jointAxis(b);
   const Eigen::Vector3d& o = k.bodyPose(b).p;
   const kinematics::Pose& sole = k.framePose(f == 0 ? Robot::kFrameLeftSole : Robot::kFrameRightSole);
   const double dx = k.com().x() - o.x(), dy = sole.p.y() - o.y();
-  return loadShare(k, f) * k.totalMass() * 9.81 * (a.x() * dy - a.y() * dx);
+  return share * k.totalMass() * 9.81 * (a.x() * dy - a.y() * dx);
 }
 
 template <class Robot, int R>
@@ -380,13 +387,14 @@ void WholeBodyIk<Robot, R>::addTorqueRows() noexcept {
   const SettingsT& s = settings_;
   for (int r = 0; r < kTorqueRows; ++r) problem_.A.row(kPolygonRows + r).setZero();
   if (!(s.support_torque_fraction > 0)) return;
+  const double share[2] = {loadShare(kin_, 0), loadShare(kin_, 1)};  // once per tick, not per joint
   int pick[kTorqueRows];
   double ratio[kTorqueRows], tau[kTorqueRows];
   int n = 0;
   for (int j = 0; j < kDofs; ++j) {
     const double effort = Robot::joints()[j].max_effort;
     if (support_foot_[j] < 0 || !(effort > 0)) continue;
-    const double t = staticSupportTorque(kin_, j);
+    const double t = supportTorque(kin_, j, share[support_foot_[j]]);
     const double q = std::abs(t) / (s.support_torque_fraction * effort);
     if (!(q >= 0.5)) continue;
     int at = n < kTorqueRows ? n++ : kTorqueRows;  // insertion by ratio, largest first
@@ -409,7 +417,7 @@ void WholeBodyIk<Robot, R>::addTorqueRows() noexcept {
     const int j = pick[r], f = support_foot_[j], b = Robot::joints()[j].body;
     const Eigen::Vector3d& a = kin_.jointAxis(b);
     (void)kin_.pointJacobian(b, kin_.bodyPose(b).p, Jo_);
-    const double w = loadShare(kin_, f) * kin_.totalMass() * 9.81;
+    const double w = share[f] * kin_.totalMass() * 9.81;
     // dtau/dnu = w (a_x d_y' - a_y d_x'), d_x' = J_cx - J_ox, d_y' = -J_oy (the sole holds still)
     problem_.A.row(kPolygonRows + r) = (w * dt) * (-a.x() * Jo_.row(1) - a.y() * (J3_.row(0) - Jo_.row(0)));
     const double limit = s.support_torque_fraction * Robot::joints()[j].max_effort;

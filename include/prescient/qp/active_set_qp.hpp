@@ -98,7 +98,8 @@ class ActiveSetQp {
     Vector lb, ub;
     IneqMatrix A;
     IneqVector lA, uA;
-    /// Sizes every member (host path); for fixed sizes the arguments must match.
+    /// Sizes every member (host path: allocates for Eigen::Dynamic sizes, so once,
+    /// before solving, like init()); for fixed sizes the arguments must match and nothing allocates.
     void resize(int n, int neq, int nineq) {
       H.resize(n, n);
       g.resize(n);
