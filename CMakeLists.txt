@@ -6,7 +6,8 @@ project(prescient VERSION 0.1.0 LANGUAGES C CXX)
 #   PRESCIENT_HOST_TOOLS  code generator and HIL tools (need urdfdom); off when
 #                         cross-compiling the runtime for the robot.
 #   PRESCIENT_TESTS       unit tests (GoogleTest).
-#   PRESCIENT_BENCHMARKS  Google Benchmark programs (never run by ctest).
+#   PRESCIENT_BENCHMARKS  the benchmarks of bench/ (never run by ctest; built
+#                         with the tests, whose fixtures they use).
 #   PRESCIENT_SANITIZE    AddressSanitizer + UndefinedBehaviorSanitizer on
 #                         everything (-fno-sanitize-recover: UB aborts).
 #   PRESCIENT_FUZZ        the fuzz targets of tests/fuzz as libFuzzer binaries
@@ -105,6 +106,9 @@ endif()
 if(PRESCIENT_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  if(PRESCIENT_BENCHMARKS)
+    add_subdirectory(bench)
+  endif()
 endif()
 
 # ---------------------------------------------------------------------------

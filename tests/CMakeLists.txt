@@ -33,7 +33,7 @@ endfunction()
 
 # Module test folders; each exists once its issue has landed.
 
-foreach(module kinematics codegen collision qp ik promp blend link controller hil package udp plant docs scale)
+foreach(module kinematics codegen collision qp ik promp blend link controller hil package udp plant docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT module IN_LIST PRESCIENT_SKIP_MODULES)
     add_subdirectory(${module})
   endif()

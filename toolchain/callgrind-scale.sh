@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The scale sweep (tests/scale/bench_scale) in instructions (callgrind's Ir:
+# The scale sweep (bench/scale/bench_scale) in instructions (callgrind's Ir:
 # the same on every run, unlike the us of a shared machine): runs it under
 # callgrind, one replay per config, each ProMP observe() / query(), collision
 # update(), IK step() and controller tick() between a zero and a named dump;
@@ -14,7 +14,7 @@
 set -euo pipefail
 build=build
 [ "${1:-}" = --build ] && { build=$2; shift 2; }
-driver=$build/tests/scale/bench_scale
+driver=$build/bench/scale/bench_scale
 command -v valgrind >/dev/null || { echo "skipped: valgrind not found"; exit 3; }
 [ -x "$driver" ] || { echo "error: $driver not built (cmake --build $build --target bench_scale)" >&2; exit 2; }
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/callgrind-scale.XXXXXX")

@@ -4,7 +4,7 @@
 // The second form runs every *.QPS file of DIR with at most N variables (default 250) and
 // compares the objective with the optimum published in DIR/00README.QP.
 //   prescient-qp --sequence FILE [--count N] [--repeat R] [--cold] [--max-iterations N]
-// The third form replays a QP-sequence file (docs/QP_SEQUENCE.md; tests/qp/bench_qp --dump
+// The third form replays a QP-sequence file (docs/QP_SEQUENCE.md; bench/bench_qp --dump
 // records the IK's) warm-started from QP to QP and prints time, iterations, allocations and
 // the largest KKT residuals (hil/qp/sequence_replay.hpp).
 // Exit codes, as the other host tools: 0 solved (optimal), 1 bad input or any other error

@@ -1,7 +1,7 @@
 #pragma once
 // The QP-sequence file (docs/QP_SEQUENCE.md): a run of QPs of one shape
 //   min 1/2 x^T H x + g^T x  s.t.  Aeq x = beq,  lb <= x <= ub,  lA <= A x <= uA,
-// recorded from the IK tick by tick (tests/qp/bench_qp --dump) and replayed warm by
+// recorded from the IK tick by tick (bench/bench_qp --dump) and replayed warm by
 // `prescient-qp --sequence FILE`, so any solver can be run on exactly the IK's QPs.
 // Host only (throws QpsError on a malformed file).
 #include <Eigen/Core>

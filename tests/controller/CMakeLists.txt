@@ -33,19 +33,10 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   add_dependencies(genova03_controller_test datasets)
   target_compile_definitions(genova03_controller_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
 endif()
-# The whole controller tick over the replayed Multiple Tasks test motions:
-# per-stage time benchmark (never run by ctest) and the callgrind driver of
-# toolchain/callgrind-ticks.sh.
+# The whole controller tick over the replayed Multiple Tasks test motions: the
+# callgrind driver of toolchain/callgrind-ticks.sh (its per-stage time
+# benchmark is bench/bench_controller.cpp).
 if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
-  if(PRESCIENT_BENCHMARKS)
-    find_package(benchmark REQUIRED)
-    add_executable(bench_controller bench_controller.cpp)
-    target_include_directories(bench_controller PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-    target_compile_options(bench_controller PRIVATE ${PRESCIENT_WARN_FLAGS})
-    target_link_libraries(bench_controller PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
-    target_compile_definitions(bench_controller PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
-    add_dependencies(bench_controller datasets)
-  endif()
   find_path(PRESCIENT_VALGRIND_INCLUDE_DIR valgrind/callgrind.h)
   if(PRESCIENT_VALGRIND_INCLUDE_DIR)
     add_executable(controller_tick_instructions controller_tick_instructions.cpp)

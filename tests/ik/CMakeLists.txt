@@ -1,11 +1,4 @@
 prescient_add_test(ik_test SOURCES ik_test.cpp)
-if(PRESCIENT_BENCHMARKS AND NOT CMAKE_CROSSCOMPILING)
-  find_package(benchmark REQUIRED)
-  add_executable(bench_ik bench_ik.cpp)
-  target_include_directories(bench_ik PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_options(bench_ik PRIVATE ${PRESCIENT_WARN_FLAGS})
-  target_link_libraries(bench_ik PRIVATE prescient::runtime benchmark::benchmark)
-endif()
 # Per-tick instruction counts under callgrind (toolchain/callgrind-ticks.sh);
 # needs the client-request header of Debian's valgrind package.
 if(NOT CMAKE_CROSSCOMPILING)

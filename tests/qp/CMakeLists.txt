@@ -1,18 +1,6 @@
 # qp: solver tests (random KKT + oracles, degeneracy, infeasibility, warm start, allocations)
 prescient_add_test(qp_random_test SOURCES test_qp_random.cpp LABELS qp TIMEOUT 300)
 prescient_add_test(qp_cases_test SOURCES test_qp_cases.cpp LABELS qp TIMEOUT 300)
-if(PRESCIENT_BENCHMARKS)
-  find_package(benchmark REQUIRED)
-  add_executable(bench_qp bench_qp.cpp)
-  target_link_libraries(bench_qp PRIVATE prescient::runtime prescient_test_support benchmark::benchmark)
-  # --dump (the IK's QP sequence of the replayed motions) needs the replay and the sequence writer.
-  if(TARGET prescient_qp_host AND TARGET prescient_hil_replay AND NOT CMAKE_CROSSCOMPILING)
-    target_include_directories(bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-    target_link_libraries(bench_qp PRIVATE prescient_qp_host prescient_hil_replay)
-    target_compile_definitions(bench_qp PRIVATE PRESCIENT_QP_DUMP PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
-    add_dependencies(bench_qp datasets)
-  endif()
-endif()
 # The Maros-Meszaros set needs the host QPS reader (built with the host tools).
 if(TARGET prescient_qp_host)
   prescient_add_test(qp_maros_meszaros_test SOURCES test_qp_maros_meszaros.cpp LIBS prescient_qp_host LABELS qp TIMEOUT 300)

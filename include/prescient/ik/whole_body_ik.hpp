@@ -191,7 +191,7 @@ class WholeBodyIk {
   SettingsT& mutableSettings() noexcept { return settings_; }
   const Collision& collision() const noexcept { return collision_; }
   /// The QP of the last step() (the data it was solved on), for host tools that record the
-  /// IK's QP sequence (tests/qp/bench_qp --dump, docs/QP_SEQUENCE.md).
+  /// IK's QP sequence (bench/bench_qp --dump, docs/QP_SEQUENCE.md).
   const typename Qp::Problem& qpProblem() const noexcept { return problem_; }
   /// Support polygon of the feet (world xy), counter-clockwise, and its size.
   int supportPolygon(Eigen::Vector2d* out, int capacity) const noexcept;

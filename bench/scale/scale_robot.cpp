@@ -1,5 +1,5 @@
 // The scale sweep's robot axis (issue 15, "Scale"), one translation unit per
-// robot (tests/scale/CMakeLists.txt compiles it once per
+// robot (bench/scale/CMakeLists.txt compiles it once per
 // PRESCIENT_SCALE_EXTRA): iCubNancy01 (0: 32 joints, 38 IK variables) or its
 // split-link variant with that many more joints (scale_synthetic_robot +
 // prescient-codegen robot, generated into the build tree). Per robot:

@@ -8,7 +8,7 @@
 // 38 and split-link variants with 44, 50 and 62: synthetic_robot.cpp).
 // Not a ctest test (slow to build and run): `cmake --build build --target
 // bench_scale`, then
-//   ./build/tests/scale/bench_scale            us per stage, fitted exponents
+//   ./build/bench/scale/bench_scale            us per stage, fitted exponents
 //   toolchain/callgrind-scale.sh               the same cases in instructions
 //   bench_scale --fit ROWS                     (the script's) exponents of instruction counts
 //   bench_scale --ik-only                      (the script's) only the robots' IK ticks

@@ -1,5 +1,5 @@
-// Run: build/tests/qp/bench_qp   (or --benchmark_filter=38 for one size)
-//      build/tests/qp/bench_qp --dump FILE [--motions N]
+// Run: build/bench/bench_qp   (or --benchmark_filter=38 for one size)
+//      build/bench/bench_qp --dump FILE [--motions N]
 // The second form records the IK's QPs instead (host-tools build only): every tick of the
 // compensated replay of the Multiple Tasks test motions (the first N, default all 41; the
 // replay's network tau_f = tau_b = 750 ms, sigma = 100 ms, as tests/controller/replay_ticks.hpp)
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "ik_shaped_qp.hpp"
+#include "qp/ik_shaped_qp.hpp"
 #include "support/alloc_counter.hpp"
 
 #if defined(PRESCIENT_QP_DUMP)

@@ -1,7 +1,7 @@
 // Cost of the link's authentication per packet, at the robot's channel count:
 // encode (crypto_auth), decode (crypto_auth_verify + parsing) and the
 // receiver's whole path (receive + drain) in steady state at 50 Hz.
-//   build/tests/link/bench_link --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+//   build/bench/bench_link --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <memory>

@@ -1,6 +1,6 @@
 // The whole controller tick (link -> ProMP -> blend -> IK) over the replayed
 // Multiple Tasks test motions (compensated; the replay's network, see
-// replay_ticks.hpp), timed per stage from Output::times: median, p99, max,
+// tests/controller/replay_ticks.hpp), timed per stage from Output::times: median, p99, max,
 // and the noise-robust worst case: every motion is replayed kRepetitions
 // times from a fresh init(), and robust_max is the maximum over all tick
 // indices of the per-tick minimum over the repetitions

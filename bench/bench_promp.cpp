@@ -7,9 +7,9 @@
 #include <memory>
 #include <random>
 
-#include "engine_access.hpp"
+#include "promp/engine_access.hpp"
 #include "prescient/promp/engine.hpp"
-#include "synthetic.hpp"
+#include "promp/synthetic.hpp"
 
 namespace {
 using namespace prescient::promp;
