@@ -3,7 +3,7 @@
 add_library(prescient_hil_replay STATIC ${CMAKE_CURRENT_SOURCE_DIR}/replay.cpp ${CMAKE_CURRENT_SOURCE_DIR}/simulate.cpp
             ${CMAKE_CURRENT_SOURCE_DIR}/score.cpp ${CMAKE_CURRENT_SOURCE_DIR}/report.cpp ${CMAKE_CURRENT_SOURCE_DIR}/dataset.cpp
             ${CMAKE_CURRENT_SOURCE_DIR}/scenarios.cpp ${CMAKE_CURRENT_SOURCE_DIR}/phases.cpp
-            ${CMAKE_CURRENT_SOURCE_DIR}/clairvoyant.cpp)
+            ${CMAKE_CURRENT_SOURCE_DIR}/clairvoyant.cpp ${CMAKE_CURRENT_SOURCE_DIR}/oracle.cpp)
 target_include_directories(prescient_hil_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(prescient_hil_replay PUBLIC prescient_hil_datasets prescient_hil_common prescient_promp_training)
 target_compile_options(prescient_hil_replay PRIVATE ${PRESCIENT_WARN_FLAGS})

@@ -20,6 +20,7 @@
 #include "plant/plant.hpp"
 #include "prescient/controller/controller.hpp"
 #include "prescient/link/test_key.hpp"
+#include "replay/oracle.hpp"
 #include "replay/phases.hpp"
 
 namespace prescient::hil {
@@ -107,6 +108,42 @@ struct MotionReport {
   } clair;
   // The plain delayed baseline without the jitter buffer (the newest packet).
   controller::ChannelVector rms_nocomp_newest;
+  // The oracle posterior floor (oracle.hpp): the delayed reference until this
+  // robot's detection, then the true task's ProMP conditioned on the motion's
+  // whole recording (non-causal), entered as a jump (zero hold) and through
+  // the controller's transition (smooth); zero when the task is not in the set.
+  controller::ChannelVector rms_floor_posterior = controller::ChannelVector::Zero(),
+                            rms_floor_posterior_smooth = controller::ChannelVector::Zero();
+  // The engine's own prediction as the command, perfect elsewhere: the delayed reference until
+  // detection, then the right hand's predictive mean at now + tau_b on every tick the engine
+  // predicts (zero hold, no transition) and the operator's future on the others (optimistic:
+  // the prediction's own error, nothing of the blending's). Right-hand channels only.
+  controller::ChannelVector rms_floor_promp_mean = controller::ChannelVector::Zero();
+  Eigen::Vector3d posterior_fit_sq = Eigen::Vector3d::Zero();  // right hand: sum over the motion's range of (posterior - truth)^2
+  int posterior_fit_samples = 0;
+  // Scored samples, and those scored at or after the detection (t - tau_b >= detect),
+  // with the right hand's sums of squared errors over the latter (compensated, none).
+  int samples = 0, samples_after_detect = 0;
+  Eigen::Vector3d post_sq_comp = Eigen::Vector3d::Zero(), post_sq_none = Eigen::Vector3d::Zero();
+  // The engine's posterior predictive spread of the right hand at the commanded
+  // time (now + tau_b), over the compensated run's ticks with the engine
+  // predicting: sums of its std^2, of the squared error of its mean against the
+  // operator then, of the delayed reference's and the command's (same instants);
+  // `first_*` at the first such tick (the first prediction after the detection).
+  struct Spread {
+    int ticks = 0;
+    Eigen::Vector3d std_sq = Eigen::Vector3d::Zero(), err_sq = Eigen::Vector3d::Zero(), delayed_sq = Eigen::Vector3d::Zero(),
+                    command_sq = Eigen::Vector3d::Zero();
+    double first_time = -1;  // robot time of the first prediction (-1: none)
+    Eigen::Vector3d first_std = Eigen::Vector3d::Zero(), first_err = Eigen::Vector3d::Zero(), first_delayed = Eigen::Vector3d::Zero();
+  } spread;
+  // The (task, alpha, t0) the compensated run's engine predicted with (at its
+  // last predicting tick; task -1: never predicted), the (task, alpha) re-selections,
+  // and what the oracle (oracle.hpp) says they should be.
+  int engine_task = -1;
+  double engine_alpha = 0, engine_start = 0;
+  std::uint32_t reselections = 0;
+  MotionTruth truth;
   // Smoothness, hands [0] left [1] right: operator, commanded (compensation /
   // none), executed (FK of the joint commands; compensation / none).
   Smoothness op[2], cmd_comp[2], cmd_none[2], exec_comp[2], exec_none[2];
@@ -185,6 +222,7 @@ struct ReplayOptions {
   bool progress = true;
   int trace_index = 0;  // motion whose time series are kept for the plots (-1: none)
   Plant* plant = nullptr;  // when set: it plays the robot (reset per run, stepped after every tick)
+  OracleOptions oracle;    // diagnostics (oracle.hpp): kNone unless --oracle
 };
 
 /// Replays every demo of `tests` through Controller<Sizes> bound to `set`.
@@ -200,6 +238,10 @@ std::pair<DemoInfo, Demonstration> changeOfMind(const std::pair<DemoInfo, Demons
 /// Table S2-style text report and CSV; plots as SVG into `out_dir`.
 std::string formatReport(const std::string& title, const std::vector<MotionReport>& reports, const DelayModel& delay);
 std::string reportCsv(const std::vector<MotionReport>& reports);
+/// "Is part 5 reachable?" (oracle.cpp): the run's ratio against the detection, clairvoyant and
+/// oracle posterior floors, the margin to `target_factor` x the detection floor in mm, and the
+/// engine's predictive spread; `oracle` says what the run's engine was given.
+std::string formatReachability(const std::vector<MotionReport>& reports, const OracleOptions& oracle, double target_factor = 1.15);
 /// The report group of a motion ("bottle (free)", "box handling", "scenario1", ...).
 std::string reportGroup(const MotionReport& r);
 std::string svgPlot(const Trace& trace, const std::string& title, double tau_b);

@@ -5,7 +5,9 @@
 //     the operator is scored at its mean. --measure-tau-b: the robot measures
 //     tau_b over the feedback channel (until enough echoes: --tau-b).
 //    [--data <datasets dir>] [--out <report dir>] [--limit N] [--trace index]
-//    [--plant mujoco [--urdf <model.urdf>]]`
+//    [--plant mujoco [--urdf <model.urdf>]] [--oracle none|recognition|timing [--oracle-alpha true|grid]]`
+//   --oracle (a diagnostic, oracle.hpp): the compensated run's engine is given the
+//     motion's labelled task and true alpha (timing: and t0 = its true start).
 // Runs every test motion of the dataset through the simulated network into the
 // real runtime controller (compensation and plain delayed teleoperation) and
 // prints the Table S2-style report; writes CSV tables and SVG plots. With
@@ -22,6 +24,7 @@
 #include "prescient/multiple_tasks/promp_tables.hpp"
 #include "plant/mujoco_plant.hpp"
 #include "plant/plant_report.hpp"
+#include "promp/training.hpp"
 #include "replay/replay.hpp"
 
 namespace prescient::hil {
@@ -102,6 +105,17 @@ int runReplay(const std::vector<std::string>& args) {
     else if (a == "--quiet") o.progress = false;
     else if (a == "--plant") plant_name = value();
     else if (a == "--urdf") urdf = value();
+    else if (a == "--oracle") {
+      const std::string v = value();
+      if (v == "none") o.oracle.mode = Oracle::kNone;
+      else if (v == "recognition") o.oracle.mode = Oracle::kRecognition;
+      else if (v == "timing") o.oracle.mode = Oracle::kTiming;
+      else throw codegen::CodegenError("unknown --oracle '" + v + "' (known: none, recognition, timing)");
+    } else if (a == "--oracle-alpha") {
+      const std::string v = value();
+      if (v != "true" && v != "grid") throw codegen::CodegenError("unknown --oracle-alpha '" + v + "' (known: true, grid)");
+      o.oracle.grid_alpha = v == "grid";
+    }
     else throw codegen::CodegenError("unknown option '" + a + "'");
   }
   if (!(o.delay.loss >= 0 && o.delay.loss < 1) || !(o.delay.duplicate >= 0 && o.delay.duplicate < 1))
@@ -112,6 +126,13 @@ int runReplay(const std::vector<std::string>& args) {
   if (!plant_name.empty()) {
     plant = std::make_unique<MujocoPlant>(plant::buildMjcf(nancyMjcfOptions(urdf)));
     o.plant = plant.get();
+  }
+  if (const fs::path spec = fs::path(dir) / (dataset + ".spec"); fs::exists(spec)) {
+    // The oracle's true start and duration of a motion: the trainer's rule with its spec's settings.
+    const promp::training::Spec sp = promp::training::parseSpec(spec.string());
+    o.oracle.onset_speed = sp.onsetSpeed;
+    o.oracle.onset_window = sp.onsetWindow;
+    o.oracle.sample_rate_hz = sp.sampleRateHz;
   }
   auto tests = loadDatasetSplit(dir, dataset, "test");
   if (limit > 0 && static_cast<int>(tests.size()) > limit) tests.resize(static_cast<std::size_t>(limit));
@@ -146,6 +167,7 @@ int runReplay(const std::vector<std::string>& args) {
   }
   const std::string title = "prescient HIL replay, dataset " + dataset;
   std::string text = formatReport(title, reports, o.delay);
+  text += formatReachability(reports, o.oracle);
   char line[1024];
   if (!mind.empty()) {
     const MotionReport& m = mind.front();

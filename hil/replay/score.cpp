@@ -111,7 +111,7 @@ double handRms(const ChannelVector& rms) { return std::sqrt(rms.segment<3>(kRHan
 namespace sim {
 
 MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const Run& comp, const Run& none, const ReplayOptions& o,
-                         double promp_hold) {
+                         double promp_hold, const std::vector<ChannelVector>& posterior) {
   MotionReport r;
   r.info = info;
   for (std::size_t j = 0; j < comp.tau_b_s.size(); ++j) {
@@ -144,9 +144,10 @@ MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const 
   r.rms_floor_unavoidable = floorFrom(comp.first_arrival_after_start);
   r.rms_floor_detect = floorFrom(detect);
   r.rms_floor_hold = floorFrom(detect >= 0 ? detect + former_hold : -1);
-  {  // + the smoothness: the perfect predictor entered from the delayed reference at detection
-     // through the controller's own transition (limits of replaySettings): what the blend-in costs
-     // even with a perfect prediction
+  // + the smoothness: a predictor's series entered from the delayed reference at detection
+  // through the controller's own transition (limits of replaySettings): what the blend-in costs
+  // even with that prediction
+  auto smoothFrom = [&](const std::vector<ChannelVector>& perfect) {
     const auto cs = replaySettings<SmallSizes>(o.delay, true);  // the transition limits do not depend on the sizes
     Transition<kChannels> tr;
     int group[kChannels];
@@ -156,7 +157,6 @@ MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const 
       limits[c] = kChannelTable[c].kind == ChannelKind::kCartesian ? cs.cartesian_transition : cs.postural_transition;
     }
     tr.init(group, limits);
-    const std::vector<ChannelVector> perfect = perfectFrom(detect);
     std::vector<ChannelVector> smooth(perfect.size());
     bool switched = false;
     for (std::size_t j = 0; j < perfect.size(); ++j) {
@@ -170,8 +170,38 @@ MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const 
       smooth[j] = perfect[j] + tr.value();
       tr.advance(kTick);
     }
-    r.rms_floor_smooth = rmsOver(demo, smooth, o.delay.trueTauB());
+    return smooth;
+  };
+  r.rms_floor_smooth = rmsOver(demo, smoothFrom(perfectFrom(detect)), o.delay.trueTauB());
+  if (posterior.size() == none.reference.size()) {  // the oracle posterior from detection (oracle.hpp)
+    std::vector<ChannelVector> p(posterior.size());
+    for (std::size_t j = 0; j < p.size(); ++j)
+      p[j] = detect >= 0 && static_cast<double>(j) * kTick >= detect ? posterior[j] : none.reference[j];
+    r.rms_floor_posterior = rmsOver(demo, p, o.delay.trueTauB());
+    r.rms_floor_posterior_smooth = rmsOver(demo, smoothFrom(p), o.delay.trueTauB());
   }
+  if (comp.promp_on.size() == none.reference.size()) {  // the engine's predictive mean as the command (replay.hpp)
+    std::vector<ChannelVector> p = perfectFrom(detect);
+    for (std::size_t j = 0; j < p.size(); ++j)
+      if (detect >= 0 && static_cast<double>(j) * kTick >= detect && comp.promp_on[j]) p[j].segment<3>(kRHandX) = comp.promp_mean[j];
+    const ChannelVector rms = rmsOver(demo, p, o.delay.trueTauB());
+    r.rms_floor_promp_mean.segment<3>(kRHandX) = rms.segment<3>(kRHandX);
+  }
+  // Samples scored at or after the detection, and the right hand's squared errors there.
+  for (std::size_t i = 0; i < demo.time.size(); ++i) {
+    ++r.samples;
+    if (!(detect >= 0 && demo.time[i] - o.delay.trueTauB() >= detect)) continue;
+    ++r.samples_after_detect;
+    const Eigen::Vector3d ec = (seen(comp.reference, demo.time[i], o.delay.trueTauB()) - demo.reference[i]).segment<3>(kRHandX);
+    const Eigen::Vector3d en = (seen(none.reference, demo.time[i], o.delay.trueTauB()) - demo.reference[i]).segment<3>(kRHandX);
+    r.post_sq_comp += ec.cwiseProduct(ec);
+    r.post_sq_none += en.cwiseProduct(en);
+  }
+  r.spread = comp.spread;
+  r.engine_task = comp.engine_task;
+  r.engine_alpha = comp.engine_alpha;
+  r.engine_start = comp.engine_start;
+  r.reselections = comp.reselections;
   {  // smoothness from the first packet on (the clairvoyant floors' bounds need the operator's)
     scoreSmoothness(r, demo, {&comp.reference, &comp.executed, &comp.q}, {&none.reference, &none.executed, &none.q},
                     static_cast<std::size_t>(std::max(0, comp.first_packet_tick)));

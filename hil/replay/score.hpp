@@ -8,8 +8,10 @@ namespace prescient::hil::sim {
 
 /// The report of one motion from its compensated and uncompensated runs.
 /// `promp_hold` [s]: the receiver's reorder hold of the compensated run.
+/// `posterior`: the oracle posterior (oracle.hpp) at the operator time each
+/// robot tick commands (tick j: j x kTick + tau_b), or empty.
 MotionReport scoreMotion(const DemoInfo& info, const Demonstration& demo, const Run& comp, const Run& none, const ReplayOptions& o,
-                         double promp_hold);
+                         double promp_hold, const std::vector<ChannelVector>& posterior = {});
 
 /// The plotted time series of one motion (operator time grid) into `trace`.
 void traceMotion(Trace* trace, const Demonstration& demo, const Run& comp, const Run& none, const ReplayOptions& o);

@@ -29,10 +29,15 @@ double trueStart(const Demonstration& d) {
 
 template <class Sizes>
 Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, const Demonstration& demo, const DelayModel& dm,
-             bool compensation, ReplayStats* stats, Plant* plant, bool record) {
+             bool compensation, ReplayStats* stats, Plant* plant, bool record, const OracleOptions* oracle, const MotionTruth* truth) {
   using C = Controller<Sizes>;
   auto ctl = std::make_unique<C>();
-  const typename C::Settings s = replaySettings<Sizes>(dm, compensation);
+  typename C::Settings s = replaySettings<Sizes>(dm, compensation);
+  if (compensation && oracle && oracle->mode != Oracle::kNone && truth && truth->task >= 0) {  // diagnostics (oracle.hpp)
+    s.promp.oracle_task = truth->task;
+    s.promp.oracle_alpha = oracle->grid_alpha ? truth->grid_alpha : truth->alpha;
+    if (oracle->mode == Oracle::kTiming) s.promp.oracle_start = truth->start;
+  }
 
   // The robot starts where the demonstration's IK started (its first posture),
   // the same in both runs; without a recorded posture, at home.
@@ -136,6 +141,43 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     run.min_distance = std::min(run.min_distance, out.min_distance);
     if (out.task >= 0 && run.recognised.empty() && ctl->engine().taskFinal()) run.recognised = names[out.task];
     if (run.onset_time < 0 && ctl->engine().mode() != promp::Mode::kIdle) run.onset_time = now;
+    if (compensation) {
+      run.promp_on.push_back(ctl->engine().mode() == promp::Mode::kPredicting);
+      run.promp_mean.push_back(out.reference.template segment<3>(kRHandX));  // overwritten below while predicting
+    }
+    if (compensation && ctl->engine().mode() == promp::Mode::kPredicting) {
+      // The engine's posterior predictive spread of the right hand at the commanded
+      // time now + tau_b: std sqrt(phi' Sigma^ phi) of the trajectory (no observation
+      // noise), the error of its mean phi' mu^ and of the delayed reference against the operator then.
+      const auto& e = ctl->engine();
+      Eigen::Matrix<double, Sizes::kBasis, 1> phi;
+      promp::evaluateBasis((now + out.tau_b_s - e.motionStart()) / e.motionDuration(), set.basisWidth, phi);  // clamped to [0, 1]
+      const ChannelVector truth_now = operatorReferenceAt(demo, now + dm.trueTauB());
+      Eigen::Vector3d sd, err, del, cmd;
+      for (int a = 0; a < 3; ++a) {
+        const int c = kRHandX + a;
+        sd[a] = std::sqrt(std::max(0.0, phi.dot(e.conditionedCovariance(c) * phi)));
+        err[a] = e.conditionedMeans().col(c).dot(phi) - truth_now[c];
+        del[a] = out.delayed[c] - truth_now[c];
+        cmd[a] = out.reference[c] - truth_now[c];
+      }
+      run.promp_mean.back() = err + truth_now.segment<3>(kRHandX);
+      auto& sp = run.spread;
+      if (sp.ticks == 0) {
+        sp.first_time = now;
+        sp.first_std = sd;
+        sp.first_err = err;
+        sp.first_delayed = del;
+      }
+      ++sp.ticks;
+      sp.std_sq += sd.cwiseProduct(sd);
+      sp.err_sq += err.cwiseProduct(err);
+      sp.delayed_sq += del.cwiseProduct(del);
+      sp.command_sq += cmd.cwiseProduct(cmd);
+      run.engine_task = e.task();
+      run.engine_alpha = e.alpha();
+      run.engine_start = e.motionStart();
+    }
     if (compensation) {  // the phase split of the gap to the floor (phases.hpp)
       if (restarted && (out.mode == Mode::kBlendingIn || out.mode == Mode::kPredicting)) restart_end = now + out.transition_remaining_s;
       Phase ph = Phase::kAfter;
@@ -158,6 +200,7 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     }
   }
   run.fallbacks = static_cast<int>(ctl->prompCounters().fallbacks);
+  run.reselections = ctl->prompCounters().reselections;
   run.tau_b_counters = ctl->tauBEstimator().counters();
   run.tau_b_ntp_s = static_cast<double>(ctl->tauBEstimator().ntpEstimateNs()) * 1e-9;
   if (plant) {
@@ -177,9 +220,10 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
 }
 
 template Run simulate<generated::multiple_tasks::Sizes>(const promp::PrimitiveSet<generated::multiple_tasks::Sizes>&, const char* const*,
-                                                        const Demonstration&, const DelayModel&, bool, ReplayStats*, Plant*, bool);
+                                                        const Demonstration&, const DelayModel&, bool, ReplayStats*, Plant*, bool,
+                                                        const OracleOptions*, const MotionTruth*);
 template Run simulate<SmallSizes>(const promp::PrimitiveSet<SmallSizes>&, const char* const*, const Demonstration&, const DelayModel&, bool,
-                                  ReplayStats*, Plant*, bool);
+                                  ReplayStats*, Plant*, bool, const OracleOptions*, const MotionTruth*);
 
 }  // namespace sim
 

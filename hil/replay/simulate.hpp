@@ -38,6 +38,13 @@ struct Run {
   double first_echo_time = -1;       // robot time the first echo was accepted (>= tau_f + tau_b)
   double tau_b_ntp_s = 0;            // the NTP-style estimate at the end (RTT / 2)
   std::vector<unsigned char> phase;  // per tick: the compensated run's Phase (phases.hpp)
+  MotionReport::Spread spread;       // the compensated run's predictive spread (replay.hpp)
+  // Per tick of the compensated run: the engine predicting, and its predictive mean of the right hand at now + tau_b.
+  std::vector<char> promp_on;
+  std::vector<Eigen::Vector3d> promp_mean;
+  int engine_task = -1;              // at the engine's last predicting tick
+  double engine_alpha = 0, engine_start = 0;
+  std::uint32_t reselections = 0;
 };
 
 /// The motion's true start: the first sample at which a hand is 0.5 mm from
@@ -48,8 +55,11 @@ double trueStart(const Demonstration& d);
 /// compensation or without (plain delayed teleoperation). `stats` (may be
 /// null) gets the tick times and link counters of a compensated run; `plant`
 /// (may be null) plays the robot, recording its samples when `record`.
+/// `oracle` (may be null; mode kNone: ignored) gives the engine `truth`'s
+/// (task, alpha[, t0]) instead of its own recognition (oracle.hpp).
 template <class Sizes>
 Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, const Demonstration& demo, const DelayModel& dm,
-             bool compensation, ReplayStats* stats, Plant* plant = nullptr, bool record = false);
+             bool compensation, ReplayStats* stats, Plant* plant = nullptr, bool record = false, const OracleOptions* oracle = nullptr,
+             const MotionTruth* truth = nullptr);
 
 }  // namespace prescient::hil::sim

@@ -132,6 +132,66 @@ TEST(Replay, NotSeenInTrainingObstaclesAndGoalsStillGain) {
   }
 }
 
+// The oracle diagnostics (replay/oracle.hpp): the true task and duration of a
+// motion are measured by the trainer's rule, so on the training demonstrations
+// their mean is the set's learned mean duration; with --oracle the compensated
+// run's engine predicts with the motion's labelled task and that alpha (and,
+// with timing, from its true start) on every motion, never re-selecting; the
+// uncompensated run is untouched. One motion of each task.
+TEST(Replay, OracleGivesTheEngineTheLabelledTaskAndTheTrueAlpha) {
+  OracleOptions oracle;  // the datasets' spec: onset 2 cm/s over 0.1 s at 100 Hz
+  {
+    const auto train = loadDatasetSplit(PRESCIENT_DATASETS_DIR, "multiple_tasks", "train");
+    double sum[mt::kTasks] = {};
+    int count[mt::kTasks] = {};
+    for (const auto& [info, demo] : train) {
+      const MotionTruth t = motionTruth(mt::kSet, mt::kTaskNames, info, demo, oracle);
+      ASSERT_GE(t.task, 0) << info.file;
+      EXPECT_STREQ(mt::kTaskNames[t.task], info.task.c_str());
+      sum[t.task] += t.duration;
+      ++count[t.task];
+    }
+    for (int k = 0; k < mt::kTasks; ++k) {
+      ASSERT_GT(count[k], 0) << mt::kTaskNames[k];
+      EXPECT_NEAR(sum[k] / count[k], mt::kSet.meanDuration[k], 1e-9) << mt::kTaskNames[k];
+    }
+  }
+  std::vector<std::pair<DemoInfo, Demonstration>> one_each;
+  for (const auto& x : tests("multiple_tasks"))
+    if (std::none_of(one_each.begin(), one_each.end(), [&](const auto& y) { return y.first.task == x.first.task; })) one_each.push_back(x);
+  ASSERT_EQ(static_cast<int>(one_each.size()), mt::kTasks);
+  ReplayOptions base;
+  base.progress = false;
+  ReplayStats stats;
+  const auto own = replay(mt::kSet, mt::kTaskNames, one_each, base, stats, nullptr);
+  for (const Oracle mode : {Oracle::kRecognition, Oracle::kTiming}) {
+    ReplayOptions o = base;
+    o.oracle.mode = mode;
+    const auto reports = replay(mt::kSet, mt::kTaskNames, one_each, o, stats, nullptr);
+    ASSERT_EQ(reports.size(), one_each.size());
+    for (std::size_t i = 0; i < reports.size(); ++i) {
+      const MotionReport& r = reports[i];
+      ASSERT_GE(r.truth.task, 0) << r.info.file;
+      EXPECT_EQ(r.engine_task, r.truth.task) << toString(mode) << " " << r.info.file;
+      EXPECT_EQ(r.recognised, r.info.task) << toString(mode) << " " << r.info.file;
+      EXPECT_EQ(r.engine_alpha, r.truth.alpha) << toString(mode) << " " << r.info.file;
+      EXPECT_EQ(r.reselections, 0u) << toString(mode) << " " << r.info.file;
+      if (mode == Oracle::kTiming) EXPECT_EQ(r.engine_start, r.truth.start) << r.info.file;
+      else EXPECT_EQ(r.engine_start, own[i].engine_start) << r.info.file;  // the engine's own onset
+      EXPECT_EQ(r.rms_nocomp, own[i].rms_nocomp) << r.info.file;         // the baseline is not the oracle's
+    }
+  }
+  // The nearest alpha of S_alpha instead of the true one.
+  ReplayOptions g = base;
+  g.oracle.mode = Oracle::kRecognition;
+  g.oracle.grid_alpha = true;
+  const auto grid = replay(mt::kSet, mt::kTaskNames, {one_each[0]}, g, stats, nullptr);
+  const MotionTruth& t = grid[0].truth;
+  EXPECT_EQ(grid[0].engine_alpha, t.grid_alpha);
+  for (int a = 0; a < mt::kSet.alphaCount[t.task]; ++a)
+    EXPECT_LE(std::abs(t.grid_alpha - t.alpha), std::abs(mt::kSet.alphas[t.task][a] - t.alpha));
+}
+
 }  // namespace
 
 // Issue 11, part 2: the robot measures tau_b over the feedback channel. With a

@@ -485,6 +485,43 @@ TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
   EXPECT_TRUE(sawIdleAfter);
 }
 
+// The replay's oracle diagnostics (Settings::oracle_*): the given task wins
+// every choice even against the S17 best, with the given alpha (not in
+// S_alpha) and t0, and no re-selection; out-of-range values are rejected.
+TEST_F(Fixture, OracleSettingsGiveTheTaskAlphaAndStart) {
+  std::mt19937 rng(7);
+  const int k = 1, wrong = 3;
+  const double duration = set->alphas[k][0] * set->meanDuration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  E::Settings s = syntheticSettings();
+  s.oracle_task = wrong;
+  s.oracle_alpha = 0.987654;
+  s.oracle_start = kStill - 0.03;
+  s.fallbackMargin = 10.0;  // the wrong task's prior is far from the motion: no S29 fall-back here
+  ASSERT_EQ(engine->init(*set, s), Status::kOk);
+  int i = 0;
+  for (; i * kDt < kStill + 1.5; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  ASSERT_EQ(engine->mode(), Mode::kPredicting);
+  EXPECT_EQ(engine->task(), wrong);
+  EXPECT_LT(engine->distance(k), engine->distance(wrong));  // S17 would have chosen otherwise
+  EXPECT_EQ(engine->alpha(), 0.987654);
+  EXPECT_EQ(engine->motionDuration(), 0.987654 * set->meanDuration[wrong]);
+  EXPECT_EQ(engine->motionStart(), kStill - 0.03);
+  EXPECT_EQ(engine->counters().reselections, 0u);
+  ASSERT_EQ(engine->queryAhead(0.5, 0.01, *pred), Status::kOk);
+  EXPECT_TRUE(pred->predicted);
+  // Off by default; out of range rejected.
+  E::Settings bad = syntheticSettings();
+  bad.oracle_task = Sizes::kTasks;
+  EXPECT_EQ(engine->init(*set, bad), Status::kInvalidArgument);
+  bad = syntheticSettings();
+  bad.oracle_alpha = 1.0;  // without a task
+  EXPECT_EQ(engine->init(*set, bad), Status::kInvalidArgument);
+  bad = syntheticSettings();
+  bad.oracle_start = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(engine->init(*set, bad), Status::kInvalidArgument);
+}
+
 TEST(EngineInit, RejectsBadSettingsAndTables) {
   auto set = test::makeSyntheticSet<Sizes>(1);
   auto engine = std::make_unique<E>();

@@ -84,6 +84,13 @@ class Engine {
     bool lazyAlphaSums = false;
     double lazyAlphaRatio = 1.5;  ///< a sum stays current while <= this x the best sum at the last choice
     int lazyAlphaBudget = 64;     ///< S18 residuals per observe() / idle() call: past it the current sums wait too (caught up by later calls, or by a choice that needs them)
+    // Diagnostics of the HIL replay's oracle runs (hil/replay, --oracle; off
+    // by default, never for a robot): what S17/S18 and the onset would decide
+    // is given instead, to measure how much of the error is recognition and
+    // time modulation and how much the conditioned prediction itself.
+    int oracle_task = -1;        ///< >= 0: every (task, alpha) choice takes this task (no maxMeanDistance gate)
+    double oracle_alpha = 0.0;   ///< > 0 (with oracle_task): alpha^ = this (duration = this x mean duration; need not be in S_alpha)
+    double oracle_start = -1.0;  ///< >= 0: t0 = this operator time (s) instead of the onset window's start
   };
 
   struct Prediction {
@@ -392,7 +399,8 @@ class Engine {
            s.onsetWindowSeconds >= 0.0 && s.onsetWindowSeconds <= 10.0 &&
            s.earlyMinDisplacement >= 0.0 && s.alphaUpdateSeconds >= 0.0 && s.switchHysteresis >= 0.0 &&
            s.switchHysteresis < 1.0 && s.lazyAlphaRatio >= 1.0 && std::isfinite(s.lazyAlphaRatio) &&
-           s.lazyAlphaBudget >= 0;
+           s.lazyAlphaBudget >= 0 && s.oracle_task < K && std::isfinite(s.oracle_alpha) && s.oracle_alpha >= 0.0 &&
+           (s.oracle_alpha == 0.0 || s.oracle_task >= 0) && std::isfinite(s.oracle_start);
   }
 
   void resetMotion() noexcept {
@@ -473,9 +481,9 @@ class Engine {
   void startMotion(double time, const Vector& y, int from) noexcept {
     resetMotion();
     ++counters_.motions;
-    t0_ = recentT_[recentSlot(from)];
+    t0_ = settings_.oracle_start >= 0.0 ? settings_.oracle_start : recentT_[recentSlot(from)];
     mode_ = Mode::kRecognising;
-    push(0.0, recentY_.col(recentSlot(from)));
+    push(recentT_[recentSlot(from)] - t0_, recentY_.col(recentSlot(from)));
     // The window's other observations join one per later observe() (their sums
     // commute), so the onset costs two pushes, not the whole window at once.
     onsetLeft_ = from;
@@ -654,6 +662,17 @@ class Engine {
   /// (S17) + (S18) on the distances so far: the best task (when `task` is
   /// false, the current one) and its alpha.
   void bestPair(bool task, int& bk, int& ba) noexcept {
+    if (settings_.oracle_task >= 0) {  // diagnostics: the given task; alpha given (its nearest index) or by S18
+      bk = settings_.oracle_task;
+      if (!(settings_.oracle_alpha > 0.0)) {
+        argminAlpha(bk, bk + 1, bk, ba);
+        return;
+      }
+      ba = 0;
+      for (int a = 1; a < set_->alphaCount[bk]; ++a)
+        if (std::abs(set_->alphas[bk][a] - settings_.oracle_alpha) < std::abs(set_->alphas[bk][ba] - settings_.oracle_alpha)) ba = a;
+      return;
+    }
     if (task && settings_.jointAlpha) {
       argminAlpha(0, K, bk, ba);
       return;
@@ -677,7 +696,7 @@ class Engine {
     if (task_ >= 0) catchUpAlpha(task_, alphaIndex_, alphaPushes_);  // (a no-op: the chosen pair's sum stays current)
     int k, a;
     bestPair(task, k, a);
-    if (meanDistance(k) > settings_.maxMeanDistance) return false;
+    if (settings_.oracle_task < 0 && meanDistance(k) > settings_.maxMeanDistance) return false;
     if (task_ >= 0) {
       const double keep = 1.0 - settings_.switchHysteresis;
       if (k == task_ && a == alphaIndex_) return false;
@@ -693,7 +712,7 @@ class Engine {
   void adopt(int k, int a) noexcept {
     task_ = k;
     alphaIndex_ = a;
-    alpha_ = set_->alphas[k][a];
+    alpha_ = settings_.oracle_alpha > 0.0 ? settings_.oracle_alpha : set_->alphas[k][a];  // (diagnostics: given)
     duration_ = alpha_ * set_->meanDuration[k];
     for (int n = 0; n < N; ++n) {
       muHat_.col(n) = Eigen::Map<const Weights>(&set_->meanWeights[k][n][0]);
@@ -708,7 +727,7 @@ class Engine {
     drainOnset(onsetLeft_);  // every observation counts before a choice
     int best, bestA;
     bestPair(true, best, bestA);
-    if (meanDistance(best) > settings_.maxMeanDistance) {
+    if (settings_.oracle_task < 0 && meanDistance(best) > settings_.maxMeanDistance) {
       ++counters_.unrecognised;
       mode_ = Mode::kDelayed;  // no task close enough: stay delayed
       return false;
