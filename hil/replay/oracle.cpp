@@ -181,6 +181,10 @@ std::string formatReachability(const std::vector<MotionReport>& reports, const O
                                                                                     : " (given: the label, the true alpha and t0 = the true start)"),
                 known, predicted, label_ok, oracle.grid_alpha ? "nearest in S_alpha" : "duration / mean duration", alpha_ok, start_ok, reselections);
   o << line;
+  if (oracle.observation_std > 0) {
+    std::snprintf(line, sizeof line, "conditioning (S20) with observation std %.4g on every trajectory (not the controller's)\n", oracle.observation_std);
+    o << line;
+  }
   const Eigen::Vector3d ratio = handRatio(reports);
   const Eigen::Vector3d fd = handRatioOf(reports, &MotionReport::rms_floor_detect);
   const Eigen::Vector3d cm = clairvoyantMedianWorstRatio(reports);

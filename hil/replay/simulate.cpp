@@ -38,6 +38,7 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     s.promp.oracle_alpha = oracle->grid_alpha ? truth->grid_alpha : truth->alpha;
     if (oracle->mode == Oracle::kTiming) s.promp.oracle_start = truth->start;
   }
+  if (compensation && oracle && oracle->observation_std > 0) s.promp.observationStd.setConstant(oracle->observation_std);
 
   // The robot starts where the demonstration's IK started (its first posture),
   // the same in both runs; without a recorded posture, at home.
