@@ -150,8 +150,13 @@ double median(std::vector<double> v) {
 std::string formatReachability(const std::vector<MotionReport>& reports, const OracleOptions& oracle, double target_factor) {
   std::ostringstream o;
   char line[1024];
-  auto mm3 = [&](const char* label, const Eigen::Vector3d& v) {
-    std::snprintf(line, sizeof line, "  %-86s x %6.1f  y %6.1f  z %6.1f mm\n", label, 1e3 * v.x(), 1e3 * v.y(), 1e3 * v.z());
+  auto mm3 = [&](const char* label, const Eigen::Vector3d& v) {  // a negative value: none (the ratio is below the base)
+    char f[3][16];
+    for (int a = 0; a < 3; ++a) {
+      if (v[a] < 0) std::snprintf(f[a], sizeof f[a], "%6s", "none");
+      else std::snprintf(f[a], sizeof f[a], "%6.1f", 1e3 * v[a]);
+    }
+    std::snprintf(line, sizeof line, "  %-86s x %s  y %s  z %s mm\n", label, f[0], f[1], f[2]);
     o << line;
   };
   auto r3 = [&](const char* label, const Eigen::Vector3d& v) {
