@@ -39,6 +39,7 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     if (oracle->mode == Oracle::kTiming) s.promp.oracle_start = truth->start;
   }
   if (compensation && oracle && oracle->observation_std > 0) s.promp.observationStd.setConstant(oracle->observation_std);
+  if (compensation && oracle) s.warp_blend_in_s = oracle->warp_blend_in_s;
 
   // The robot starts where the demonstration's IK started (its first posture),
   // the same in both runs; without a recorded posture, at home.
