@@ -32,15 +32,15 @@ MotionTruth motionTruth(const promp::PrimitiveSet<Sizes>& set, const char* const
   if (t.task < 0 || demo.reference.size() < 3) return t;
   Eigen::MatrixXd y(static_cast<Eigen::Index>(demo.reference.size()), Sizes::kTrajectories);
   for (std::size_t i = 0; i < demo.reference.size(); ++i) y.row(static_cast<Eigen::Index>(i)) = demo.reference[i].transpose();
-  const std::vector<int> hands(set.handDims, set.handDims + 3 * set.handCount);
+  const std::vector<int> hands(set.hand_dims, set.hand_dims + 3 * set.hand_count);
   const promp::training::MotionRange mr = promp::training::motionRange(y, hands, o.sample_rate_hz, o.onset_speed, demo.name, o.onset_window);
   t.first = mr.first;
   t.last = mr.last;
   t.start = demo.time[static_cast<std::size_t>(mr.first)];
   t.duration = static_cast<double>(mr.last - mr.first) / o.sample_rate_hz;  // as trainTask: (rows - 1) / rate
-  t.alpha = t.duration / set.meanDuration[t.task];
+  t.alpha = t.duration / set.mean_duration[t.task];
   t.grid_alpha = set.alphas[t.task][0];
-  for (int a = 1; a < set.alphaCount[t.task]; ++a)
+  for (int a = 1; a < set.alpha_count[t.task]; ++a)
     if (std::abs(set.alphas[t.task][a] - t.alpha) < std::abs(t.grid_alpha - t.alpha)) t.grid_alpha = set.alphas[t.task][a];
   return t;
 }
@@ -56,19 +56,19 @@ std::vector<controller::ChannelVector> posteriorSeries(const promp::PrimitiveSet
   std::vector<Weights> mu(N);
   std::vector<Cov> sigma(N);
   for (int n = 0; n < N; ++n) {
-    mu[static_cast<std::size_t>(n)] = Eigen::Map<const Weights>(&set.meanWeights[truth.task][n][0]);
-    sigma[static_cast<std::size_t>(n)] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set.covWeights[truth.task][n][0]);
+    mu[static_cast<std::size_t>(n)] = Eigen::Map<const Weights>(&set.mean_weights[truth.task][n][0]);
+    sigma[static_cast<std::size_t>(n)] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set.cov_weights[truth.task][n][0]);
   }
   Weights phi, s;
   for (int i = truth.first; i <= truth.last; ++i) {  // (S19)-(S23) on every recorded sample of the motion
-    promp::evaluateBasis((demo.time[static_cast<std::size_t>(i)] - truth.start) / truth.duration, set.basisWidth, phi);
+    promp::evaluateBasis((demo.time[static_cast<std::size_t>(i)] - truth.start) / truth.duration, set.basis_width, phi);
     for (int n = 0; n < N; ++n)
       (void)promp::conditionScalar<M>(mu[static_cast<std::size_t>(n)], sigma[static_cast<std::size_t>(n)], phi,
                                       demo.reference[static_cast<std::size_t>(i)][n], obs_std(n) * obs_std(n), s);
   }
   std::vector<controller::ChannelVector> out(times.size());
   for (std::size_t j = 0; j < times.size(); ++j) {
-    promp::evaluateBasis((times[j] - truth.start) / truth.duration, set.basisWidth, phi);  // clamped to [0, 1] (S13)
+    promp::evaluateBasis((times[j] - truth.start) / truth.duration, set.basis_width, phi);  // clamped to [0, 1] (S13)
     for (int n = 0; n < N; ++n) out[j][n] = mu[static_cast<std::size_t>(n)].dot(phi);
   }
   return out;

@@ -30,9 +30,9 @@ std::vector<MotionReport> replay(const promp::PrimitiveSet<Sizes>& set, const ch
     std::vector<double> at_ticks(none.reference.size()), at_samples;
     for (std::size_t j = 0; j < at_ticks.size(); ++j) at_ticks[j] = static_cast<double>(j) * sim::kTick + o.delay.trueTauB();
     for (int i = truth.first; truth.task >= 0 && i <= truth.last; ++i) at_samples.push_back(demo.time[static_cast<std::size_t>(i)]);
-    const auto posterior = posteriorSeries(set, truth, demo, settings.promp.observationStd, at_ticks);
+    const auto posterior = posteriorSeries(set, truth, demo, settings.promp.observation_std, at_ticks);
     MotionReport r = sim::scoreMotion(info, demo, comp, none, o, promp_hold, posterior);
-    const auto fit = posteriorSeries(set, truth, demo, settings.promp.observationStd, at_samples);
+    const auto fit = posteriorSeries(set, truth, demo, settings.promp.observation_std, at_samples);
     for (std::size_t i = 0; i < fit.size(); ++i) {
       const controller::ChannelVector d = fit[i] - demo.reference[static_cast<std::size_t>(truth.first) + i];
       const Eigen::Vector3d e = d.segment<3>(controller::kRHandX);

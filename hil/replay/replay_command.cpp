@@ -139,9 +139,9 @@ int runReplay(const std::vector<std::string>& args) {
   if (const fs::path spec = fs::path(dir) / (dataset + ".spec"); fs::exists(spec)) {
     // The oracle's true start and duration of a motion: the trainer's rule with its spec's settings.
     const promp::training::Spec sp = promp::training::parseSpec(spec.string());
-    o.oracle.onset_speed = sp.onsetSpeed;
-    o.oracle.onset_window = sp.onsetWindow;
-    o.oracle.sample_rate_hz = sp.sampleRateHz;
+    o.oracle.onset_speed = sp.onset_speed;
+    o.oracle.onset_window = sp.onset_window;
+    o.oracle.sample_rate_hz = sp.sample_rate_hz;
   }
   auto tests = loadDatasetSplit(dir, dataset, "test");
   if (limit > 0 && static_cast<int>(tests.size()) > limit) tests.resize(static_cast<std::size_t>(limit));

@@ -38,7 +38,7 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     s.promp.oracle_alpha = oracle->grid_alpha ? truth->grid_alpha : truth->alpha;
     if (oracle->mode == Oracle::kTiming) s.promp.oracle_start = truth->start;
   }
-  if (compensation && oracle && oracle->observation_std > 0) s.promp.observationStd.setConstant(oracle->observation_std);
+  if (compensation && oracle && oracle->observation_std > 0) s.promp.observation_std.setConstant(oracle->observation_std);
   if (compensation && oracle) s.warp_blend_in_s = oracle->warp_blend_in_s;
 
   // The robot starts where the demonstration's IK started (its first posture),
@@ -153,7 +153,7 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
       // noise), the error of its mean phi' mu^ and of the delayed reference against the operator then.
       const auto& e = ctl->engine();
       Eigen::Matrix<double, Sizes::kBasis, 1> phi;
-      promp::evaluateBasis((now + out.tau_b_s - e.motionStart()) / e.motionDuration(), set.basisWidth, phi);  // clamped to [0, 1]
+      promp::evaluateBasis((now + out.tau_b_s - e.motionStart()) / e.motionDuration(), set.basis_width, phi);  // clamped to [0, 1]
       const ChannelVector truth_now = operatorReferenceAt(demo, now + dm.trueTauB());
       Eigen::Vector3d sd, err, del, cmd;
       for (int a = 0; a < 3; ++a) {

@@ -153,7 +153,7 @@ TEST(Replay, OracleGivesTheEngineTheLabelledTaskAndTheTrueAlpha) {
     }
     for (int k = 0; k < mt::kTasks; ++k) {
       ASSERT_GT(count[k], 0) << mt::kTaskNames[k];
-      EXPECT_NEAR(sum[k] / count[k], mt::kSet.meanDuration[k], 1e-9) << mt::kTaskNames[k];
+      EXPECT_NEAR(sum[k] / count[k], mt::kSet.mean_duration[k], 1e-9) << mt::kTaskNames[k];
     }
   }
   std::vector<std::pair<DemoInfo, Demonstration>> one_each;
@@ -188,7 +188,7 @@ TEST(Replay, OracleGivesTheEngineTheLabelledTaskAndTheTrueAlpha) {
   const auto grid = replay(mt::kSet, mt::kTaskNames, {one_each[0]}, g, stats, nullptr);
   const MotionTruth& t = grid[0].truth;
   EXPECT_EQ(grid[0].engine_alpha, t.grid_alpha);
-  for (int a = 0; a < mt::kSet.alphaCount[t.task]; ++a)
+  for (int a = 0; a < mt::kSet.alpha_count[t.task]; ++a)
     EXPECT_LE(std::abs(t.grid_alpha - t.alpha), std::abs(mt::kSet.alphas[t.task][a] - t.alpha));
 }
 
