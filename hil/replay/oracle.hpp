@@ -26,7 +26,6 @@ const char* toString(Oracle o);
 struct OracleOptions {
   Oracle mode = Oracle::kNone;
   bool grid_alpha = false;  ///< alpha = the value of S_alpha nearest the true one, not the true one
-  double warp_blend_in_s = 0;  ///< > 0: the compensated run's controller blends in time-warped over this [s] (Settings::warp_blend_in_s)
   double observation_std = 0;  ///< > 0: the compensated run's engine conditions with this std [m, rad] on every trajectory (S20), not the controller's
   // The trainer's motion range (host/promp/training.hpp motionRange, the datasets' spec):
   // the true start and duration of a test motion are measured exactly as the training

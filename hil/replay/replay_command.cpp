@@ -5,12 +5,11 @@
 //     the operator is scored at its mean. --measure-tau-b: the robot measures
 //     tau_b over the feedback channel (until enough echoes: --tau-b).
 //    [--data <datasets dir>] [--out <report dir>] [--limit N] [--trace index]
-//    [--plant mujoco [--urdf <model.urdf>]] [--oracle none|recognition|timing [--oracle-alpha true|grid]] [--observation-std m] [--warp-blend-in 2s]`
+//    [--plant mujoco [--urdf <model.urdf>]] [--oracle none|recognition|timing [--oracle-alpha true|grid]] [--observation-std m]`
 //   --oracle (a diagnostic, oracle.hpp): the compensated run's engine is given the
 //     motion's labelled task and true alpha (timing: and t0 = its true start).
 //   --observation-std <m> (diagnostic): the compensated run's ProMP conditions with this
 //     observation std (S20) instead of the controller's 2 cm.
-//   --warp-blend-in <duration> (diagnostic): the time-warped blend-in (controller Settings::warp_blend_in_s).
 // Runs every test motion of the dataset through the simulated network into the
 // real runtime controller (compensation and plain delayed teleoperation) and
 // prints the Table S2-style report; writes CSV tables and SVG plots. With
@@ -118,8 +117,6 @@ int runReplay(const std::vector<std::string>& args) {
       const std::string v = value();
       if (v != "true" && v != "grid") throw codegen::CodegenError("unknown --oracle-alpha '" + v + "' (known: true, grid)");
       o.oracle.grid_alpha = v == "grid";
-    } else if (a == "--warp-blend-in") {
-      o.oracle.warp_blend_in_s = parseDuration(value());
     } else if (a == "--observation-std") {
       o.oracle.observation_std = std::stod(value());
       if (!(o.oracle.observation_std > 0 && std::isfinite(o.oracle.observation_std)))

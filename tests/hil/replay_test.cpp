@@ -192,32 +192,6 @@ TEST(Replay, OracleGivesTheEngineTheLabelledTaskAndTheTrueAlpha) {
     EXPECT_LE(std::abs(t.grid_alpha - t.alpha), std::abs(mt::kSet.alphas[t.task][a] - t.alpha));
 }
 
-// Issue 10, part 3's time-warped blend-in (Settings::warp_blend_in_s, off by
-// default): it takes effect (other commands than the default blend-in's) and
-// the commanded hand never steps more than 5 mm per tick; 2 s keeps it there
-// on all 41 motions (docs/RESULTS.md). A controller rejects a negative duration.
-TEST(Replay, TimeWarpedBlendInIsContinuous) {
-  const auto all = tests("multiple_tasks");
-  const std::vector<std::pair<DemoInfo, Demonstration>> some = {all[0], all[20], all[40]};
-  ReplayOptions o;
-  o.progress = false;
-  ReplayStats stats;
-  const auto plain = replay(mt::kSet, mt::kTaskNames, some, o, stats, nullptr);
-  o.oracle.warp_blend_in_s = 2.0;
-  const auto warped = replay(mt::kSet, mt::kTaskNames, some, o, stats, nullptr);
-  for (std::size_t i = 0; i < some.size(); ++i) {
-    EXPECT_NE(warped[i].rms_comp, plain[i].rms_comp) << some[i].first.file;
-    EXPECT_EQ(warped[i].rms_nocomp, plain[i].rms_nocomp) << some[i].first.file;
-    for (int h = 0; h < 2; ++h) EXPECT_LE(warped[i].cmd_comp[h].step, 0.005) << some[i].first.file << " hand " << h;
-  }
-  using C = prescient::controller::Controller<mt::Sizes>;
-  auto ctl = std::make_unique<C>();
-  auto s = replaySettings<mt::Sizes>(DelayModel{}, true);
-  s.warp_blend_in_s = -1.0;
-  EXPECT_EQ(ctl->init(mt::kSet, s, prescient::kinematics::Pose{}, prescient::ik::homePosture()),
-            prescient::controller::Status::kInvalidArgument);
-}
-
 }  // namespace
 
 // Issue 11, part 2: the robot measures tau_b over the feedback channel. With a

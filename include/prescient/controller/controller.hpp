@@ -140,13 +140,6 @@ class Controller {
     // The prediction is used only while its measured error beats the delayed
     // reference's (benefit_gate.hpp); closed, the controller blends back as on S29.
     BenefitGateSettings gate{};
-    // Time-warped blend-in (issue 10, part 3; 0: off, the default): over this
-    // duration [s] the predicted source is the prediction at operator time
-    // s(t) = now + tau_b - lambda(t), lambda falling from the delayed
-    // reference's lag (now + tau_b - its play-out time) to 0 as a quintic
-    // smoothstep, so the source starts where the delayed reference is and
-    // reaches the prediction at now + tau_b by running ahead along it.
-    double warp_blend_in_s = 0.0;
     link::ReceiverSettings receiver{};  // its key is required: init() fails with kLinkInitFailed without one
     ReferenceGuardSettings guard{};  // plausibility of every delivered packet (reference_guard.hpp)
     typename Engine::Settings promp = defaultPrompSettings();
@@ -181,8 +174,7 @@ class Controller {
 
   [[nodiscard]] Status init(const Set& set, const Settings& s, const kinematics::Pose& base, const JointVector& q) noexcept {
     initialised_ = false;
-    if (!(s.tick_s > 0 && s.tick_s <= 1.0) || !(s.tau_b_s >= 0 && s.tau_b_s <= 3600.0) || s.max_observations_per_tick < 1 ||
-        !(s.warp_blend_in_s >= 0 && s.warp_blend_in_s <= 60.0))
+    if (!(s.tick_s > 0 && s.tick_s <= 1.0) || !(s.tau_b_s >= 0 && s.tau_b_s <= 3600.0) || s.max_observations_per_tick < 1)
       return Status::kInvalidArgument;
     settings_ = s;
     if (!postureJointMap<Robot>(joint_of_)) return Status::kInvalidArgument;
@@ -216,9 +208,6 @@ class Controller {
     blend_end_ns_ = 0;
     mode_ = Mode::kWaiting;
     has_prediction_ = false;
-    has_warp_ = warping_ = false;
-    warp_start_ns_ = 0;
-    warp_lag0_ = 0;
     pending_head_ = pending_count_ = 0;
     observations_dropped_ = 0;
     last_arrival_ns_ = 0;
@@ -289,22 +278,22 @@ class Controller {
   static double us(Clock::time_point a, Clock::time_point b) noexcept {
     return std::chrono::duration<double, std::micro>(b - a).count();
   }
-  bool predictedAt(double operator_time, ChannelVector& y) const noexcept { return has_prediction_ && sampleAt(prediction_, operator_time, y); }
-  /// Sample of a stored prediction's horizon at `operator_time` (linear interpolation).
-  static bool sampleAt(const typename Engine::Prediction& p, double operator_time, ChannelVector& y) noexcept {
+  bool predictedAt(double operator_time, ChannelVector& y) const noexcept {
+    // Sample of the stored horizon at `operator_time` (linear interpolation).
+    if (!has_prediction_) return false;
     // Compared in double before any cast: any time jump (e.g. a boot clock
     // switched to Unix time, > 2^31 ticks) or a NaN lands in a branch, never in
     // an out-of-range int (issue 13, F1).
-    const double u = (operator_time - p.time) / p.step;
+    const double u = (operator_time - prediction_.time) / prediction_.step;
     if (!(u < static_cast<double>(kHorizon))) return false;  // past the horizon (or NaN): no prediction left
     if (u <= 0) {
-      y = p.command;
+      y = prediction_.command;
       return true;
     }
     const int i = static_cast<int>(u);  // 0 <= i < kHorizon
     const double f = u - i;
-    const auto a = i == 0 ? p.command : ChannelVector(p.horizon.col(i - 1));
-    const ChannelVector b = p.horizon.col(i);
+    const auto a = i == 0 ? prediction_.command : ChannelVector(prediction_.horizon.col(i - 1));
+    const ChannelVector b = prediction_.horizon.col(i);
     y = (1 - f) * a + f * b;
     return true;
   }
@@ -314,21 +303,6 @@ class Controller {
     ChannelVector next;
     ydot = predictedAt(operator_time + settings_.tick_s, next) ? ChannelVector((next - y) / settings_.tick_s) : ChannelVector::Zero();
     return true;
-  }
-  /// The warped source (warp_blend_in_s): the stored warp prediction at s and its rate x ds/dt.
-  bool warpedWithRate(double s, double s_rate, ChannelVector& y, ChannelVector& ydot) const noexcept {
-    if (!has_warp_ || !sampleAt(warp_, s, y)) return false;
-    ChannelVector next;
-    ydot = sampleAt(warp_, s + settings_.tick_s, next) ? ChannelVector((next - y) / settings_.tick_s * s_rate) : ChannelVector::Zero();
-    return true;
-  }
-  /// lambda(t) and ds/dt = 1 - lambda'(t) of the warped blend-in at robot time `now_ns`.
-  void warpLag(std::int64_t now_ns, double& lambda, double& s_rate) const noexcept {
-    const double T = settings_.warp_blend_in_s;
-    double u = static_cast<double>(saturatingSub(now_ns, warp_start_ns_)) * 1e-9 / T;
-    u = u < 0 ? 0 : (u > 1 ? 1 : u);
-    lambda = warp_lag0_ * (1.0 - u * u * u * (10.0 - 15.0 * u + 6.0 * u * u));
-    s_rate = 1.0 + warp_lag0_ * 30.0 * u * u * (1.0 - u) * (1.0 - u) / T;
   }
   /// L: the tau_f quantile, plus the receiver's reorder hold (a packet is delivered that much after it arrived).
   std::int64_t playoutDelayNs() const noexcept {
@@ -371,10 +345,6 @@ class Controller {
   Engine engine_;
   typename Engine::Prediction prediction_;
   bool has_prediction_ = false;
-  typename Engine::Prediction warp_;  // warp_blend_in_s: the prediction queried at s(t)
-  bool has_warp_ = false, warping_ = false;
-  std::int64_t warp_start_ns_ = 0;
-  double warp_lag0_ = 0;
   Ik ik_;
   typename Ik::ReferencesT refs_;
   typename Ik::Result ik_result_;
@@ -495,15 +465,6 @@ Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Ou
   // Saturating: any int64 clock values (issue 13, F1).
   const std::int64_t age_ns = saturatingSub(now_ns, last_arrival_ns_);
   const std::int64_t horizon_ns = static_cast<std::int64_t>(kHorizon * dt * 1e9);  // tick_s <= 1 s (init)
-  // The warped blend-in's source value before this tick's re-query (at this tick's s), as predicted_before.
-  double warp_lambda = 0, warp_rate = 1;
-  ChannelVector warped_before = predicted_before, warped_rate_before = predicted_rate_before;
-  const bool was_warping = warping_;
-  bool had_warped = false;
-  if (was_warping) {
-    warpLag(now_ns, warp_lambda, warp_rate);
-    had_warped = warpedWithRate(now + tau_b - warp_lambda, warp_rate, warped_before, warped_rate_before);
-  }
   const bool stale = mode_ != Mode::kWaiting && (age_ns > horizon_ns || age_ns < -static_cast<std::int64_t>(dt * 1e9));
   previous_command_ = command_;
   // Blending in/out lasts as long as the transition planned at the change of
@@ -537,37 +498,13 @@ Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Ou
                             : (mode_ == Mode::kBlendingIn || mode_ == Mode::kPredicting ? Source::kPredicted : Source::kDelayed);
   // The source's value now, and what the previous tick's source would give now:
   // their difference is a jump the transition absorbs (the command stays continuous).
-  // Time-warped blend-in: starts at a change of source to the prediction, ends when lambda is 0 or the source changes.
-  if (settings_.warp_blend_in_s > 0 && source == Source::kPredicted && source_ == Source::kDelayed && playing_before) {
-    warping_ = true;
-    warp_start_ns_ = now_ns;
-    const double lag = now + tau_b - static_cast<double>(playout_.playTimeNs()) * 1e-9;
-    warp_lag0_ = lag > 0 ? lag : 0.0;
-    warpLag(now_ns, warp_lambda, warp_rate);
-    has_warp_ = false;
-  }
-  if (source != Source::kPredicted) warping_ = false;
-  ChannelVector warped = predicted_, warped_rate = predicted_rate_;
-  if (warping_) {
-    const double s = now + tau_b - warp_lambda;
-    ChannelVector probe;
-    if (observed || !has_warp_ || !sampleAt(warp_, s + settings_.tick_s, probe))
-      has_warp_ = engine_.query(s, dt, warp_) == promp::Status::kOk && warp_.predicted;
-    if (!warpedWithRate(s, warp_rate, warped, warped_rate)) warping_ = false;  // (never while predicting: the query just made covers s)
-    if (warp_lambda <= 0.0) warping_ = false;  // caught up: the prediction at now + tau_b from the next tick on
-  }
-  const bool warped_now = warping_ || (was_warping && source == Source::kPredicted && warp_lambda <= 0.0 && has_warp_);
-  const ChannelVector& target =
-      source == Source::kHold ? hold_ : (source == Source::kDelayed ? delayed_ : (warped_now ? warped : predicted_));
+  const ChannelVector& target = source == Source::kHold ? hold_ : (source == Source::kDelayed ? delayed_ : predicted_);
   const ChannelVector target_rate =
-      source == Source::kHold ? ChannelVector::Zero() : (source == Source::kDelayed ? delayed_rate_ : (warped_now ? warped_rate : predicted_rate_));
+      source == Source::kHold ? ChannelVector::Zero() : (source == Source::kDelayed ? delayed_rate_ : predicted_rate_);
   ChannelVector before = hold_, before_rate = ChannelVector::Zero();
   if (source_ == Source::kDelayed && playing_before) {
     before = delayed_before;
     before_rate = delayed_rate_before;
-  } else if (source_ == Source::kPredicted && was_warping && had_warped) {
-    before = warped_before;
-    before_rate = warped_rate_before;
   } else if (source_ == Source::kPredicted && had_predicted) {
     before = predicted_before;
     before_rate = predicted_rate_before;
@@ -582,10 +519,7 @@ Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Ou
     transition_.absorb(jump, jump_rate, closing ? gate_.closingAccelerationScale() : 1.0);
     out.jump = std::max(jump.template segment<3>(kLHandX).norm(), jump.template segment<3>(kRHandX).norm());
   }
-  if (source != source_) {
-    const double blend_s = warping_ && transition_.remaining() < settings_.warp_blend_in_s ? settings_.warp_blend_in_s : transition_.remaining();
-    blend_end_ns_ = link::saturatingAdd(now_ns, static_cast<std::int64_t>(blend_s * 1e9));
-  }
+  if (source != source_) blend_end_ns_ = link::saturatingAdd(now_ns, static_cast<std::int64_t>(transition_.remaining() * 1e9));
   source_ = source;
   command_ = target + transition_.value();
   out.transition_active = transition_.active();
