@@ -38,12 +38,7 @@ Run simulate(const promp::PrimitiveSet<Sizes>& set, const char* const* names, co
     s.promp.oracle_alpha = oracle->grid_alpha ? truth->grid_alpha : truth->alpha;
     if (oracle->mode == Oracle::kTiming) s.promp.oracle_start = truth->start;
   }
-<<<<<<< HEAD
   if (compensation && oracle && oracle->observation_std > 0) s.promp.observation_std.setConstant(oracle->observation_std);
-  if (compensation && oracle) s.warp_blend_in_s = oracle->warp_blend_in_s;
-=======
-  if (compensation && oracle && oracle->observation_std > 0) s.promp.observationStd.setConstant(oracle->observation_std);
->>>>>>> parent of 634b089 (controller Settings::warp_blend_in_s (issue 10 part 3, off by default: golden stream and default replay unchanged): time-warped blend-in, the predicted source at now + tau_b - lambda(t), lambda from the delayed reference's lag to 0 (quintic smoothstep), one extra engine query per observation; replay --warp-blend-in; test)
 
   // The robot starts where the demonstration's IK started (its first posture),
   // the same in both runs; without a recorded posture, at home.
