@@ -84,6 +84,13 @@ class Engine {
     bool lazy_alpha_sums = false;
     double lazy_alpha_ratio = 1.5;  ///< a sum stays current while <= this x the best sum at the last choice
     int lazy_alpha_budget = 64;     ///< S18 residuals per observe() / idle() call: past it the current sums wait too (caught up by later calls, or by a choice that needs them)
+    // Diagnostics of the HIL replay's oracle runs (hil/replay, --oracle; off
+    // by default, never for a robot): what S17/S18 and the onset would decide
+    // is given instead, to measure how much of the error is recognition and
+    // time modulation and how much the conditioned prediction itself.
+    int oracle_task = -1;        ///< >= 0: every (task, alpha) choice takes this task (no max_mean_distance gate)
+    double oracle_alpha = 0.0;   ///< > 0 (with oracle_task): alpha^ = this (duration = this x mean duration; need not be in S_alpha)
+    double oracle_start = -1.0;  ///< >= 0: t0 = this operator time (s) instead of the onset window's start
   };
 
   struct Prediction {
@@ -392,7 +399,8 @@ class Engine {
            s.onset_window_seconds >= 0.0 && s.onset_window_seconds <= 10.0 &&
            s.early_min_displacement >= 0.0 && s.alpha_update_seconds >= 0.0 && s.switch_hysteresis >= 0.0 &&
            s.switch_hysteresis < 1.0 && s.lazy_alpha_ratio >= 1.0 && std::isfinite(s.lazy_alpha_ratio) &&
-           s.lazy_alpha_budget >= 0;
+           s.lazy_alpha_budget >= 0 && s.oracle_task < K && std::isfinite(s.oracle_alpha) && s.oracle_alpha >= 0.0 &&
+           (s.oracle_alpha == 0.0 || s.oracle_task >= 0) && std::isfinite(s.oracle_start);
   }
 
   void resetMotion() noexcept {
@@ -473,9 +481,9 @@ class Engine {
   void startMotion(double time, const Vector& y, int from) noexcept {
     resetMotion();
     ++counters_.motions;
-    t0_ = recent_t_[recentSlot(from)];
+    t0_ = settings_.oracle_start >= 0.0 ? settings_.oracle_start : recent_t_[recentSlot(from)];
     mode_ = Mode::kRecognising;
-    push(0.0, recent_y_.col(recentSlot(from)));
+    push(recent_t_[recentSlot(from)] - t0_, recent_y_.col(recentSlot(from)));
     // The window's other observations join one per later observe() (their sums
     // commute), so the onset costs two pushes, not the whole window at once.
     onset_left_ = from;
@@ -654,6 +662,17 @@ class Engine {
   /// (S17) + (S18) on the distances so far: the best task (when `task` is
   /// false, the current one) and its alpha.
   void bestPair(bool task, int& bk, int& ba) noexcept {
+    if (settings_.oracle_task >= 0) {  // diagnostics: the given task; alpha given (its nearest index) or by S18
+      bk = settings_.oracle_task;
+      if (!(settings_.oracle_alpha > 0.0)) {
+        argminAlpha(bk, bk + 1, bk, ba);
+        return;
+      }
+      ba = 0;
+      for (int a = 1; a < set_->alpha_count[bk]; ++a)
+        if (std::abs(set_->alphas[bk][a] - settings_.oracle_alpha) < std::abs(set_->alphas[bk][ba] - settings_.oracle_alpha)) ba = a;
+      return;
+    }
     if (task && settings_.joint_alpha) {
       argminAlpha(0, K, bk, ba);
       return;
@@ -677,7 +696,7 @@ class Engine {
     if (task_ >= 0) catchUpAlpha(task_, alpha_index_, alpha_pushes_);  // (a no-op: the chosen pair's sum stays current)
     int k, a;
     bestPair(task, k, a);
-    if (meanDistance(k) > settings_.max_mean_distance) return false;
+    if (settings_.oracle_task < 0 && meanDistance(k) > settings_.max_mean_distance) return false;
     if (task_ >= 0) {
       const double keep = 1.0 - settings_.switch_hysteresis;
       if (k == task_ && a == alpha_index_) return false;
@@ -693,7 +712,7 @@ class Engine {
   void adopt(int k, int a) noexcept {
     task_ = k;
     alpha_index_ = a;
-    alpha_ = set_->alphas[k][a];
+    alpha_ = settings_.oracle_alpha > 0.0 ? settings_.oracle_alpha : set_->alphas[k][a];  // (diagnostics: given)
     duration_ = alpha_ * set_->mean_duration[k];
     for (int n = 0; n < N; ++n) {
       mu_hat_.col(n) = Eigen::Map<const Weights>(&set_->mean_weights[k][n][0]);
@@ -708,7 +727,7 @@ class Engine {
     drainOnset(onset_left_);  // every observation counts before a choice
     int best, best_a;
     bestPair(true, best, best_a);
-    if (meanDistance(best) > settings_.max_mean_distance) {
+    if (settings_.oracle_task < 0 && meanDistance(best) > settings_.max_mean_distance) {
       ++counters_.unrecognised;
       mode_ = Mode::kDelayed;  // no task close enough: stay delayed
       return false;
