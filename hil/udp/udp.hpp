@@ -38,10 +38,15 @@ struct SessionOptions {
   double duration = -1;         // > 0: stream only the first `duration` s of the motion
   double start_margin = 1.0;    // children start-up time before the common epoch [s]
   bool realtime = true;         // try SCHED_FIFO + mlockall in the robot (reported either way)
-  // The robot wakes this long before each deadline, warms its caches
-  // (Controller::warm(): the controller object and the ProMP tables in use)
-  // and spins to the deadline, so the tick does not start cold (issue 15). 0: off.
+  // The robot wakes this long before each deadline, warms its caches and
+  // spins to the deadline, so the tick does not start cold (issue 15). 0: off.
+  // warm_mode "dry": the next tick run ahead on the controller's saved state,
+  // the state restored (code, tables, stack and object all cached), then
+  // Controller::warm(); "touch": Controller::warm() only (one load per line of
+  // the controller object and of the ProMP tables the next tick uses).
+  // Neither counts in the work per tick (receive + tick).
   double warm_us = 0;
+  std::string warm_mode = "dry";
   bool udp_baseline = false;    // no-compensation baseline from a second UDP session
   std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in
   std::string out_dir;          // children's logs and series; report.txt
@@ -82,7 +87,10 @@ struct SessionRun {
   std::uint64_t late_starts = 0;  // tick started more than 1 ms after its deadline
   std::uint64_t overruns = 0;     // tick ended after the next deadline
   std::uint64_t deadline_misses = 0;  // ticks with either
-  Spread work_us;                 // wake-up to end of the tick (receive + controller tick + bookkeeping)
+  Spread work_us;                 // wake-up to end of the tick: receive + controller tick, nothing else
+  Spread cycle_us;                // wake-up to end of the cycle: + the feedback send and the tool's recording
+  Spread warm_us;                 // the warm step (when on), before the deadline
+  std::uint64_t warm_late = 0;    // warm steps that ended after the deadline (the tick then starts late)
   Spread tick_us;                 // the controller's own total per tick
   Spread wake_late_us;            // wake-up - deadline
   std::string scheduling;         // what the robot got (SCHED_FIFO or not, mlockall)

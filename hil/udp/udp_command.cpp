@@ -2,7 +2,7 @@
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b] [--duration s]
 //    [--tau-b-link MEAN[,STD]] [--measure-tau-b]  (the relay delays the robot's feedback by the true return delay)
 //    [--plant mujoco [--urdf U]]  (the robot process steps the replay's MuJoCo plant with its commands)
-//    [--baseline replay|udp] [--no-rt] [--warm 500us] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
+//    [--baseline replay|udp] [--no-rt] [--warm 500us [--warm-mode dry|touch]] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
 // The real link over UDP (see udp/udp.hpp): operator, delay relay and robot as
 // three processes on loopback; prints the Table S2-style report of the
 // session, its comparison with the in-process replay, link counters, deadline
@@ -77,6 +77,10 @@ int runUdp(const std::vector<std::string>& args) {
       o.udp_baseline = v == "udp";
     } else if (a == "--no-rt") o.realtime = false;
     else if (a == "--warm") o.warm_us = parseSeconds(a, value()) * 1e6;
+    else if (a == "--warm-mode") {
+      o.warm_mode = value();
+      if (o.warm_mode != "dry" && o.warm_mode != "touch") throw codegen::CodegenError("--warm-mode: dry or touch, not '" + o.warm_mode + "'");
+    }
     else if (a == "--start-margin") o.start_margin = parseSeconds(a, value());
     else if (a == "--data") o.data_dir = value();
     else if (a == "--out") o.out_dir = value();

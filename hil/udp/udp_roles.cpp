@@ -330,6 +330,9 @@ int robotMain(const std::vector<std::string>& args) {
   const bool compensation = a.i64("--compensation") != 0;
   const bool realtime = a.i64("--realtime") != 0;
   const std::int64_t warm_ns = static_cast<std::int64_t>(a.num("--warm-us", 0) * 1e3);
+  const std::string warm_mode = a.has("--warm-mode") ? a.str("--warm-mode") : "dry";
+  if (warm_mode != "dry" && warm_mode != "touch") throw Error("udp-robot: --warm-mode dry|touch, not '" + warm_mode + "'");
+  const bool dry_run = warm_ns > 0 && warm_mode == "dry";
   const std::string out_prefix = a.str("--out");
   const double crash_at = a.num("--crash-at", -1);
   tightTimers();
@@ -364,7 +367,17 @@ int robotMain(const std::vector<std::string>& args) {
   (void)controller::postureJointMap<kinematics::NancyRobot>(joint_of);
   const std::size_t n = static_cast<std::size_t>(ticks) + 1;
   std::vector<ChannelVector> reference(n, ChannelVector::Zero()), executed(n, ChannelVector::Zero());
-  std::vector<std::int64_t> actual_ns(n, 0), late_ns(n, 0), work_ns(n, 0);
+  std::vector<std::int64_t> actual_ns(n, 0), late_ns(n, 0), work_ns(n, 0), cycle_ns(n, 0), warm_spent_ns(n, 0);
+  // The warm step's dry run (--warm-mode dry): the controller's bytes are saved
+  // here, the next tick run on it ahead of time, and the bytes put back into
+  // the same object, so that every line the tick's code and data use is
+  // cached when the real tick starts, and the real tick computes exactly what
+  // it would have (bit for bit: tests/controller/dry_tick_test.cpp). A byte
+  // checkpoint, not a copy: the Controller is not copyable (the IK's
+  // self-collision holds its FCL capsules in place); its bytes go back to the
+  // address they came from, and it owns no heap memory.
+  std::vector<unsigned char> saved(dry_run ? sizeof(C) : 0);
+  auto dry_out = std::make_unique<C::Output>();
   std::vector<double> ctl_us(n, 0.0);
   std::array<std::uint8_t, 2048> buf{};
   std::array<std::uint8_t, link::kFeedbackPacketBytes> fb{};
@@ -383,7 +396,9 @@ int robotMain(const std::vector<std::string>& args) {
     scheduling += " (--no-rt)";
   }
   if (!stamps) scheduling += ", no kernel arrival stamps (arrival = wake-up)";
-  if (warm_ns > 0) scheduling += ", caches warmed " + fmt(static_cast<double>(warm_ns) * 1e-3) + " us before each deadline";
+  if (warm_ns > 0)
+    scheduling += ", caches warmed " + fmt(static_cast<double>(warm_ns) * 1e-3) + " us before each deadline (" +
+                  (dry_run ? "dry run of the tick on the saved state, restored; then Controller::warm()" : "Controller::warm()") + ")";
   const double slack = static_cast<double>(epoch - monoNs()) * 1e-9;
   checkBeforeEpoch("udp-robot", epoch);
 
@@ -392,13 +407,23 @@ int robotMain(const std::vector<std::string>& args) {
   int held = 0, task = -1;
   double min_distance = 1e9, fallback_time = -1;
   std::uint32_t fallbacks_before = 0;
-  std::uint64_t warm_digest = 0;
+  std::uint64_t warm_digest = 0, warm_late = 0;
   constexpr int kMaxReceivePerTick = 64;
   for (int j = 0; j <= ticks; ++j) {
     const std::int64_t deadline = epoch + static_cast<std::int64_t>(j) * kTickNs;
-    if (warm_ns > 0) {  // wake early, warm the caches, spin to the deadline (the tick starts warm)
+    const std::size_t i = static_cast<std::size_t>(j);
+    if (warm_ns > 0) {  // wake early, warm the caches, spin to the deadline (the tick starts warm); not in the work per tick
       sleepUntil(deadline - warm_ns);
+      const std::int64_t w0 = monoNs();
+      if (dry_run) {
+        std::memcpy(saved.data(), static_cast<const void*>(ctl.get()), sizeof(C));
+        (void)ctl->tick(deadline - epoch, *dry_out);
+        std::memcpy(static_cast<void*>(ctl.get()), saved.data(), sizeof(C));
+      }
       warm_digest += ctl->warm();
+      const std::int64_t w1 = monoNs();
+      warm_spent_ns[i] = w1 - w0;
+      warm_late += w1 > deadline;
       while (monoNs() < deadline) {
       }
     } else {
@@ -415,9 +440,9 @@ int robotMain(const std::vector<std::string>& args) {
       (void)ctl->receive(buf.data(), static_cast<std::size_t>(got), arrival - epoch);
     }
     (void)ctl->tick(wake - epoch, out);
+    const std::int64_t end = monoNs();  // the work per tick: receive + tick, nothing else
     // The feedback stream (issue 11): robot time, mode, posture digest, via the relay.
     if (ctl->feedback(wake - epoch, fb.data(), fb.size()) == fb.size() && sendTo(fd, relay, fb.data(), fb.size())) ++feedback_sent;
-    const std::size_t i = static_cast<std::size_t>(j);
     tau_b_s[i] = out.tau_b_s;
     reference[i] = out.reference;
     executed[i] = controller::channelsOf<kinematics::NancyRobot>(ctl->ik().kinematics(), ctl->ik().q(), joint_of);
@@ -428,20 +453,21 @@ int robotMain(const std::vector<std::string>& args) {
       fallbacks_before = ctl->prompCounters().fallbacks;
       if (fallback_time < 0) fallback_time = j * 0.01;
     }
-    const std::int64_t end = monoNs();
+    const std::int64_t done = monoNs();  // + the feedback send and this tool's recording
     actual_ns[i] = wake - epoch;
     late_ns[i] = wake - deadline;
     work_ns[i] = end - wake;
+    cycle_ns[i] = done - wake;
     ctl_us[i] = out.times.total_us;
     const bool late = wake - deadline > 1000000;
-    const bool overrun = end > deadline + kTickNs;
+    const bool overrun = done > deadline + kTickNs;
     late_starts += late;
     overruns += overrun;
     misses += late || overrun;
 #ifdef PRESCIENT_HAVE_PLANT
     if (plant) {  // after the timed window: the physics does not count as the tick's work
       plant->step(out.q);
-      plant_us[i] = static_cast<double>(monoNs() - end) * 1e-3;
+      plant_us[i] = static_cast<double>(monoNs() - done) * 1e-3;
     }
 #endif
     maybeCrash(crash_at, epoch);
@@ -465,9 +491,11 @@ int robotMain(const std::vector<std::string>& args) {
     if (!o || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw Error(path + ": cannot write");
   }
   const auto& lc = ctl->linkCounters();
-  std::vector<double> work_us(n), late_us(n);
+  std::vector<double> work_us(n), late_us(n), cycle_us(n), warm_us(n);
   for (std::size_t i = 0; i < n; ++i) {
     work_us[i] = static_cast<double>(work_ns[i]) * 1e-3;
+    cycle_us[i] = static_cast<double>(cycle_ns[i]) * 1e-3;
+    warm_us[i] = static_cast<double>(warm_spent_ns[i]) * 1e-3;
     late_us[i] = static_cast<double>(late_ns[i]) * 1e-3;
   }
   std::vector<std::pair<std::string, std::string>> kv = {
@@ -487,6 +515,7 @@ int robotMain(const std::vector<std::string>& args) {
       {"min_distance", fmt(min_distance)},
       {"scheduling", scheduling},
       {"warm_digest", fmt(warm_digest)},
+      {"warm_late", fmt(warm_late)},
       {"startup_slack_s", fmt(slack)},
       {"feedback_sent", fmt(static_cast<std::uint64_t>(feedback_sent))},
       {"tau_b_final", fmt(tau_b_s.back())},
@@ -495,6 +524,8 @@ int robotMain(const std::vector<std::string>& args) {
       {"echoes_dropped", fmt(static_cast<std::uint64_t>(ctl->tauBEstimator().counters().dropped()))}};
   append(kv, spreadKv("work_us", work_us));
   append(kv, spreadKv("tick_us", ctl_us));
+  append(kv, spreadKv("cycle_us", cycle_us));
+  if (warm_ns > 0) append(kv, spreadKv("warm_us", warm_us));
   append(kv, spreadKv("wake_late_us", late_us));
 #ifdef PRESCIENT_HAVE_PLANT
   if (plant) {

@@ -254,6 +254,9 @@ SessionRun readRun(const std::string& prefix) {
   r.startup_slack_s = kvNum(rk, "startup_slack_s", rf);
   r.work_us = kvSpread(rk, "work_us", rf);
   r.tick_us = kvSpread(rk, "tick_us", rf);
+  r.cycle_us = kvSpread(rk, "cycle_us", rf);
+  if (rk.count("warm_us_median")) r.warm_us = kvSpread(rk, "warm_us", rf);
+  r.warm_late = u(kvNum(rk, "warm_late", rf));
   r.wake_late_us = kvSpread(rk, "wake_late_us", rf);
   if (rk.count("plant")) {
     SessionRun::Plant& p = r.plant;
@@ -309,7 +312,7 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
                                          "--jitter", fmt(dm.jitter), "--tau-b", fmt(dm.tau_b), "--estimate-tau-b",
                                          dm.estimate_tau_b ? "1" : "0", "--measure-tau-b", dm.measure_tau_b ? "1" : "0", "--relay-port",
                                          fmt(relay_port), "--compensation", compensation ? "1" : "0", "--realtime",
-                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--out", prefix + "-robot",
+                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--warm-mode", o.warm_mode, "--out", prefix + "-robot",
                                          "--motion-file", motion_file};
   if (!o.plant.empty()) robot_args.insert(robot_args.end(), {"--plant", o.plant, "--urdf", o.urdf});
   std::vector<std::string> relay_args = {"--fd", "3", "--to-port", fmt(robot_port), "--back-port", fmt(operator_port),
@@ -532,6 +535,14 @@ std::string formatSession(const SessionResult& r, const SessionOptions& o) {
                   x.wake_late_us.p99, x.wake_late_us.max, x.work_us.median, x.work_us.p99, x.work_us.max, x.tick_us.median, x.tick_us.p99,
                   x.tick_us.max);
     s << line;
+    std::snprintf(line, sizeof line, "  whole cycle (+ feedback send, recording) median %.1f us, p99 %.1f us, max %.1f us\n", x.cycle_us.median,
+                  x.cycle_us.p99, x.cycle_us.max);
+    s << line;
+    if (o.warm_us > 0) {
+      std::snprintf(line, sizeof line, "  warm step (%s, %.0f us before each deadline, not in the work per tick) median %.1f us, p99 %.1f us, max %.1f us; ended after the deadline %llu\n",
+                    o.warm_mode.c_str(), o.warm_us, x.warm_us.median, x.warm_us.p99, x.warm_us.max, static_cast<unsigned long long>(x.warm_late));
+      s << line;
+    }
     if (x.plant.on) {
       const SessionRun::Plant& p = x.plant;
       std::snprintf(line, sizeof line,

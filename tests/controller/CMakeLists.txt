@@ -45,6 +45,13 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
     target_link_libraries(bench_controller PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
     target_compile_definitions(bench_controller PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
     add_dependencies(bench_controller datasets)
+    # The cold tick: caches evicted before each tick's receive (issue 15).
+    add_executable(bench_cold_tick bench_cold_tick.cpp)
+    target_include_directories(bench_cold_tick PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+    target_compile_options(bench_cold_tick PRIVATE ${PRESCIENT_WARN_FLAGS})
+    target_link_libraries(bench_cold_tick PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
+    target_compile_definitions(bench_cold_tick PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
+    add_dependencies(bench_cold_tick datasets)
   endif()
   find_path(PRESCIENT_VALGRIND_INCLUDE_DIR valgrind/callgrind.h)
   if(PRESCIENT_VALGRIND_INCLUDE_DIR)
@@ -62,6 +69,13 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   prescient_add_test(fault_injection_test SOURCES fault_injection_test.cpp LIBS prescient_hil_replay)
   add_dependencies(fault_injection_test datasets)
   target_compile_definitions(fault_injection_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
+endif()
+# The UDP robot loop's warm step (issue 15): a tick run ahead on the saved
+# controller bytes, then restored, leaves the real ticks bit-identical.
+if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
+  prescient_add_test(dry_tick_test SOURCES dry_tick_test.cpp LIBS prescient_hil_replay)
+  add_dependencies(dry_tick_test datasets)
+  target_compile_definitions(dry_tick_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
 endif()
 # One controller configuration, runtime only (also on the target, under qemu):
 # its object sizes against the 512 KiB budget; toolchain/footprint.sh reports
