@@ -88,6 +88,7 @@ struct SessionRun {
   std::uint64_t overruns = 0;     // tick ended after the next deadline
   std::uint64_t deadline_misses = 0;  // ticks with either
   Spread work_us;                 // wake-up to end of the tick: receive + controller tick, nothing else
+  Spread receive_us;              // of the work: wake-up to the end of the receive loop
   Spread cycle_us;                // wake-up to end of the cycle: + the feedback send and the tool's recording
   Spread warm_us;                 // the warm step (when on), before the deadline
   std::uint64_t warm_late = 0;    // warm steps that ended after the deadline (the tick then starts late)

@@ -367,7 +367,7 @@ int robotMain(const std::vector<std::string>& args) {
   (void)controller::postureJointMap<kinematics::NancyRobot>(joint_of);
   const std::size_t n = static_cast<std::size_t>(ticks) + 1;
   std::vector<ChannelVector> reference(n, ChannelVector::Zero()), executed(n, ChannelVector::Zero());
-  std::vector<std::int64_t> actual_ns(n, 0), late_ns(n, 0), work_ns(n, 0), cycle_ns(n, 0), warm_spent_ns(n, 0);
+  std::vector<std::int64_t> actual_ns(n, 0), late_ns(n, 0), work_ns(n, 0), receive_ns(n, 0), cycle_ns(n, 0), warm_spent_ns(n, 0);
   // The warm step's dry run (--warm-mode dry): the controller's bytes are saved
   // here, the next tick run on it ahead of time, and the bytes put back into
   // the same object, so that every line the tick's code and data use is
@@ -377,6 +377,8 @@ int robotMain(const std::vector<std::string>& args) {
   // self-collision holds its FCL capsules in place); its bytes go back to the
   // address they came from, and it owns no heap memory.
   std::vector<unsigned char> saved(dry_run ? sizeof(C) : 0);
+  std::array<std::uint8_t, 2048> last_datagram{};
+  std::size_t last_size = 0;
   auto dry_out = std::make_unique<C::Output>();
   std::vector<double> ctl_us(n, 0.0);
   std::array<std::uint8_t, 2048> buf{};
@@ -417,6 +419,8 @@ int robotMain(const std::vector<std::string>& args) {
       const std::int64_t w0 = monoNs();
       if (dry_run) {
         std::memcpy(saved.data(), static_cast<const void*>(ctl.get()), sizeof(C));
+        // The receive path too (decode, MAC, windows): the newest datagram once more (a duplicate).
+        if (last_size > 0) (void)ctl->receive(last_datagram.data(), last_size, deadline - epoch);
         (void)ctl->tick(deadline - epoch, *dry_out);
         std::memcpy(static_cast<void*>(ctl.get()), saved.data(), sizeof(C));
       }
@@ -438,7 +442,12 @@ int robotMain(const std::vector<std::string>& args) {
       if (got < 0) break;
       ++received;
       (void)ctl->receive(buf.data(), static_cast<std::size_t>(got), arrival - epoch);
+      if (dry_run && static_cast<std::size_t>(got) <= last_datagram.size()) {
+        last_size = static_cast<std::size_t>(got);
+        std::memcpy(last_datagram.data(), buf.data(), last_size);
+      }
     }
+    const std::int64_t received_at = monoNs();
     (void)ctl->tick(wake - epoch, out);
     const std::int64_t end = monoNs();  // the work per tick: receive + tick, nothing else
     // The feedback stream (issue 11): robot time, mode, posture digest, via the relay.
@@ -457,6 +466,7 @@ int robotMain(const std::vector<std::string>& args) {
     actual_ns[i] = wake - epoch;
     late_ns[i] = wake - deadline;
     work_ns[i] = end - wake;
+    receive_ns[i] = received_at - wake;
     cycle_ns[i] = done - wake;
     ctl_us[i] = out.times.total_us;
     const bool late = wake - deadline > 1000000;
@@ -491,8 +501,9 @@ int robotMain(const std::vector<std::string>& args) {
     if (!o || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw Error(path + ": cannot write");
   }
   const auto& lc = ctl->linkCounters();
-  std::vector<double> work_us(n), late_us(n), cycle_us(n), warm_us(n);
+  std::vector<double> work_us(n), late_us(n), cycle_us(n), warm_us(n), receive_us(n);
   for (std::size_t i = 0; i < n; ++i) {
+    receive_us[i] = static_cast<double>(receive_ns[i]) * 1e-3;
     work_us[i] = static_cast<double>(work_ns[i]) * 1e-3;
     cycle_us[i] = static_cast<double>(cycle_ns[i]) * 1e-3;
     warm_us[i] = static_cast<double>(warm_spent_ns[i]) * 1e-3;
@@ -525,6 +536,7 @@ int robotMain(const std::vector<std::string>& args) {
   append(kv, spreadKv("work_us", work_us));
   append(kv, spreadKv("tick_us", ctl_us));
   append(kv, spreadKv("cycle_us", cycle_us));
+  append(kv, spreadKv("receive_us", receive_us));
   if (warm_ns > 0) append(kv, spreadKv("warm_us", warm_us));
   append(kv, spreadKv("wake_late_us", late_us));
 #ifdef PRESCIENT_HAVE_PLANT

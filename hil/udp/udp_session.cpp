@@ -255,6 +255,7 @@ SessionRun readRun(const std::string& prefix) {
   r.work_us = kvSpread(rk, "work_us", rf);
   r.tick_us = kvSpread(rk, "tick_us", rf);
   r.cycle_us = kvSpread(rk, "cycle_us", rf);
+  r.receive_us = kvSpread(rk, "receive_us", rf);
   if (rk.count("warm_us_median")) r.warm_us = kvSpread(rk, "warm_us", rf);
   r.warm_late = u(kvNum(rk, "warm_late", rf));
   r.wake_late_us = kvSpread(rk, "wake_late_us", rf);
@@ -535,8 +536,10 @@ std::string formatSession(const SessionResult& r, const SessionOptions& o) {
                   x.wake_late_us.p99, x.wake_late_us.max, x.work_us.median, x.work_us.p99, x.work_us.max, x.tick_us.median, x.tick_us.p99,
                   x.tick_us.max);
     s << line;
-    std::snprintf(line, sizeof line, "  whole cycle (+ feedback send, recording) median %.1f us, p99 %.1f us, max %.1f us\n", x.cycle_us.median,
-                  x.cycle_us.p99, x.cycle_us.max);
+    std::snprintf(line, sizeof line,
+                  "  of the work, the receive (system calls, decode) median %.1f us, p99 %.1f us, max %.1f us; whole cycle (+ feedback send, "
+                  "recording) median %.1f us, p99 %.1f us, max %.1f us\n",
+                  x.receive_us.median, x.receive_us.p99, x.receive_us.max, x.cycle_us.median, x.cycle_us.p99, x.cycle_us.max);
     s << line;
     if (o.warm_us > 0) {
       std::snprintf(line, sizeof line, "  warm step (%s, %.0f us before each deadline, not in the work per tick) median %.1f us, p99 %.1f us, max %.1f us; ended after the deadline %llu\n",
