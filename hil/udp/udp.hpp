@@ -41,8 +41,8 @@ struct SessionOptions {
   // The robot wakes this long before each deadline, warms its caches and
   // spins to the deadline, so the tick does not start cold (issue 15). 0: off.
   // warm_mode "dry": the next tick run ahead on the controller's saved state,
-  // the state restored (code, tables, stack and object all cached), then
-  // Controller::warm(); "touch": Controller::warm() only (one load per line of
+  // the state restored (code, tables, stack and object all cached), repeated
+  // while another run fits before the deadline, then Controller::warm(); "touch": Controller::warm() only (one load per line of
   // the controller object and of the ProMP tables the next tick uses).
   // Neither counts in the work per tick (receive + tick).
   double warm_us = 0;
@@ -91,7 +91,8 @@ struct SessionRun {
   Spread receive_us;              // of the work: wake-up to the end of the receive loop
   Spread cycle_us;                // wake-up to end of the cycle: + the feedback send and the tool's recording
   Spread warm_us;                 // the warm step (when on), before the deadline
-  std::uint64_t warm_late = 0;    // warm steps that ended after the deadline (the tick then starts late)
+  std::uint64_t warm_late = 0;
+  std::uint64_t dry_runs = 0;     // dry runs of the warm step (--warm-mode dry), all ticks    // warm steps that ended after the deadline (the tick then starts late)
   Spread tick_us;                 // the controller's own total per tick
   Spread wake_late_us;            // wake-up - deadline
   std::string scheduling;         // what the robot got (SCHED_FIFO or not, mlockall)

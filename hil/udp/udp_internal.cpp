@@ -146,6 +146,43 @@ long receiveOne(int fd, std::uint8_t* buf, std::size_t capacity, std::int64_t rt
   }
 }
 
+int receiveBatch(int fd, ReceiveBatch& b, std::int64_t rt_offset_ns, std::int64_t fallback_ns) {
+  constexpr int kMax = ReceiveBatch::kMax;
+  alignas(cmsghdr) char control[kMax][CMSG_SPACE(sizeof(timespec)) * 2];
+  iovec iov[kMax];
+  mmsghdr m[kMax];
+  for (int k = 0; k < kMax; ++k) {
+    iov[k] = iovec{b.bytes[k], ReceiveBatch::kCapacity};
+    m[k] = mmsghdr{};
+    m[k].msg_hdr.msg_iov = &iov[k];
+    m[k].msg_hdr.msg_iovlen = 1;
+    m[k].msg_hdr.msg_control = control[k];
+    m[k].msg_hdr.msg_controllen = sizeof control[k];
+  }
+  int n = -1;
+  for (;;) {
+    n = recvmmsg(fd, m, kMax, MSG_DONTWAIT, nullptr);
+    if (n >= 0) break;
+    if (errno == EAGAIN || errno == EWOULDBLOCK) return 0;
+    if (errno == EINTR) continue;
+    throw Error(std::string("recvmmsg: ") + std::strerror(errno));
+  }
+  for (int k = 0; k < n; ++k) {
+    b.size[k] = m[k].msg_len;
+    b.truncated[k] = (m[k].msg_hdr.msg_flags & MSG_TRUNC) != 0;
+    b.arrival_mono_ns[k] = fallback_ns;
+    for (cmsghdr* c = CMSG_FIRSTHDR(&m[k].msg_hdr); c != nullptr; c = CMSG_NXTHDR(&m[k].msg_hdr, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts;
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        const std::int64_t stamp = static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec - rt_offset_ns;
+        if (stamp <= fallback_ns && stamp > fallback_ns - 1000000000LL) b.arrival_mono_ns[k] = stamp;
+      }
+    }
+  }
+  return n;
+}
+
 bool sendTo(int fd, const sockaddr_in& to, const std::uint8_t* bytes, std::size_t size) {
   for (;;) {
     const ssize_t n = sendto(fd, bytes, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);

@@ -52,6 +52,19 @@ bool enableArrivalStamps(int fd);
 /// there is none or it is implausible (after `fallback_ns`, or > 1 s before).
 long receiveOne(int fd, std::uint8_t* buf, std::size_t capacity, std::int64_t rt_offset_ns, std::int64_t fallback_ns,
                 std::int64_t& arrival_mono_ns, bool& truncated);
+/// Up to kMax datagrams in one non-blocking recvmmsg (one system call where
+/// receiveOne needs one per datagram plus the one that finds none), each with
+/// its arrival stamp as receiveOne gives it. Returns how many (0: none
+/// pending); throws on socket errors.
+struct ReceiveBatch {
+  static constexpr int kMax = 16;
+  static constexpr std::size_t kCapacity = 2048;
+  std::uint8_t bytes[kMax][kCapacity];
+  std::size_t size[kMax];
+  std::int64_t arrival_mono_ns[kMax];
+  bool truncated[kMax];
+};
+int receiveBatch(int fd, ReceiveBatch& b, std::int64_t rt_offset_ns, std::int64_t fallback_ns);
 /// sendto 127.0.0.1:port; false on a transient failure (ENOBUFS/EAGAIN), throws on others.
 bool sendTo(int fd, const sockaddr_in& to, const std::uint8_t* bytes, std::size_t size);
 

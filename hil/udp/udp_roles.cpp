@@ -377,11 +377,11 @@ int robotMain(const std::vector<std::string>& args) {
   // self-collision holds its FCL capsules in place); its bytes go back to the
   // address they came from, and it owns no heap memory.
   std::vector<unsigned char> saved(dry_run ? sizeof(C) : 0);
-  std::array<std::uint8_t, 2048> last_datagram{};
+  std::array<std::uint8_t, ReceiveBatch::kCapacity> last_datagram{};
   std::size_t last_size = 0;
   auto dry_out = std::make_unique<C::Output>();
   std::vector<double> ctl_us(n, 0.0);
-  std::array<std::uint8_t, 2048> buf{};
+  auto batch = std::make_unique<ReceiveBatch>();
   std::array<std::uint8_t, link::kFeedbackPacketBytes> fb{};
   std::vector<double> tau_b_s(n, 0.0);
   std::uint64_t feedback_sent = 0;
@@ -409,7 +409,8 @@ int robotMain(const std::vector<std::string>& args) {
   int held = 0, task = -1;
   double min_distance = 1e9, fallback_time = -1;
   std::uint32_t fallbacks_before = 0;
-  std::uint64_t warm_digest = 0, warm_late = 0;
+  std::uint64_t warm_digest = 0, warm_late = 0, dry_runs = 0;
+  constexpr int kMaxDryRuns = 16;
   constexpr int kMaxReceivePerTick = 64;
   for (int j = 0; j <= ticks; ++j) {
     const std::int64_t deadline = epoch + static_cast<std::int64_t>(j) * kTickNs;
@@ -417,12 +418,20 @@ int robotMain(const std::vector<std::string>& args) {
     if (warm_ns > 0) {  // wake early, warm the caches, spin to the deadline (the tick starts warm); not in the work per tick
       sleepUntil(deadline - warm_ns);
       const std::int64_t w0 = monoNs();
-      if (dry_run) {
+      // The dry run again while another fits (twice the last one's time)
+      // before the deadline (the time would be spun away anyway): the last
+      // one ends at most ~two (warm, so shorter) runs before the deadline, leaving the other processes little
+      // time to cool the caches again. Bounded: kMaxDryRuns.
+      for (int r = 0; dry_run && r < kMaxDryRuns; ++r) {
+        const std::int64_t r0 = monoNs();
         std::memcpy(saved.data(), static_cast<const void*>(ctl.get()), sizeof(C));
         // The receive path too (decode, MAC, windows): the newest datagram once more (a duplicate).
         if (last_size > 0) (void)ctl->receive(last_datagram.data(), last_size, deadline - epoch);
         (void)ctl->tick(deadline - epoch, *dry_out);
         std::memcpy(static_cast<void*>(ctl.get()), saved.data(), sizeof(C));
+        const std::int64_t r1 = monoNs();
+        ++dry_runs;
+        if (r1 + 2 * (r1 - r0) >= deadline) break;  // room for one more, with a margin for its spread
       }
       warm_digest += ctl->warm();
       const std::int64_t w1 = monoNs();
@@ -435,17 +444,18 @@ int robotMain(const std::vector<std::string>& args) {
     }
     const std::int64_t wake = monoNs();
     const std::int64_t offset = realtimeOffsetNs();
-    for (int k = 0; k < kMaxReceivePerTick; ++k) {
-      std::int64_t arrival = 0;
-      bool truncated = false;
-      const long got = receiveOne(fd, buf.data(), buf.size(), offset, wake, arrival, truncated);
-      if (got < 0) break;
-      ++received;
-      (void)ctl->receive(buf.data(), static_cast<std::size_t>(got), arrival - epoch);
-      if (dry_run && static_cast<std::size_t>(got) <= last_datagram.size()) {
-        last_size = static_cast<std::size_t>(got);
-        std::memcpy(last_datagram.data(), buf.data(), last_size);
+    // One recvmmsg per ReceiveBatch::kMax datagrams (usually the only system call of the tick).
+    for (int k = 0; k < kMaxReceivePerTick; k += ReceiveBatch::kMax) {
+      const int got = receiveBatch(fd, *batch, offset, wake);
+      for (int g = 0; g < got; ++g) {
+        ++received;
+        (void)ctl->receive(batch->bytes[g], batch->size[g], batch->arrival_mono_ns[g] - epoch);
       }
+      if (dry_run && got > 0) {
+        last_size = batch->size[got - 1];
+        std::memcpy(last_datagram.data(), batch->bytes[got - 1], last_size);
+      }
+      if (got < ReceiveBatch::kMax) break;
     }
     const std::int64_t received_at = monoNs();
     (void)ctl->tick(wake - epoch, out);
@@ -527,6 +537,7 @@ int robotMain(const std::vector<std::string>& args) {
       {"scheduling", scheduling},
       {"warm_digest", fmt(warm_digest)},
       {"warm_late", fmt(warm_late)},
+      {"dry_runs", fmt(dry_runs)},
       {"startup_slack_s", fmt(slack)},
       {"feedback_sent", fmt(static_cast<std::uint64_t>(feedback_sent))},
       {"tau_b_final", fmt(tau_b_s.back())},

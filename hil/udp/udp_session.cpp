@@ -258,6 +258,7 @@ SessionRun readRun(const std::string& prefix) {
   r.receive_us = kvSpread(rk, "receive_us", rf);
   if (rk.count("warm_us_median")) r.warm_us = kvSpread(rk, "warm_us", rf);
   r.warm_late = u(kvNum(rk, "warm_late", rf));
+  r.dry_runs = u(kvNum(rk, "dry_runs", rf));
   r.wake_late_us = kvSpread(rk, "wake_late_us", rf);
   if (rk.count("plant")) {
     SessionRun::Plant& p = r.plant;
@@ -542,8 +543,10 @@ std::string formatSession(const SessionResult& r, const SessionOptions& o) {
                   x.receive_us.median, x.receive_us.p99, x.receive_us.max, x.cycle_us.median, x.cycle_us.p99, x.cycle_us.max);
     s << line;
     if (o.warm_us > 0) {
-      std::snprintf(line, sizeof line, "  warm step (%s, %.0f us before each deadline, not in the work per tick) median %.1f us, p99 %.1f us, max %.1f us; ended after the deadline %llu\n",
-                    o.warm_mode.c_str(), o.warm_us, x.warm_us.median, x.warm_us.p99, x.warm_us.max, static_cast<unsigned long long>(x.warm_late));
+      std::snprintf(line, sizeof line, "  warm step (%s, from %.0f us before each deadline, not in the work per tick) median %.1f us, p99 %.1f us, max %.1f us; ended "
+                    "after the deadline %llu; dry runs %.2f per tick\n",
+                    o.warm_mode.c_str(), o.warm_us, x.warm_us.median, x.warm_us.p99, x.warm_us.max, static_cast<unsigned long long>(x.warm_late),
+                    x.ticks >= 0 ? static_cast<double>(x.dry_runs) / (x.ticks + 1) : 0.0);
       s << line;
     }
     if (x.plant.on) {

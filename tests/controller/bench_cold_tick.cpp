@@ -25,7 +25,10 @@
 // Preparation (the second argument), after the cooling and before the
 // receive, i.e. what the loop's --warm step does shortly before the deadline:
 //   none | warm (Controller::warm(): one load per line of the controller
-//   object and of the ProMP tables the next tick uses)
+//   object and of the ProMP tables the next tick uses) | dry_tick (the UDP
+//   loop's --warm-mode dry: the controller's bytes saved, the next tick run
+//   ahead on them, the bytes restored, then Controller::warm(); the real
+//   ticks stay bit-identical, tests/controller/dry_tick_test.cpp)
 // Counters: work_* (receive + tick, steady_clock around both) and tick_*
 // (Output::times.total_us), median / p99 / max over repetitions x ticks and
 // the robust values (per-tick minimum over the repetitions,
@@ -50,15 +53,13 @@
 #include "replay/replay.hpp"
 #include "support/tick_stats.hpp"
 
-extern "C" const char __executable_start[], etext[], _end[];  // GNU ld: the text segment, the image's end
-
 namespace {
 
 using prescient::test::ReplayTicks;
 using prescient::test::TickSeries;
 
 enum class Cool { kBackToBack, kSyscall, kL1i, kL2, kLlc, kSleep };
-enum class Prep { kNone, kWarm, kWarmText, kWarmImage, kDryTick };
+enum class Prep { kNone, kWarm, kDryTick };
 
 std::size_t envSize(const char* name, std::size_t fallback) {
   const char* e = std::getenv(name);
@@ -155,14 +156,12 @@ void BM_ColdTick(benchmark::State& state, Cool cool, Prep prep) {
                    }
                    // Cool and prepare for tick j + 1, whose receive follows this call.
                    cooler();
-                   if (prep == Prep::kDryTick) {  // the next tick run ahead and undone: everything it touches, warm
+                   if (prep == Prep::kDryTick) {  // the next tick run ahead and undone: what it touches is cached
                      std::memcpy(static_cast<void*>(backup.get()), static_cast<const void*>(ctl.get()), sizeof(ReplayTicks::C));
                      (void)ctl->tick(static_cast<std::int64_t>(j + 1) * 10'000'000LL, *scratch);
                      std::memcpy(static_cast<void*>(ctl.get()), static_cast<const void*>(backup.get()), sizeof(ReplayTicks::C));
                    }
-                   if (prep == Prep::kWarm || prep == Prep::kWarmText || prep == Prep::kWarmImage) digest += ctl->warm();
-                   if (prep == Prep::kWarmText) digest += ReplayTicks::C::Engine::touchLines(__executable_start, static_cast<std::size_t>(etext - __executable_start));
-                   if (prep == Prep::kWarmImage) digest += ReplayTicks::C::Engine::touchLines(__executable_start, static_cast<std::size_t>(_end - __executable_start));
+                   if (prep != Prep::kNone) digest += ctl->warm();
                    start = Clock::now();
                  }) &&
              ok;
@@ -192,11 +191,10 @@ BENCHMARK_CAPTURE(BM_ColdTick, l2, Cool::kL2, Prep::kNone)->Iterations(1)->Unit(
 BENCHMARK_CAPTURE(BM_ColdTick, l2_warm, Cool::kL2, Prep::kWarm)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ColdTick, llc, Cool::kLlc, Prep::kNone)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ColdTick, llc_warm, Cool::kLlc, Prep::kWarm)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ColdTick, llc_warm_text, Cool::kLlc, Prep::kWarmText)->Iterations(1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_ColdTick, llc_warm_image, Cool::kLlc, Prep::kWarmImage)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ColdTick, llc_dry_tick, Cool::kLlc, Prep::kDryTick)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ColdTick, sleep, Cool::kSleep, Prep::kNone)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_ColdTick, sleep_warm, Cool::kSleep, Prep::kWarm)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ColdTick, sleep_dry_tick, Cool::kSleep, Prep::kDryTick)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
