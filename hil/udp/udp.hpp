@@ -39,13 +39,15 @@ struct SessionOptions {
   double start_margin = 1.0;    // children start-up time before the common epoch [s]
   bool realtime = true;         // try SCHED_FIFO + mlockall in the robot (reported either way)
   // The robot wakes this long before each deadline, warms its caches and
-  // spins to the deadline, so the tick does not start cold (issue 15). 0: off.
+  // spins to the deadline, so the tick does not start cold (issue 15). 0: off
+  // (--warm 0). Default 0.5 ms: the dry run's first (cold) pass takes
+  // ~130-180 us median, ~200-400 us p99 on the shared 2-core VM.
   // warm_mode "dry": the next tick run ahead on the controller's saved state,
   // the state restored (code, tables, stack and object all cached), repeated
   // while another run fits before the deadline, then Controller::warm(); "touch": Controller::warm() only (one load per line of
   // the controller object and of the ProMP tables the next tick uses).
   // Neither counts in the work per tick (receive + tick).
-  double warm_us = 0;
+  double warm_us = 500;
   std::string warm_mode = "dry";
   bool udp_baseline = false;    // no-compensation baseline from a second UDP session
   std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in

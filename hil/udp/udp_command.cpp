@@ -2,7 +2,7 @@
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b] [--duration s]
 //    [--tau-b-link MEAN[,STD]] [--measure-tau-b]  (the relay delays the robot's feedback by the true return delay)
 //    [--plant mujoco [--urdf U]]  (the robot process steps the replay's MuJoCo plant with its commands)
-//    [--baseline replay|udp] [--no-rt] [--warm 0.5ms [--warm-mode dry|touch]] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
+//    [--baseline replay|udp] [--no-rt] [--warm T (0.5ms; 0: off) [--warm-mode dry|touch]] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
 // The real link over UDP (see udp/udp.hpp): operator, delay relay and robot as
 // three processes on loopback; prints the Table S2-style report of the
 // session, its comparison with the in-process replay, link counters, deadline
