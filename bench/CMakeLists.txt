@@ -24,6 +24,13 @@ if(_bench_controller AND PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(bench_controller PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
   target_compile_definitions(bench_controller PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
   add_dependencies(bench_controller datasets)
+  # The cold tick: caches evicted before each tick's receive (issue 15).
+  add_executable(bench_cold_tick bench_cold_tick.cpp)
+  target_include_directories(bench_cold_tick PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_options(bench_cold_tick PRIVATE ${PRESCIENT_WARN_FLAGS})
+  target_link_libraries(bench_cold_tick PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
+  target_compile_definitions(bench_cold_tick PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
+  add_dependencies(bench_cold_tick datasets)
 endif()
 
 # The IK tick on the reaching motion (tests/ik/reaching_motion.hpp).

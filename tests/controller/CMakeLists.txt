@@ -54,6 +54,13 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   add_dependencies(fault_injection_test datasets)
   target_compile_definitions(fault_injection_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
 endif()
+# The UDP robot loop's warm step (issue 15): a tick run ahead on the saved
+# controller bytes, then restored, leaves the real ticks bit-identical.
+if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
+  prescient_add_test(dry_tick_test SOURCES dry_tick_test.cpp LIBS prescient_hil_replay)
+  add_dependencies(dry_tick_test datasets)
+  target_compile_definitions(dry_tick_test PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
+endif()
 # One controller configuration, runtime only (also on the target, under qemu):
 # its object sizes against the 512 KiB budget; toolchain/footprint.sh reports
 # its sections and stack frames.
