@@ -5,6 +5,10 @@
 // also splits every tick into stages at the controller's (and the IK's)
 // stage clock reads. Outside valgrind the client requests are no-ops.
 //   controller_tick_instructions [motions=all] [first=0]
+// PRESCIENT_CHOICES=FILE (outside valgrind): every tick's mode, engine mode,
+// task, alpha index, provisional/final, the engine's counters and the joint
+// commands (%.17g) to FILE, one line per tick, to diff the recognition
+// results and the command stream of two builds tick by tick.
 #include <valgrind/callgrind.h>
 
 #include <cstdio>
@@ -27,6 +31,14 @@ int main(int argc, char** argv) {
   auto ctl = std::make_unique<ReplayTicks::C>();
   auto out = std::make_unique<ReplayTicks::C::Output>();
   char name[48];
+  std::FILE* choices = nullptr;
+  if (const char* f = std::getenv("PRESCIENT_CHOICES")) {
+    choices = std::fopen(f, "w");
+    if (!choices) {
+      std::fprintf(stderr, "error: cannot write %s\n", f);
+      return 2;
+    }
+  }
   long ticks = 0;
   for (std::size_t m = first; m < first + count; ++m) {
     const ReplayTicks motion(tests[m].second);
@@ -38,13 +50,23 @@ int main(int argc, char** argv) {
           std::snprintf(name, sizeof name, "tick %zu %d", m, j);
           CALLGRIND_ZERO_STATS;
         },
-        [&](int, const ReplayTicks::C::Output&) { CALLGRIND_DUMP_STATS_AT(name); });
+        [&](int j, const ReplayTicks::C::Output& o) {
+          CALLGRIND_DUMP_STATS_AT(name);
+          if (!choices) return;
+          const auto& e = ctl->engine();
+          const auto& c = e.counters();
+          std::fprintf(choices, "%zu %d %d %d %d %d %d %u %u %u %u %u", m, j, static_cast<int>(o.mode), static_cast<int>(e.mode()), e.task(),
+                       e.alphaIndex(), e.taskFinal() ? 1 : 0, c.recognised, c.reselections, c.conditioned, c.fallbacks, c.motions);
+          for (int q = 0; q < o.q.size(); ++q) std::fprintf(choices, " %.17g", o.q[q]);
+          std::fprintf(choices, "\n");
+        });
     if (!ok) {
       std::fprintf(stderr, "error: %s: controller init or tick failed\n", tests[m].first.file.c_str());
       return 1;
     }
     ticks += motion.ticks();
   }
+  if (choices) std::fclose(choices);
   std::printf("controller_tick_instructions: %zu motions, %ld ticks%s\n", count, ticks, RUNNING_ON_VALGRIND ? " (under valgrind)" : "");
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -476,6 +477,8 @@ TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
     ASSERT_EQ(engine->observe(double(i) * kDt, ys[i]), Status::kOk);
     engine->idle();
     ASSERT_EQ(engine->queryAhead(0.3, 0.01, *pred), Status::kOk);
+    ASSERT_EQ(engine->queryAhead(0.3, 0.01, *pred, E::Horizon::kOnDemand), Status::kOk);
+    (void)pred->column(int(i % Sizes::kHorizon));
     sawPredicting = sawPredicting || engine->mode() == Mode::kPredicting;
     sawIdleAfter = sawPredicting && engine->mode() == Mode::kIdle;
   }
@@ -483,6 +486,76 @@ TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
   EXPECT_EQ(scope.allocations(), 0u);
   EXPECT_TRUE(sawPredicting);
   EXPECT_TRUE(sawIdleAfter);
+}
+
+TEST_F(Fixture, OnDemandHorizonIsBitIdenticalToTheFullOne) {
+  // query(..., Horizon::kOnDemand) leaves the horizon's columns for
+  // Prediction::column() to compute when read: the command and every column
+  // are the bits query(..., Horizon::kAll) gives, read in any order, and no
+  // column is computed before it is read.
+  std::mt19937 rng(8);
+  const int k = 1;
+  const double duration = set->meanDuration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  E::Settings s = extendedSettings();
+  s.onsetWindowSeconds = 0.1;
+  s.catchUpPerObservation = 2;
+  ASSERT_EQ(engine->init(*set, s), Status::kOk);
+  auto lazy = std::make_unique<E::Prediction>();
+  constexpr int H = Sizes::kHorizon;
+  int compared = 0;
+  for (int i = 0; i * kDt < kStill + duration + 1.0; ++i) {
+    ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+    const double t = i * kDt + 0.4;
+    ASSERT_EQ(engine->query(t, 0.03, *pred, E::Horizon::kAll), Status::kOk);
+    ASSERT_EQ(engine->query(t, 0.03, *lazy, E::Horizon::kOnDemand), Status::kOk);
+    ASSERT_EQ(lazy->predicted, pred->predicted);
+    ASSERT_EQ(lazy->phaseClamped, pred->phaseClamped);
+    ASSERT_EQ(std::memcmp(lazy->command.data(), pred->command.data(), sizeof(double) * Sizes::kTrajectories), 0) << i;
+    if (!lazy->predicted) continue;
+    for (int h = 0; h < H; ++h) ASSERT_FALSE(lazy->ready[h]) << "column " << h << " computed before it was read";
+    for (int j = 0; j < H; ++j) {
+      const int h = (7 * j + i) % H;  // scrambled order, every column once (7 and 20 coprime)
+      const E::Vector c = lazy->column(h);
+      ASSERT_TRUE(lazy->ready[h]);
+      const E::Vector e = pred->horizon.col(h);
+      ASSERT_EQ(std::memcmp(c.data(), e.data(), sizeof(double) * Sizes::kTrajectories), 0) << "observation " << i << " column " << h;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 50 * H);
+}
+
+TEST_F(Fixture, PriorIsTheTableReadRowMajorWhetherSymmetricOrNot) {
+  // adopt() copies a bitwise symmetric Sigma_w straight and any other one
+  // transposed from the row-major table: both give Sigma(i, j) = cov[i m + j].
+  // No conditioning (catchUpPerObservation 0) between the adoption and the check.
+  std::mt19937 rng(3);
+  constexpr int M = Sizes::kBasis;
+  auto asym = std::make_unique<PrimitiveSet<Sizes>>(*set);
+  for (int kk = 0; kk < Sizes::kTasks; ++kk)
+    for (int n = 0; n < Sizes::kTrajectories; ++n) asym->covWeights[kk][n][0 * M + 1] *= 1.0 + 1e-9;  // (0, 1) != (1, 0)
+  for (const PrimitiveSet<Sizes>* table : {set.get(), asym.get()}) {
+    const int k = 3;
+    const double duration = table->meanDuration[k];
+    const W w = test::sampleWeights<Sizes>(*table, k, rng);
+    E::Settings s = extendedSettings();
+    s.catchUpPerObservation = 0;
+    ASSERT_EQ(engine->init(*table, s), Status::kOk);
+    int i = 0;
+    while (engine->mode() != Mode::kPredicting && i * kDt < kStill + duration) {
+      ASSERT_EQ(engine->observe(i * kDt, test::evaluate<Sizes>(*table, w, i * kDt, kStill, duration)), Status::kOk);
+      ++i;
+    }
+    ASSERT_EQ(engine->mode(), Mode::kPredicting);
+    ASSERT_GT(engine->backlog(), 0);  // nothing conditioned yet: the prior itself
+    const int kt = engine->task();
+    for (int n = 0; n < Sizes::kTrajectories; ++n)
+      for (int r = 0; r < M; ++r)
+        for (int c = 0; c < M; ++c)
+          ASSERT_EQ(std::memcmp(&engine->conditionedCovariance(n)(r, c), &table->covWeights[kt][n][r * M + c], sizeof(double)), 0)
+              << (table == set.get() ? "symmetric" : "asymmetric") << " n " << n << " (" << r << ", " << c << ")";
+  }
 }
 
 TEST(EngineInit, RejectsBadSettingsAndTables) {

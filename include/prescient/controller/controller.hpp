@@ -278,7 +278,7 @@ class Controller {
   static double us(Clock::time_point a, Clock::time_point b) noexcept {
     return std::chrono::duration<double, std::micro>(b - a).count();
   }
-  bool predictedAt(double operator_time, ChannelVector& y) const noexcept {
+  bool predictedAt(double operator_time, ChannelVector& y) noexcept {
     // Sample of the stored horizon at `operator_time` (linear interpolation).
     if (!has_prediction_) return false;
     // Compared in double before any cast: any time jump (e.g. a boot clock
@@ -292,13 +292,14 @@ class Controller {
     }
     const int i = static_cast<int>(u);  // 0 <= i < kHorizon
     const double f = u - i;
-    const auto a = i == 0 ? prediction_.command : ChannelVector(prediction_.horizon.col(i - 1));
-    const ChannelVector b = prediction_.horizon.col(i);
+    // The horizon's columns are computed when first read (the query leaves them: Horizon::kOnDemand).
+    const ChannelVector a = i == 0 ? prediction_.command : ChannelVector(prediction_.column(i - 1));
+    const ChannelVector b = prediction_.column(i);
     y = (1 - f) * a + f * b;
     return true;
   }
   /// The prediction at `operator_time` and its rate (one tick ahead, one-sided).
-  bool predictedWithRate(double operator_time, ChannelVector& y, ChannelVector& ydot) const noexcept {
+  bool predictedWithRate(double operator_time, ChannelVector& y, ChannelVector& ydot) noexcept {
     if (!predictedAt(operator_time, y)) return false;
     ChannelVector next;
     ydot = predictedAt(operator_time + settings_.tick_s, next) ? ChannelVector((next - y) / settings_.tick_s) : ChannelVector::Zero();
@@ -446,7 +447,7 @@ Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Ou
   const bool had_predicted = predictedWithRate(now + tau_b, predicted_before, predicted_rate_before);
   if (predicting && (observed || !has_prediction_)) {
     // (S24-S26) the sample at t* + tau_f + tau_b = now + tau_b in operator time.
-    has_prediction_ = engine_.query(now + tau_b, dt, prediction_) == promp::Status::kOk && prediction_.predicted;
+    has_prediction_ = engine_.query(now + tau_b, dt, prediction_, Engine::Horizon::kOnDemand) == promp::Status::kOk && prediction_.predicted;
   }
   if (!predicting) has_prediction_ = false;
   const bool have_predicted = predicting && predictedWithRate(now + tau_b, predicted_, predicted_rate_);

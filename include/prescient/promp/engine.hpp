@@ -24,11 +24,14 @@
 //   at recognition (once): + N m^2 copies, then as predicting
 //   predicting:  + (1 + catchUpPerObservation) x (1 basis + N x 4 m^2)  (S19-S23)
 //                + 1 basis + 6 m for the divergence test                  (S29)
-// query(): (1 + H) basis evaluations + (1 + H) N m multiply-adds.
+// query(): (1 + H) basis evaluations + (1 + H) N m multiply-adds; with
+//   Horizon::kOnDemand (1 + H) basis evaluations + N m, and N m per horizon
+//   column when it is first read.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "prescient/promp/basis.hpp"
 #include "prescient/promp/conditioning.hpp"
@@ -86,14 +89,40 @@ class Engine {
     int lazyAlphaBudget = 64;     ///< S18 residuals per observe() / idle() call: past it the current sums wait too (caught up by later calls, or by a choice that needs them)
   };
 
+  /// How query() fills the horizon.
+  enum class Horizon : std::uint8_t {
+    kAll,       ///< every column at once (H matrix-vector products)
+    kOnDemand,  ///< none yet: column(h) computes column h the first time it is read, from the
+                ///< query's snapshot of the conditioned means (the same arithmetic, so the same
+                ///< bits as kAll); a caller that reads a few samples per query saves the rest
+  };
+
   struct Prediction {
     Vector command;         ///< y at the queried time (S24-S26), or the delayed reference when not predicting
-    HorizonBlock horizon;   ///< column h: y at queried time + (h + 1) * step
+    HorizonBlock horizon;   ///< column h: y at queried time + (h + 1) * step (Horizon::kOnDemand: read it through column(h))
     double time = 0.0;      ///< operator time of `command` (s)
     double step = 0.0;      ///< horizon spacing (s)
     double phase = 0.0;     ///< phase of `command`, clamped to [0, 1]
     bool predicted = false; ///< false: command/horizon hold the last observation (delayed reference)
     bool phaseClamped = false;  ///< some queried phase was beyond 1 and clamped
+
+    /// Column h (0 <= h < H) of the horizon, computed now if the query left it
+    /// for later (Horizon::kOnDemand): one N x m matrix-vector product, once.
+    typename HorizonBlock::ConstColXpr column(int h) noexcept {
+      if (h < 0) h = 0;  // (never: callers index 0 .. H - 1)
+      if (h > H - 1) h = H - 1;
+      if (!ready[h]) {
+        // (S24) per sample, as query(Horizon::kAll) computes it.
+        horizon.col(h).noalias() = meansByRow * phi.col(h);
+        ready[h] = true;
+      }
+      return static_cast<const HorizonBlock&>(horizon).col(h);
+    }
+
+    // The query's state for the horizon (filled by query()).
+    Eigen::Matrix<double, N, M> meansByRow = Eigen::Matrix<double, N, M>::Zero();  ///< mu^', N x m column-major: each sample is m axpys over the N outputs
+    Eigen::Matrix<double, M, H> phi = Eigen::Matrix<double, M, H>::Zero();         ///< column h: Phi at the phase of horizon column h
+    bool ready[H] = {};  ///< horizon column h computed
   };
 
   struct Counters {
@@ -117,6 +146,7 @@ class Engine {
     if (!validSet(set) || !validSettings(settings)) return Status::kInvalidArgument;
     set_ = &set;
     settings_ = settings;
+    for (int k = 0; k < K; ++k) symmetricCov_[k] = bitwiseSymmetric(set.covWeights[k]);
     for (int n = 0; n < N; ++n) obsVariance_(n) = settings.observationStd(n) * settings.observationStd(n);
     counters_ = Counters{};
     restartTimeline();
@@ -297,7 +327,9 @@ class Engine {
   /// Fills `out` with y at operator time `time` and the H samples after it,
   /// `step` seconds apart (S24-S26: time = t* + tau_f + tau_b^ in operator time).
   /// When not predicting, every sample is the last observation (delayed reference).
-  [[nodiscard]] Status query(double time, double step, Prediction& out) noexcept {
+  /// With Horizon::kOnDemand the horizon's columns are computed when read
+  /// (Prediction::column()), the same values.
+  [[nodiscard]] Status query(double time, double step, Prediction& out, Horizon fill = Horizon::kAll) noexcept {
     if (!initialised_) return Status::kNotInitialised;
     if (!std::isfinite(time) || !std::isfinite(step) || step < 0.0) return Status::kInvalidArgument;
     out.time = time;
@@ -308,6 +340,7 @@ class Engine {
       out.phase = 0.0;
       out.command = lastY_;
       out.horizon = lastY_.replicate(1, H);
+      for (int h = 0; h < H; ++h) out.ready[h] = true;
       return Status::kOk;
     }
     out.predicted = true;
@@ -318,18 +351,20 @@ class Engine {
     out.command.noalias() = muHat_.transpose() * phi_;  // (S24) y = Phi(t) mu^
     const double vEnd = (time + double(H) * step - t0_) / duration_;
     if (vEnd > 1.0) out.phaseClamped = true;
-    evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basisWidth, phiH_);
-    meansByRow_ = muHat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
-    // (S24) per sample. Not one (N x m)(m x H) product: Eigen's GEMM path
-    // allocates its blocking buffers on the stack with alloca (unbounded
-    // stack, refused by toolchain/stack-usage.sh) and is no cheaper here.
-    for (int h = 0; h < H; ++h) out.horizon.col(h).noalias() = meansByRow_ * phiH_.col(h);
+    evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basisWidth, out.phi);
+    out.meansByRow = muHat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
+    for (int h = 0; h < H; ++h) out.ready[h] = false;
+    // (S24) per sample (Prediction::column()). Not one (N x m)(m x H) product:
+    // Eigen's GEMM path allocates its blocking buffers on the stack with alloca
+    // (unbounded stack, refused by toolchain/stack-usage.sh) and is no cheaper here.
+    if (fill == Horizon::kAll)
+      for (int h = 0; h < H; ++h) (void)out.column(h);
     return Status::kOk;
   }
 
   /// query() at the last observation's time + `ahead`.
-  [[nodiscard]] Status queryAhead(double ahead, double step, Prediction& out) noexcept {
-    return query(lastTime_ + ahead, step, out);
+  [[nodiscard]] Status queryAhead(double ahead, double step, Prediction& out, Horizon fill = Horizon::kAll) noexcept {
+    return query(lastTime_ + ahead, step, out, fill);
   }
 
   Mode mode() const noexcept { return mode_; }
@@ -382,6 +417,16 @@ class Engine {
       for (int a = 0; a < s.alphaCount[k]; ++a)
         if (!(s.alphas[k][a] > 0.0) || !std::isfinite(s.alphas[k][a])) return false;
     }
+    return true;
+  }
+
+  /// Every Sigma_w of the task equal to its transpose bit for bit (the
+  /// trainer's are; -0.0 and 0.0 differ here, so a copy stays bit-identical).
+  static bool bitwiseSymmetric(const double (&cov)[N][M * M]) noexcept {
+    for (int n = 0; n < N; ++n)
+      for (int i = 0; i < M; ++i)
+        for (int j = 0; j < i; ++j)
+          if (std::memcmp(&cov[n][i * M + j], &cov[n][j * M + i], sizeof(double)) != 0) return false;
     return true;
   }
 
@@ -697,7 +742,12 @@ class Engine {
     duration_ = alpha_ * set_->meanDuration[k];
     for (int n = 0; n < N; ++n) {
       muHat_.col(n) = Eigen::Map<const Weights>(&set_->meanWeights[k][n][0]);
-      sigmaHat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->covWeights[k][n][0]);
+      // Row-major in the table; a bitwise symmetric matrix is the same read
+      // column-major: a straight (vectorised) copy instead of a transposing one.
+      if (symmetricCov_[k])
+        sigmaHat_[n] = Eigen::Map<const Covariance>(&set_->covWeights[k][n][0]);
+      else
+        sigmaHat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->covWeights[k][n][0]);
     }
     pendingNext_ = obsCount_ - 1;
   }
@@ -773,6 +823,7 @@ class Engine {
   }
 
   const Set* set_ = nullptr;
+  bool symmetricCov_[K] = {};  ///< task k's covariances are bitwise symmetric (adopt() copies them straight)
   Settings settings_{};
   Vector obsVariance_ = Vector::Ones();
   bool initialised_ = false;
@@ -811,12 +862,10 @@ class Engine {
   double alpha_ = 0.0;
   double duration_ = 1.0;
   Means muHat_ = Means::Zero();
-  Eigen::Matrix<double, N, M> meansByRow_ = Eigen::Matrix<double, N, M>::Zero();
   Covariance sigmaHat_[N];
 
   Weights phi_ = Weights::Zero();
   Weights s_ = Weights::Zero();
-  Eigen::Matrix<double, M, H> phiH_ = Eigen::Matrix<double, M, H>::Zero();
 };
 
 }  // namespace prescient::promp
