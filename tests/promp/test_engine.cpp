@@ -526,38 +526,6 @@ TEST_F(Fixture, OnDemandHorizonIsBitIdenticalToTheFullOne) {
   EXPECT_GT(compared, 50 * H);
 }
 
-TEST_F(Fixture, PriorIsTheTableReadRowMajorWhetherSymmetricOrNot) {
-  // adopt() copies a bitwise symmetric Sigma_w straight and any other one
-  // transposed from the row-major table: both give Sigma(i, j) = cov[i m + j].
-  // No conditioning (catchUpPerObservation 0) between the adoption and the check.
-  std::mt19937 rng(3);
-  constexpr int M = Sizes::kBasis;
-  auto asym = std::make_unique<PrimitiveSet<Sizes>>(*set);
-  for (int kk = 0; kk < Sizes::kTasks; ++kk)
-    for (int n = 0; n < Sizes::kTrajectories; ++n) asym->covWeights[kk][n][0 * M + 1] *= 1.0 + 1e-9;  // (0, 1) != (1, 0)
-  for (const PrimitiveSet<Sizes>* table : {set.get(), asym.get()}) {
-    const int k = 3;
-    const double duration = table->meanDuration[k];
-    const W w = test::sampleWeights<Sizes>(*table, k, rng);
-    E::Settings s = extendedSettings();
-    s.catchUpPerObservation = 0;
-    ASSERT_EQ(engine->init(*table, s), Status::kOk);
-    int i = 0;
-    while (engine->mode() != Mode::kPredicting && i * kDt < kStill + duration) {
-      ASSERT_EQ(engine->observe(i * kDt, test::evaluate<Sizes>(*table, w, i * kDt, kStill, duration)), Status::kOk);
-      ++i;
-    }
-    ASSERT_EQ(engine->mode(), Mode::kPredicting);
-    ASSERT_GT(engine->backlog(), 0);  // nothing conditioned yet: the prior itself
-    const int kt = engine->task();
-    for (int n = 0; n < Sizes::kTrajectories; ++n)
-      for (int r = 0; r < M; ++r)
-        for (int c = 0; c < M; ++c)
-          ASSERT_EQ(std::memcmp(&engine->conditionedCovariance(n)(r, c), &table->covWeights[kt][n][r * M + c], sizeof(double)), 0)
-              << (table == set.get() ? "symmetric" : "asymmetric") << " n " << n << " (" << r << ", " << c << ")";
-  }
-}
-
 TEST(EngineInit, RejectsBadSettingsAndTables) {
   auto set = test::makeSyntheticSet<Sizes>(1);
   auto engine = std::make_unique<E>();

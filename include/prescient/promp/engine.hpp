@@ -31,7 +31,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 
 #include "prescient/promp/basis.hpp"
 #include "prescient/promp/conditioning.hpp"
@@ -146,7 +145,6 @@ class Engine {
     if (!validSet(set) || !validSettings(settings)) return Status::kInvalidArgument;
     set_ = &set;
     settings_ = settings;
-    for (int k = 0; k < K; ++k) symmetricCov_[k] = bitwiseSymmetric(set.covWeights[k]);
     for (int n = 0; n < N; ++n) obsVariance_(n) = settings.observationStd(n) * settings.observationStd(n);
     counters_ = Counters{};
     restartTimeline();
@@ -417,16 +415,6 @@ class Engine {
       for (int a = 0; a < s.alphaCount[k]; ++a)
         if (!(s.alphas[k][a] > 0.0) || !std::isfinite(s.alphas[k][a])) return false;
     }
-    return true;
-  }
-
-  /// Every Sigma_w of the task equal to its transpose bit for bit (the
-  /// trainer's are; -0.0 and 0.0 differ here, so a copy stays bit-identical).
-  static bool bitwiseSymmetric(const double (&cov)[N][M * M]) noexcept {
-    for (int n = 0; n < N; ++n)
-      for (int i = 0; i < M; ++i)
-        for (int j = 0; j < i; ++j)
-          if (std::memcmp(&cov[n][i * M + j], &cov[n][j * M + i], sizeof(double)) != 0) return false;
     return true;
   }
 
@@ -742,12 +730,7 @@ class Engine {
     duration_ = alpha_ * set_->meanDuration[k];
     for (int n = 0; n < N; ++n) {
       muHat_.col(n) = Eigen::Map<const Weights>(&set_->meanWeights[k][n][0]);
-      // Row-major in the table; a bitwise symmetric matrix is the same read
-      // column-major: a straight (vectorised) copy instead of a transposing one.
-      if (symmetricCov_[k])
-        sigmaHat_[n] = Eigen::Map<const Covariance>(&set_->covWeights[k][n][0]);
-      else
-        sigmaHat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->covWeights[k][n][0]);
+      sigmaHat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->covWeights[k][n][0]);
     }
     pendingNext_ = obsCount_ - 1;
   }
@@ -823,7 +806,6 @@ class Engine {
   }
 
   const Set* set_ = nullptr;
-  bool symmetricCov_[K] = {};  ///< task k's covariances are bitwise symmetric (adopt() copies them straight)
   Settings settings_{};
   Vector obsVariance_ = Vector::Ones();
   bool initialised_ = false;
