@@ -112,14 +112,14 @@ class Engine {
       if (h > H - 1) h = H - 1;
       if (!ready[h]) {
         // (S24) per sample, as query(Horizon::kAll) computes it.
-        horizon.col(h).noalias() = meansByRow * phi.col(h);
+        horizon.col(h).noalias() = means_by_row * phi.col(h);
         ready[h] = true;
       }
       return static_cast<const HorizonBlock&>(horizon).col(h);
     }
 
     // The query's state for the horizon (filled by query()).
-    Eigen::Matrix<double, N, M> meansByRow = Eigen::Matrix<double, N, M>::Zero();  ///< mu^', N x m column-major: each sample is m axpys over the N outputs
+    Eigen::Matrix<double, N, M> means_by_row = Eigen::Matrix<double, N, M>::Zero();  ///< mu^', N x m column-major: each sample is m axpys over the N outputs
     Eigen::Matrix<double, M, H> phi = Eigen::Matrix<double, M, H>::Zero();         ///< column h: Phi at the phase of horizon column h
     bool ready[H] = {};  ///< horizon column h computed
   };
@@ -350,7 +350,7 @@ class Engine {
     const double v_end = (time + double(H) * step - t0_) / duration_;
     if (v_end > 1.0) out.phase_clamped = true;
     evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basis_width, out.phi);
-    out.meansByRow = mu_hat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
+    out.means_by_row = mu_hat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
     for (int h = 0; h < H; ++h) out.ready[h] = false;
     // (S24) per sample (Prediction::column()). Not one (N x m)(m x H) product:
     // Eigen's GEMM path allocates its blocking buffers on the stack with alloca
