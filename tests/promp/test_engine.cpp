@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -476,6 +477,8 @@ TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
     ASSERT_EQ(engine->observe(double(i) * kDt, ys[i]), Status::kOk);
     engine->idle();
     ASSERT_EQ(engine->queryAhead(0.3, 0.01, *pred), Status::kOk);
+    ASSERT_EQ(engine->queryAhead(0.3, 0.01, *pred, E::Horizon::kOnDemand), Status::kOk);
+    (void)pred->column(int(i % Sizes::kHorizon));
     sawPredicting = sawPredicting || engine->mode() == Mode::kPredicting;
     sawIdleAfter = sawPredicting && engine->mode() == Mode::kIdle;
   }
@@ -520,6 +523,44 @@ TEST_F(Fixture, OracleSettingsGiveTheTaskAlphaAndStart) {
   bad = syntheticSettings();
   bad.oracle_start = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(engine->init(*set, bad), Status::kInvalidArgument);
+}
+
+TEST_F(Fixture, OnDemandHorizonIsBitIdenticalToTheFullOne) {
+  // query(..., Horizon::kOnDemand) leaves the horizon's columns for
+  // Prediction::column() to compute when read: the command and every column
+  // are the bits query(..., Horizon::kAll) gives, read in any order, and no
+  // column is computed before it is read.
+  std::mt19937 rng(8);
+  const int k = 1;
+  const double duration = set->mean_duration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  E::Settings s = extendedSettings();
+  s.onset_window_seconds = 0.1;
+  s.catch_up_per_observation = 2;
+  ASSERT_EQ(engine->init(*set, s), Status::kOk);
+  auto lazy = std::make_unique<E::Prediction>();
+  constexpr int H = Sizes::kHorizon;
+  int compared = 0;
+  for (int i = 0; i * kDt < kStill + duration + 1.0; ++i) {
+    ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+    const double t = i * kDt + 0.4;
+    ASSERT_EQ(engine->query(t, 0.03, *pred, E::Horizon::kAll), Status::kOk);
+    ASSERT_EQ(engine->query(t, 0.03, *lazy, E::Horizon::kOnDemand), Status::kOk);
+    ASSERT_EQ(lazy->predicted, pred->predicted);
+    ASSERT_EQ(lazy->phase_clamped, pred->phase_clamped);
+    ASSERT_EQ(std::memcmp(lazy->command.data(), pred->command.data(), sizeof(double) * Sizes::kTrajectories), 0) << i;
+    if (!lazy->predicted) continue;
+    for (int h = 0; h < H; ++h) ASSERT_FALSE(lazy->ready[h]) << "column " << h << " computed before it was read";
+    for (int j = 0; j < H; ++j) {
+      const int h = (7 * j + i) % H;  // scrambled order, every column once (7 and 20 coprime)
+      const E::Vector c = lazy->column(h);
+      ASSERT_TRUE(lazy->ready[h]);
+      const E::Vector e = pred->horizon.col(h);
+      ASSERT_EQ(std::memcmp(c.data(), e.data(), sizeof(double) * Sizes::kTrajectories), 0) << "observation " << i << " column " << h;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 50 * H);
 }
 
 TEST(EngineInit, RejectsBadSettingsAndTables) {

@@ -24,7 +24,9 @@
 //   at recognition (once): + N m^2 copies, then as predicting
 //   predicting:  + (1 + catch_up_per_observation) x (1 basis + N x 4 m^2)  (S19-S23)
 //                + 1 basis + 6 m for the divergence test                  (S29)
-// query(): (1 + H) basis evaluations + (1 + H) N m multiply-adds.
+// query(): (1 + H) basis evaluations + (1 + H) N m multiply-adds; with
+//   Horizon::kOnDemand (1 + H) basis evaluations + N m, and N m per horizon
+//   column when it is first read.
 #include <Eigen/Core>
 #include <cmath>
 #include <cstddef>
@@ -93,14 +95,40 @@ class Engine {
     double oracle_start = -1.0;  ///< >= 0: t0 = this operator time (s) instead of the onset window's start
   };
 
+  /// How query() fills the horizon.
+  enum class Horizon : std::uint8_t {
+    kAll,       ///< every column at once (H matrix-vector products)
+    kOnDemand,  ///< none yet: column(h) computes column h the first time it is read, from the
+                ///< query's snapshot of the conditioned means (the same arithmetic, so the same
+                ///< bits as kAll); a caller that reads a few samples per query saves the rest
+  };
+
   struct Prediction {
     Vector command;         ///< y at the queried time (S24-S26), or the delayed reference when not predicting
-    HorizonBlock horizon;   ///< column h: y at queried time + (h + 1) * step
+    HorizonBlock horizon;   ///< column h: y at queried time + (h + 1) * step (Horizon::kOnDemand: read it through column(h))
     double time = 0.0;      ///< operator time of `command` (s)
     double step = 0.0;      ///< horizon spacing (s)
     double phase = 0.0;     ///< phase of `command`, clamped to [0, 1]
     bool predicted = false; ///< false: command/horizon hold the last observation (delayed reference)
     bool phase_clamped = false;  ///< some queried phase was beyond 1 and clamped
+
+    /// Column h (0 <= h < H) of the horizon, computed now if the query left it
+    /// for later (Horizon::kOnDemand): one N x m matrix-vector product, once.
+    typename HorizonBlock::ConstColXpr column(int h) noexcept {
+      if (h < 0) h = 0;  // (never: callers index 0 .. H - 1)
+      if (h > H - 1) h = H - 1;
+      if (!ready[h]) {
+        // (S24) per sample, as query(Horizon::kAll) computes it.
+        horizon.col(h).noalias() = means_by_row * phi.col(h);
+        ready[h] = true;
+      }
+      return static_cast<const HorizonBlock&>(horizon).col(h);
+    }
+
+    // The query's state for the horizon (filled by query()).
+    Eigen::Matrix<double, N, M> means_by_row = Eigen::Matrix<double, N, M>::Zero();  ///< mu^', N x m column-major: each sample is m axpys over the N outputs
+    Eigen::Matrix<double, M, H> phi = Eigen::Matrix<double, M, H>::Zero();         ///< column h: Phi at the phase of horizon column h
+    bool ready[H] = {};  ///< horizon column h computed
   };
 
   struct Counters {
@@ -304,7 +332,9 @@ class Engine {
   /// Fills `out` with y at operator time `time` and the H samples after it,
   /// `step` seconds apart (S24-S26: time = t* + tau_f + tau_b^ in operator time).
   /// When not predicting, every sample is the last observation (delayed reference).
-  [[nodiscard]] Status query(double time, double step, Prediction& out) noexcept {
+  /// With Horizon::kOnDemand the horizon's columns are computed when read
+  /// (Prediction::column()), the same values.
+  [[nodiscard]] Status query(double time, double step, Prediction& out, Horizon fill = Horizon::kAll) noexcept {
     if (!initialised_) return Status::kNotInitialised;
     if (!std::isfinite(time) || !std::isfinite(step) || step < 0.0) return Status::kInvalidArgument;
     out.time = time;
@@ -315,6 +345,7 @@ class Engine {
       out.phase = 0.0;
       out.command = last_y_;
       out.horizon = last_y_.replicate(1, H);
+      for (int h = 0; h < H; ++h) out.ready[h] = true;
       return Status::kOk;
     }
     out.predicted = true;
@@ -325,18 +356,20 @@ class Engine {
     out.command.noalias() = mu_hat_.transpose() * phi_;  // (S24) y = Phi(t) mu^
     const double v_end = (time + double(H) * step - t0_) / duration_;
     if (v_end > 1.0) out.phase_clamped = true;
-    evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basis_width, phi_h_);
-    means_by_row_ = mu_hat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
-    // (S24) per sample. Not one (N x m)(m x H) product: Eigen's GEMM path
-    // allocates its blocking buffers on the stack with alloca (unbounded
-    // stack, refused by toolchain/stack-usage.sh) and is no cheaper here.
-    for (int h = 0; h < H; ++h) out.horizon.col(h).noalias() = means_by_row_ * phi_h_.col(h);
+    evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basis_width, out.phi);
+    out.means_by_row = mu_hat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
+    for (int h = 0; h < H; ++h) out.ready[h] = false;
+    // (S24) per sample (Prediction::column()). Not one (N x m)(m x H) product:
+    // Eigen's GEMM path allocates its blocking buffers on the stack with alloca
+    // (unbounded stack, refused by toolchain/stack-usage.sh) and is no cheaper here.
+    if (fill == Horizon::kAll)
+      for (int h = 0; h < H; ++h) (void)out.column(h);
     return Status::kOk;
   }
 
   /// query() at the last observation's time + `ahead`.
-  [[nodiscard]] Status queryAhead(double ahead, double step, Prediction& out) noexcept {
-    return query(last_time_ + ahead, step, out);
+  [[nodiscard]] Status queryAhead(double ahead, double step, Prediction& out, Horizon fill = Horizon::kAll) noexcept {
+    return query(last_time_ + ahead, step, out, fill);
   }
 
   Mode mode() const noexcept { return mode_; }
@@ -830,12 +863,10 @@ class Engine {
   double alpha_ = 0.0;
   double duration_ = 1.0;
   Means mu_hat_ = Means::Zero();
-  Eigen::Matrix<double, N, M> means_by_row_ = Eigen::Matrix<double, N, M>::Zero();
   Covariance sigma_hat_[N];
 
   Weights phi_ = Weights::Zero();
   Weights s_ = Weights::Zero();
-  Eigen::Matrix<double, M, H> phi_h_ = Eigen::Matrix<double, M, H>::Zero();
 };
 
 }  // namespace prescient::promp
