@@ -13,7 +13,7 @@ namespace {
 
 int run(const std::vector<std::string>& args) {
   using prescient::codegen::CodegenError;
-  std::string spec, out, dataRoot;
+  std::string spec, out, data_root;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() -> std::string {
       if (i + 1 >= args.size()) throw CodegenError("promp: " + args[i] + " needs a value");
@@ -21,7 +21,7 @@ int run(const std::vector<std::string>& args) {
     };
     if (args[i] == "--spec") spec = value();
     else if (args[i] == "--out") out = value();
-    else if (args[i] == "--data-root") dataRoot = value();
+    else if (args[i] == "--data-root") data_root = value();
     else if (args[i] == "--help" || args[i] == "-h") {
       std::cout << "usage: prescient-codegen promp --spec <file> --out <dir> [--data-root <dir>]\n";
       return 0;
@@ -32,7 +32,7 @@ int run(const std::vector<std::string>& args) {
   if (spec.empty() || out.empty()) throw CodegenError("promp: --spec and --out are required");
   namespace pt = prescient::promp::training;
   const pt::Spec s = pt::parseSpec(spec);
-  const auto loaded = pt::loadDemos(s, dataRoot);
+  const auto loaded = pt::loadDemos(s, data_root);
   const pt::TrainedSet set = pt::trainSet(s, loaded);
   std::vector<prescient::codegen::InputFile> inputs;
   inputs.push_back({std::filesystem::path(spec).filename().string(), prescient::codegen::sha256File(spec)});

@@ -52,8 +52,8 @@ Demonstration readDemo(const std::string& path) {
   const std::vector<std::string> full = expectedColumns(true);
   std::vector<std::string> expected;
   codegen::CsvOptions options;
-  options.headerRows = 1;
-  options.minRows = 1;
+  options.header_rows = 1;
+  options.min_rows = 1;
   // The header first: with every joint column or with the references only.
   options.checkHeader = [&](const codegen::NumericCsv& csv) {
     const std::vector<std::string>& header = csv.header;

@@ -52,7 +52,7 @@ Vec3 relativeRotation(const XsensFrame& f, const XsensFrame& f0, int parent, int
 
 std::vector<XsensFrame> readXsensSegments(const std::string& path) {
   codegen::CsvOptions options;
-  options.minRows = 2;
+  options.min_rows = 2;
   const codegen::NumericCsv csv = codegen::readNumericCsv(path, options);
   if (csv.columns != 23 * 7)
     throw codegen::CodegenError(path + ":" + std::to_string(csv.lines[0]) + ": " + std::to_string(csv.columns) +

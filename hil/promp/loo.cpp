@@ -10,7 +10,7 @@ std::string formatReport(const Report& r, double scale, const std::string& unit)
   std::snprintf(buf, sizeof buf,
                 "ProMP set '%s', leave-one-out over %zu demonstrations (train on the others), %.0f Hz\n\n"
                 "Table S1-style RMS error of the predicted motion vs the truth (%s), all trajectories:\n",
-                r.set.c_str(), r.folds.size(), r.sampleRateHz, unit.c_str());
+                r.set.c_str(), r.folds.size(), r.sample_rate_hz, unit.c_str());
   o += buf;
   o += "demo        no obs  recognition  1/4 motion  1/2 motion   t_rec(s)  alpha^  alpha_true  fallbacks\n";
   auto line1 = [&](const FoldResult& f, const std::string& name) {

@@ -34,7 +34,7 @@ struct FoldResult {
 
 struct Report {
   std::string set;
-  double sampleRateHz = 0;
+  double sample_rate_hz = 0;
   double aheadSeconds[2] = {1.0, 2.0};
   std::vector<FoldResult> folds;
   FoldResult mean;  ///< fold average
@@ -72,18 +72,18 @@ FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std
   using Engine = promp::Engine<Sizes>;
   using Vector = typename Engine::Vector;
   constexpr int N = Sizes::kTrajectories;
-  const double rate = spec.sampleRateHz;
+  const double rate = spec.sample_rate_hz;
   Engine* engine = &engineRef;
   typename Engine::Prediction* pred = &predRef;
   (void)set;
       const Eigen::MatrixXd y = pt::selectTrajectories(test, spec);
-      const pt::MotionRange mr = pt::motionRange(y, spec.handDims, rate, spec.onsetSpeed, test.name, spec.onsetWindow);
+      const pt::MotionRange mr = pt::motionRange(y, spec.hand_dims, rate, spec.onset_speed, test.name, spec.onset_window);
       const double t0 = mr.first / rate;
       const double duration = (mr.last - mr.first) / rate;
       FoldResult fr;
       fr.task = taskName;
       fr.demo = test.name;
-      fr.alphaTrue = duration / trained.tasks[k].meanDuration;
+      fr.alphaTrue = duration / trained.tasks[k].mean_duration;
       auto row = [&](int r) { return Vector(y.row(r).transpose()); };
       auto rmsOver = [&](auto&& predictAt) {
         double s2 = 0;
@@ -104,7 +104,7 @@ FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std
         const auto& task = trained.tasks[k];
         fr.rms[0] = rmsOver([&](double t) {
           Eigen::VectorXd phi(Sizes::kBasis);
-          promp::evaluateBasis((t - t0) / task.meanDuration, trained.basisWidth, phi);
+          promp::evaluateBasis((t - t0) / task.mean_duration, trained.basis_width, phi);
           Vector out;
           for (int n = 0; n < N; ++n) out(n) = task.mean[std::size_t(n)].dot(phi);
           return out;
@@ -130,17 +130,17 @@ FoldResult evaluateDemo(const pt::Spec& spec, const pt::TrainedSet& trained, std
           fr.alphaHat = engine->alpha();
           fr.recognitionTime = t - engine->motionStart();
         }
-        const double tStar = t - t0;
+        const double t_star = t - t0;
         // Snapshot at recognition (T_obs: the task is fixed, or none was close enough).
         if (stage == 1 && engine->counters().recognised + engine->counters().unrecognised > 0) {
           fr.rms[1] = rmsOver(engineAt);
           stage = 2;
         }
-        if (stage == 2 && tStar >= 0.25 * duration) {
+        if (stage == 2 && t_star >= 0.25 * duration) {
           fr.rms[2] = rmsOver(engineAt);
           stage = 3;
         }
-        if (stage == 3 && tStar >= 0.5 * duration) {
+        if (stage == 3 && t_star >= 0.5 * duration) {
           fr.rms[3] = rmsOver(engineAt);
           stage = 4;
         }
@@ -178,7 +178,7 @@ Report runLeaveOneOut(const pt::Spec& spec, const std::vector<pt::LoadedTask>& l
   using Engine = promp::Engine<Sizes>;
   Report rep;
   rep.set = spec.name;
-  rep.sampleRateHz = spec.sampleRateHz;
+  rep.sample_rate_hz = spec.sample_rate_hz;
   auto set = std::make_unique<promp::PrimitiveSet<Sizes>>();
   auto engine = std::make_unique<Engine>();
   auto pred = std::make_unique<typename Engine::Prediction>();
@@ -206,7 +206,7 @@ Report runTestSplit(const pt::Spec& spec, const std::vector<pt::LoadedTask>& tra
   using Engine = promp::Engine<Sizes>;
   Report rep;
   rep.set = spec.name;
-  rep.sampleRateHz = spec.sampleRateHz;
+  rep.sample_rate_hz = spec.sample_rate_hz;
   const pt::TrainedSet trained = pt::trainSet(spec, train);
   auto set = std::make_unique<promp::PrimitiveSet<Sizes>>();
   fillSet(trained, *set);

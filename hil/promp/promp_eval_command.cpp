@@ -14,21 +14,21 @@ int run(const std::vector<std::string>& args) {
   using prescient::codegen::CodegenError;
   namespace gen = prescient::generated::putaside_box;
   namespace pe = prescient::hil::promp_eval;
-  std::string spec = "codegen/promp/specs/putaside_box.spec", dataRoot;
+  std::string spec = "codegen/promp/specs/putaside_box.spec", data_root;
   using Engine = prescient::promp::Engine<gen::Sizes>;
   Engine::Settings settings;
-  double covFloor = 0.0;
+  double cov_floor = 0.0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     auto value = [&]() -> std::string {
       if (i + 1 >= args.size()) throw CodegenError("promp-eval: " + args[i] + " needs a value");
       return args[++i];
     };
     if (args[i] == "--spec") spec = value();
-    else if (args[i] == "--data-root") dataRoot = value();
-    else if (args[i] == "--obs-std") settings.observationStd.setConstant(std::stod(value()));
-    else if (args[i] == "--fallback-margin") settings.fallbackMargin = std::stod(value());
-    else if (args[i] == "--recognition-seconds") settings.recognitionSeconds = std::stod(value());
-    else if (args[i] == "--cov-floor") covFloor = std::stod(value());
+    else if (args[i] == "--data-root") data_root = value();
+    else if (args[i] == "--obs-std") settings.observation_std.setConstant(std::stod(value()));
+    else if (args[i] == "--fallback-margin") settings.fallback_margin = std::stod(value());
+    else if (args[i] == "--recognition-seconds") settings.recognition_seconds = std::stod(value());
+    else if (args[i] == "--cov-floor") cov_floor = std::stod(value());
     else if (args[i] == "--help" || args[i] == "-h") {
       std::cout << "usage: prescient-hil promp-eval [--spec <file>] [--data-root <dir>] [--obs-std <m>]\n"
                    "         [--fallback-margin <m>] [--recognition-seconds <s>] [--cov-floor <units^2>]\n";
@@ -38,16 +38,16 @@ int run(const std::vector<std::string>& args) {
     }
   }
   pe::pt::Spec s = pe::pt::parseSpec(spec);
-  if (covFloor > 0.0) s.covFloor = covFloor;
-  settings.onsetSpeed = s.onsetSpeed;
-  settings.onsetWindowSeconds = s.onsetWindow;
-  settings.catchUpPerObservation = gen::kMaxObservations;  // condition the whole window at recognition
-  const auto loaded = pe::pt::loadDemos(s, dataRoot);
+  if (cov_floor > 0.0) s.cov_floor = cov_floor;
+  settings.onset_speed = s.onset_speed;
+  settings.onset_window_seconds = s.onset_window;
+  settings.catch_up_per_observation = gen::kMaxObservations;  // condition the whole window at recognition
+  const auto loaded = pe::pt::loadDemos(s, data_root);
   // The tables measure the ProMP itself, so the S29 fall-back (which replaces
   // the prediction by the delayed reference) is off for them; a second run
   // with the configured margin counts the folds that would have fallen back.
   Engine::Settings noFallback = settings;
-  noFallback.fallbackMargin = 1e9;
+  noFallback.fallback_margin = 1e9;
   const pe::Report r = pe::runLeaveOneOut<gen::Sizes>(s, loaded, noFallback);
   std::cout << pe::formatReport(r, 1000.0, "mm");
   const pe::Report withFallback = pe::runLeaveOneOut<gen::Sizes>(s, loaded, settings);
@@ -55,7 +55,7 @@ int run(const std::vector<std::string>& args) {
   for (const auto& f : withFallback.folds) folds += f.fallbacks > 0 ? 1 : 0;
   std::printf("\nWith the S29 fall-back (margin %.3f): %d of %zu folds fall back; S30 mean error then %.1f / %.1f mm "
               "(%.0f s / %.0f s ahead).\n",
-              settings.fallbackMargin, folds, withFallback.folds.size(), withFallback.mean.ahead[0] * 1000.0,
+              settings.fallback_margin, folds, withFallback.folds.size(), withFallback.mean.ahead[0] * 1000.0,
               withFallback.mean.ahead[1] * 1000.0, withFallback.aheadSeconds[0], withFallback.aheadSeconds[1]);
   return 0;
 }

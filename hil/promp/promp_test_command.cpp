@@ -22,13 +22,13 @@ template <class Sizes>
 pe::Report evaluate(const pe::pt::Spec& spec, const std::vector<pe::pt::LoadedTask>& train, const std::vector<pe::pt::LoadedTask>& test,
                     double obs_std, double recognition_seconds) {
   typename prescient::promp::Engine<Sizes>::Settings settings;
-  if (obs_std > 0) settings.observationStd.setConstant(obs_std);
-  if (recognition_seconds > 0) settings.recognitionSeconds = recognition_seconds;
-  settings.onsetSpeed = spec.onsetSpeed;
-  settings.onsetWindowSeconds = spec.onsetWindow;
-  settings.catchUpPerObservation = Sizes::kMaxObservations;
-  settings.fallbackMargin = 1e9;  // the tables measure the ProMP itself
-  return pe::runTestSplit<Sizes>(spec, train, test, settings, spec.handDims);
+  if (obs_std > 0) settings.observation_std.setConstant(obs_std);
+  if (recognition_seconds > 0) settings.recognition_seconds = recognition_seconds;
+  settings.onset_speed = spec.onset_speed;
+  settings.onset_window_seconds = spec.onset_window;
+  settings.catch_up_per_observation = Sizes::kMaxObservations;
+  settings.fallback_margin = 1e9;  // the tables measure the ProMP itself
+  return pe::runTestSplit<Sizes>(spec, train, test, settings, spec.hand_dims);
 }
 
 int run(const std::vector<std::string>& args) {
@@ -52,7 +52,7 @@ int run(const std::vector<std::string>& args) {
   for (const prescient::hil::DemoInfo& info : prescient::hil::readManifest(dir, dataset, "test")) {
     auto& t = by_task[info.task];
     t.name = info.task;
-    t.demos.push_back(pe::pt::readDemo(dir + "/" + info.file, info.file, spec.headerRows));
+    t.demos.push_back(pe::pt::readDemo(dir + "/" + info.file, info.file, spec.header_rows));
   }
   std::vector<pe::pt::LoadedTask> test;
   for (auto& [name, t] : by_task) test.push_back(std::move(t));

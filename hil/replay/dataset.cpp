@@ -18,7 +18,7 @@ std::unique_ptr<promp::PrimitiveSet<SmallSizes>> trainOneTaskSet(const std::stri
   const pt::TrainedSet t = pt::trainSet(spec, pt::loadDemos(spec, dir));
   using S = SmallSizes;  // fillSet checks the table sizes; the engine's are checked here
   if (static_cast<int>(t.tasks.size()) != S::kTasks || t.basis != S::kBasis || static_cast<int>(t.trajectories.size()) != S::kTrajectories ||
-      t.stdSamples != S::kStdSamples || t.maxObservations != S::kMaxObservations || t.horizon != S::kHorizon || t.maxAlphas > S::kMaxAlphas)
+      t.std_samples != S::kStdSamples || t.max_observations != S::kMaxObservations || t.horizon != S::kHorizon || t.max_alphas > S::kMaxAlphas)
     throw codegen::CodegenError(dir + "/" + dataset + ".spec: the replay's in-memory set needs 1 task, m = 25, 20 trajectories");
   auto set = std::make_unique<promp::PrimitiveSet<SmallSizes>>();
   pt::fillSet(t, *set);

@@ -55,8 +55,8 @@ NumericCsv parseNumericCsv(const std::string& text, const std::string& path, con
     pos = end + 1;
     ++line;
     if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-    if (line <= options.headerRows) {
-      if (line == options.headerRows) {
+    if (line <= options.header_rows) {
+      if (line == options.header_rows) {
         csv.header = splitCells(raw);
         if (options.checkHeader) options.checkHeader(csv);
       }
@@ -65,12 +65,12 @@ NumericCsv parseNumericCsv(const std::string& text, const std::string& path, con
     if (raw.find_first_not_of(" \t") == std::string::npos) fail(line, "empty row");
     const std::vector<std::string> cells = splitCells(raw);
     if (csv.lines.empty()) {
-      csv.columns = options.headerRows > 0 ? csv.header.size() : cells.size();
+      csv.columns = options.header_rows > 0 ? csv.header.size() : cells.size();
       first_row_line = line;
     }
     if (cells.size() != csv.columns)
       fail(line, "ragged row: " + std::to_string(cells.size()) + " columns, " +
-                     (options.headerRows > 0 ? "the header (line " + std::to_string(options.headerRows) + ") has "
+                     (options.header_rows > 0 ? "the header (line " + std::to_string(options.header_rows) + ") has "
                                              : "row 1 (line " + std::to_string(first_row_line) + ") has ") +
                      std::to_string(csv.columns));
     csv.lines.push_back(line);
@@ -87,11 +87,11 @@ NumericCsv parseNumericCsv(const std::string& text, const std::string& path, con
       csv.values.push_back(v);
     }
   }
-  if (line < options.headerRows)
+  if (line < options.header_rows)
     fail(std::max(line, 1), line == 0 ? std::string("empty file (no header)")
-                                      : "the file ends within its " + std::to_string(options.headerRows) + " header rows");
-  if (csv.rows() < options.minRows)
-    fail(std::max(line, 1), std::to_string(csv.rows()) + " data rows, at least " + std::to_string(options.minRows) + " needed");
+                                      : "the file ends within its " + std::to_string(options.header_rows) + " header rows");
+  if (csv.rows() < options.min_rows)
+    fail(std::max(line, 1), std::to_string(csv.rows()) + " data rows, at least " + std::to_string(options.min_rows) + " needed");
   return csv;
 }
 

@@ -5,7 +5,7 @@
 // retargeted from (hil/datasets/retarget.cpp) all go through it; each adds
 // only the checks of its own schema (column names, time, joint limits, widths).
 //
-// Format: comma-separated; `headerRows` lines at the top, the last of which
+// Format: comma-separated; `header_rows` lines at the top, the last of which
 // names the columns (one name per column); then one row per line, every row
 // as wide as the first (and as the header), every field a finite number in
 // C form ("1", "-2.5e-07", optionally surrounded by blanks; no hex, no nan/inf).
@@ -38,12 +38,12 @@ struct NumericCsv {
 };
 
 struct CsvOptions {
-  int headerRows = 0;
-  std::size_t minRows = 1;  ///< fewer data rows is an error
+  int header_rows = 0;
+  std::size_t min_rows = 1;  ///< fewer data rows is an error
   /// Called with the header's names before any data row is parsed, so a schema
   /// complaint about the header (a missing channel) comes before a complaint
   /// about the rows it explains (all of them too short). The NumericCsv has
-  /// path and header set. May throw (use where(headerRows, c)).
+  /// path and header set. May throw (use where(header_rows, c)).
   std::function<void(const NumericCsv&)> checkHeader;
 };
 

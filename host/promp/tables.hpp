@@ -16,25 +16,25 @@ template <class Sizes>
 void fillSet(const TrainedSet& t, PrimitiveSet<Sizes>& s) {
   using codegen::CodegenError;
   if (int(t.tasks.size()) != Sizes::kTasks || int(t.trajectories.size()) != Sizes::kTrajectories ||
-      t.basis != Sizes::kBasis || t.stdSamples != Sizes::kStdSamples || t.maxAlphas > Sizes::kMaxAlphas) {
+      t.basis != Sizes::kBasis || t.std_samples != Sizes::kStdSamples || t.max_alphas > Sizes::kMaxAlphas) {
     throw CodegenError("trained set '" + t.name + "' does not fit the compiled sizes (K " + std::to_string(t.tasks.size()) +
                        ", N " + std::to_string(t.trajectories.size()) + ", m " + std::to_string(t.basis) + ")");
   }
   s = PrimitiveSet<Sizes>{};
-  s.basisWidth = t.basisWidth;
-  s.handCount = int(t.handDims.size() / 3);
-  for (std::size_t i = 0; i < t.handDims.size(); ++i) s.handDims[i] = t.handDims[i];
+  s.basis_width = t.basis_width;
+  s.hand_count = int(t.hand_dims.size() / 3);
+  for (std::size_t i = 0; i < t.hand_dims.size(); ++i) s.hand_dims[i] = t.hand_dims[i];
   for (int k = 0; k < Sizes::kTasks; ++k) {
     const TrainedTask& task = t.tasks[std::size_t(k)];
-    s.meanDuration[k] = task.meanDuration;
-    s.alphaCount[k] = int(task.alphas.size());
+    s.mean_duration[k] = task.mean_duration;
+    s.alpha_count[k] = int(task.alphas.size());
     for (std::size_t a = 0; a < task.alphas.size(); ++a) s.alphas[k][a] = task.alphas[a];
     for (int n = 0; n < Sizes::kTrajectories; ++n) {
       for (int c = 0; c < Sizes::kBasis; ++c) {
-        s.meanWeights[k][n][c] = task.mean[std::size_t(n)](c);
-        for (int d = 0; d < Sizes::kBasis; ++d) s.covWeights[k][n][c * Sizes::kBasis + d] = task.cov[std::size_t(n)](c, d);
+        s.mean_weights[k][n][c] = task.mean[std::size_t(n)](c);
+        for (int d = 0; d < Sizes::kBasis; ++d) s.cov_weights[k][n][c * Sizes::kBasis + d] = task.cov[std::size_t(n)](c, d);
       }
-      for (int j = 0; j < Sizes::kStdSamples; ++j) s.phaseStd[k][n][j] = task.phaseStd[std::size_t(n)](j);
+      for (int j = 0; j < Sizes::kStdSamples; ++j) s.phase_std[k][n][j] = task.phase_std[std::size_t(n)](j);
     }
   }
 }

@@ -51,13 +51,13 @@ int parseIntIn(const std::string& tok, const std::string& file, int line, const 
   return v;
 }
 
-// A number in [lo, hi], or in (lo, hi] when loOpen.
+// A number in [lo, hi], or in (lo, hi] when lo_open.
 double parseNumberIn(const std::string& tok, const std::string& file, int line, const std::string& what, double lo, double hi,
-                     bool loOpen) {
+                     bool lo_open) {
   const double v = parseNumber(tok, file, line, what);
-  if (v > hi || (loOpen ? !(v > lo) : !(v >= lo))) {
+  if (v > hi || (lo_open ? !(v > lo) : !(v >= lo))) {
     std::ostringstream r;
-    r << what << " must be in " << (loOpen ? "(" : "[") << lo << ", " << hi << "], got " << tok;
+    r << what << " must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << "], got " << tok;
     fail(file, line, r.str());
   }
   return v;
@@ -99,9 +99,9 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       spec.name = w[1];
     } else if (key == "sample_rate_hz") {
       need(1);
-      spec.sampleRateHz = parseNumber(w[1], path, line, key);
-      if (spec.sampleRateHz <= 0) fail(path, line, "sample_rate_hz must be positive");
-      spec.sampleRateHz = parseNumberIn(w[1], path, line, key, 1.0, 10000.0, false);
+      spec.sample_rate_hz = parseNumber(w[1], path, line, key);
+      if (spec.sample_rate_hz <= 0) fail(path, line, "sample_rate_hz must be positive");
+      spec.sample_rate_hz = parseNumberIn(w[1], path, line, key, 1.0, 10000.0, false);
     } else if (key == "basis") {
       need(1);
       spec.basis = parseInt(w[1], path, line, key);
@@ -110,11 +110,11 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
     } else if (key == "basis_width") {
       need(1);
       if (w[1] == "default") {
-        spec.basisWidth = 0.0;
+        spec.basis_width = 0.0;
       } else {
-        spec.basisWidth = parseNumber(w[1], path, line, key);
-        if (spec.basisWidth <= 0) fail(path, line, "basis_width must be positive");
-        spec.basisWidth = parseNumberIn(w[1], path, line, key, 0.0, 10.0, true);
+        spec.basis_width = parseNumber(w[1], path, line, key);
+        if (spec.basis_width <= 0) fail(path, line, "basis_width must be positive");
+        spec.basis_width = parseNumberIn(w[1], path, line, key, 0.0, 10.0, true);
       }
     } else if (key == "ridge") {
       need(1);
@@ -123,19 +123,19 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       spec.ridge = parseNumberIn(w[1], path, line, key, 0.0, 1e6, false);
     } else if (key == "cov_floor") {
       need(1);
-      spec.covFloor = parseNumber(w[1], path, line, key);
-      if (spec.covFloor <= 0) fail(path, line, "cov_floor must be positive");
-      spec.covFloor = parseNumberIn(w[1], path, line, key, 0.0, 1e6, true);
+      spec.cov_floor = parseNumber(w[1], path, line, key);
+      if (spec.cov_floor <= 0) fail(path, line, "cov_floor must be positive");
+      spec.cov_floor = parseNumberIn(w[1], path, line, key, 0.0, 1e6, true);
     } else if (key == "std_samples") {
       need(1);
-      spec.stdSamples = parseInt(w[1], path, line, key);
-      if (spec.stdSamples < 2) fail(path, line, "std_samples must be at least 2");
-      spec.stdSamples = parseIntIn(w[1], path, line, key, 2, 10001);
+      spec.std_samples = parseInt(w[1], path, line, key);
+      if (spec.std_samples < 2) fail(path, line, "std_samples must be at least 2");
+      spec.std_samples = parseIntIn(w[1], path, line, key, 2, 10001);
     } else if (key == "max_observations") {
       need(1);
-      spec.maxObservations = parseInt(w[1], path, line, key);
-      if (spec.maxObservations < 2) fail(path, line, "max_observations must be at least 2");
-      spec.maxObservations = parseIntIn(w[1], path, line, key, 2, 100000);
+      spec.max_observations = parseInt(w[1], path, line, key);
+      if (spec.max_observations < 2) fail(path, line, "max_observations must be at least 2");
+      spec.max_observations = parseIntIn(w[1], path, line, key, 2, 100000);
     } else if (key == "horizon") {
       need(1);
       spec.horizon = parseInt(w[1], path, line, key);
@@ -143,23 +143,23 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       spec.horizon = parseIntIn(w[1], path, line, key, 1, 100000);
     } else if (key == "onset_speed") {
       need(1);
-      spec.onsetSpeed = parseNumber(w[1], path, line, key);
-      if (spec.onsetSpeed <= 0) fail(path, line, "onset_speed must be positive");
-      spec.onsetSpeed = parseNumberIn(w[1], path, line, key, 0.0, 1e6, true);
+      spec.onset_speed = parseNumber(w[1], path, line, key);
+      if (spec.onset_speed <= 0) fail(path, line, "onset_speed must be positive");
+      spec.onset_speed = parseNumberIn(w[1], path, line, key, 0.0, 1e6, true);
     } else if (key == "alpha_grid") {
       if (w.size() != 2 && w.size() != 3) fail(path, line, "alpha_grid needs <n> [<margin>]");
-      spec.alphaGrid = parseInt(w[1], path, line, key);
-      if (spec.alphaGrid < 2) fail(path, line, "alpha_grid needs at least 2 values");
-      spec.alphaGrid = parseIntIn(w[1], path, line, key, 2, 1000);
-      if (w.size() == 3) spec.alphaMargin = parseNumber(w[2], path, line, key);
-      if (!(spec.alphaMargin >= 0) || spec.alphaMargin >= 1) fail(path, line, "alpha_grid margin must be in [0, 1)");
+      spec.alpha_grid = parseInt(w[1], path, line, key);
+      if (spec.alpha_grid < 2) fail(path, line, "alpha_grid needs at least 2 values");
+      spec.alpha_grid = parseIntIn(w[1], path, line, key, 2, 1000);
+      if (w.size() == 3) spec.alpha_margin = parseNumber(w[2], path, line, key);
+      if (!(spec.alpha_margin >= 0) || spec.alpha_margin >= 1) fail(path, line, "alpha_grid margin must be in [0, 1)");
     } else if (key == "onset_window") {
       need(1);
-      spec.onsetWindow = parseNumber(w[1], path, line, key);
-      if (!(spec.onsetWindow >= 0) || spec.onsetWindow > 10) fail(path, line, "onset_window must be in [0, 10] seconds");
+      spec.onset_window = parseNumber(w[1], path, line, key);
+      if (!(spec.onset_window >= 0) || spec.onset_window > 10) fail(path, line, "onset_window must be in [0, 10] seconds");
     } else if (key == "header") {
       need(1);
-      spec.headerRows = parseIntIn(w[1], path, line, key, 0, 1000);
+      spec.header_rows = parseIntIn(w[1], path, line, key, 0, 1000);
     } else if (key == "trajectory") {
       need(3);
       if (!isIdentifier(w[1])) fail(path, line, "trajectory name must be an identifier: '" + w[1] + "'");
@@ -185,7 +185,7 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
     }
   }
   if (spec.name.empty()) fail(path, line, "missing 'set'");
-  if (spec.sampleRateHz <= 0) fail(path, line, "missing 'sample_rate_hz'");
+  if (spec.sample_rate_hz <= 0) fail(path, line, "missing 'sample_rate_hz'");
   if (spec.basis == 0) fail(path, line, "missing 'basis'");
   if (spec.trajectories.empty()) fail(path, line, "no 'trajectory'");
   if (spec.tasks.empty()) fail(path, line, "no 'task'");
@@ -196,25 +196,25 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
       for (std::size_t i = 0; i < spec.trajectories.size(); ++i)
         if (spec.trajectories[i].name == n) idx = int(i);
       if (idx < 0) fail(path, hl, "hand coordinate '" + n + "' is not a trajectory");
-      spec.handDims.push_back(idx);
+      spec.hand_dims.push_back(idx);
     }
   }
-  if (spec.basisWidth == 0.0) spec.basisWidth = defaultBasisWidth(spec.basis);
-  if (spec.maxObservations == 0) spec.maxObservations = int(std::ceil(2.0 * spec.sampleRateHz));  // <= 20000 (rate <= 10 kHz)
+  if (spec.basis_width == 0.0) spec.basis_width = defaultBasisWidth(spec.basis);
+  if (spec.max_observations == 0) spec.max_observations = int(std::ceil(2.0 * spec.sample_rate_hz));  // <= 20000 (rate <= 10 kHz)
   // The emitted object and the engine built on it stay small (F13: "horizon 10000000" asked for 1.6 GB).
-  int maxAlphas = spec.alphaGrid;
-  for (const TaskSpec& t : spec.tasks) maxAlphas = std::max(maxAlphas, int(t.demos.size()));
+  int max_alphas = spec.alpha_grid;
+  for (const TaskSpec& t : spec.tasks) max_alphas = std::max(max_alphas, int(t.demos.size()));
   const int K = int(spec.tasks.size()), N = int(spec.trajectories.size());
-  const double setBytes = primitiveSetBytes(K, N, spec.basis, maxAlphas, spec.stdSamples);
-  const double engine = engineBytes(K, N, spec.basis, maxAlphas, spec.maxObservations, spec.horizon);
+  const double set_bytes = primitiveSetBytes(K, N, spec.basis, max_alphas, spec.std_samples);
+  const double engine = engineBytes(K, N, spec.basis, max_alphas, spec.max_observations, spec.horizon);
   auto mib = [](double b) {
     std::ostringstream r;
     r.precision(3);
     r << b / (1024.0 * 1024.0) << " MiB";
     return r.str();
   };
-  if (setBytes > kMaxTableBytes)
-    fail(path, line, "the primitive set would take " + mib(setBytes) + " (tasks x trajectories x (basis + basis^2 + std_samples)), more than " +
+  if (set_bytes > kMaxTableBytes)
+    fail(path, line, "the primitive set would take " + mib(set_bytes) + " (tasks x trajectories x (basis + basis^2 + std_samples)), more than " +
                          mib(kMaxTableBytes));
   if (engine > kMaxTableBytes)
     fail(path, line, "the engine would take " + mib(engine) + " (trajectories x (max_observations + horizon) + basis x horizon + ...), more than " +
@@ -222,24 +222,24 @@ Spec parseSpecText(const std::string& text, const std::string& path) {
   return spec;
 }
 
-double primitiveSetBytes(int tasks, int trajectories, int basis, int maxAlphas, int stdSamples) {
-  const double K = tasks, N = trajectories, M = basis, A = maxAlphas, S = stdSamples;
-  // basisWidth, meanDuration[K], alphas[K][A], meanWeights, covWeights, phaseStd + the ints.
+double primitiveSetBytes(int tasks, int trajectories, int basis, int max_alphas, int std_samples) {
+  const double K = tasks, N = trajectories, M = basis, A = max_alphas, S = std_samples;
+  // basis_width, mean_duration[K], alphas[K][A], mean_weights, cov_weights, phase_std + the ints.
   return 8.0 * (1 + K + K * A + K * N * (M + M * M + S)) + 4.0 * (1 + 6 + K);
 }
 
-double engineBytes(int tasks, int trajectories, int basis, int maxAlphas, int maxObservations, int horizon) {
-  const double K = tasks, N = trajectories, M = basis, A = maxAlphas, O = maxObservations, H = horizon;
-  // obsY_ (N x O), obsT_ (O), phiH_ (M x H), a horizon block (N x H), sigmaHat_ (N x M x M),
-  // muHat_/meansByRow_ (2 x M x N), distance tables (K x (1 + A)), recent window (32 x (N + 1)).
+double engineBytes(int tasks, int trajectories, int basis, int max_alphas, int max_observations, int horizon) {
+  const double K = tasks, N = trajectories, M = basis, A = max_alphas, O = max_observations, H = horizon;
+  // obs_y_ (N x O), obs_t_ (O), phi_h_ (M x H), a horizon block (N x H), sigma_hat_ (N x M x M),
+  // mu_hat_/means_by_row_ (2 x M x N), distance tables (K x (1 + A)), recent window (32 x (N + 1)).
   return 8.0 * (N * O + O + M * H + N * H + N * M * M + 2 * M * N + K * (1 + A) + 32 * (N + 1));
 }
 
-Demo readDemo(const std::string& path, const std::string& name, int headerRows, std::vector<std::string>* header) {
+Demo readDemo(const std::string& path, const std::string& name, int header_rows, std::vector<std::string>* header) {
   const std::string text = codegen::readFile(path);
   CsvOptions options;
-  options.headerRows = headerRows;
-  options.minRows = 2;
+  options.header_rows = header_rows;
+  options.min_rows = 2;
   const NumericCsv csv = codegen::parseNumericCsv(text, path, options);
   if (header) *header = csv.header;
   Demo d;
@@ -262,17 +262,17 @@ Eigen::MatrixXd selectTrajectories(const Demo& d, const Spec& spec) {
   return y;
 }
 
-MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& handDims, double rate,
-                        double onsetSpeed, const std::string& what, double window) {
+MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& hand_dims, double rate,
+                        double onset_speed, const std::string& what, double window) {
   const Eigen::Index r = y.rows();
   const Eigen::Index w = std::max<Eigen::Index>(1, Eigen::Index(std::llround(window * rate)));
   auto speed = [&](Eigen::Index i) {  // over rows [i, i + w]
     double best = 0.0;
-    if (handDims.empty()) return (y.row(i + w) - y.row(i)).norm() * rate / double(w);
-    for (std::size_t h = 0; h + 2 < handDims.size(); h += 3) {
+    if (hand_dims.empty()) return (y.row(i + w) - y.row(i)).norm() * rate / double(w);
+    for (std::size_t h = 0; h + 2 < hand_dims.size(); h += 3) {
       double s2 = 0.0;
       for (int c = 0; c < 3; ++c) {
-        const double dd = y(i + w, handDims[h + c]) - y(i, handDims[h + c]);
+        const double dd = y(i + w, hand_dims[h + c]) - y(i, hand_dims[h + c]);
         s2 += dd * dd;
       }
       best = std::max(best, s2);
@@ -281,7 +281,7 @@ MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& handDi
   };
   MotionRange m{-1, -1};
   for (Eigen::Index i = 0; i + w < r; ++i) {
-    if (speed(i) > onsetSpeed) {
+    if (speed(i) > onset_speed) {
       if (m.first < 0) m.first = int(i);
       m.last = int(i + w);
     }
@@ -314,7 +314,7 @@ Eigen::VectorXd ridgeWeights(const Eigen::MatrixXd& phi, const Eigen::VectorXd& 
 }
 
 TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd>& demos, const Spec& spec,
-                      const std::vector<std::string>& demoNames) {
+                      const std::vector<std::string>& demo_names) {
   TrainedTask t;
   t.name = name;
   const int n = int(spec.trajectories.size());
@@ -324,11 +324,11 @@ TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd
   std::vector<double> durations;
   std::vector<std::vector<Eigen::VectorXd>> w(static_cast<std::size_t>(n));  // [traj][demo]
   for (int i = 0; i < d; ++i) {
-    const MotionRange mr = motionRange(demos[std::size_t(i)], spec.handDims, spec.sampleRateHz, spec.onsetSpeed,
-                                       demoNames[std::size_t(i)], spec.onsetWindow);
+    const MotionRange mr = motionRange(demos[std::size_t(i)], spec.hand_dims, spec.sample_rate_hz, spec.onset_speed,
+                                       demo_names[std::size_t(i)], spec.onset_window);
     const int rows = mr.last - mr.first + 1;
-    durations.push_back(double(rows - 1) / spec.sampleRateHz);
-    const Eigen::MatrixXd phi = basisMatrix(rows, m, spec.basisWidth);  // phase v in [0, 1] per demo
+    durations.push_back(double(rows - 1) / spec.sample_rate_hz);
+    const Eigen::MatrixXd phi = basisMatrix(rows, m, spec.basis_width);  // phase v in [0, 1] per demo
     for (int k = 0; k < n; ++k) {
       const Eigen::VectorXd xi = demos[std::size_t(i)].col(k).segment(mr.first, rows);
       w[std::size_t(k)].push_back(ridgeWeights(phi, xi, spec.ridge));  // (S15)
@@ -336,13 +336,13 @@ TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd
   }
   double sum = 0.0;
   for (double x : durations) sum += x;
-  t.meanDuration = sum / d;
-  for (double x : durations) t.alphas.push_back(x / t.meanDuration);  // S_alpha_k (S18)
-  if (spec.alphaGrid > 0) {  // evenly spanning the demos' range (+ margin)
+  t.mean_duration = sum / d;
+  for (double x : durations) t.alphas.push_back(x / t.mean_duration);  // S_alpha_k (S18)
+  if (spec.alpha_grid > 0) {  // evenly spanning the demos' range (+ margin)
     const auto [lo, hi] = std::minmax_element(t.alphas.begin(), t.alphas.end());
-    const double a0 = (1.0 - spec.alphaMargin) * *lo, a1 = (1.0 + spec.alphaMargin) * *hi;
+    const double a0 = (1.0 - spec.alpha_margin) * *lo, a1 = (1.0 + spec.alpha_margin) * *hi;
     t.alphas.clear();
-    for (int i = 0; i < spec.alphaGrid; ++i) t.alphas.push_back(a0 + (a1 - a0) * double(i) / double(spec.alphaGrid - 1));
+    for (int i = 0; i < spec.alpha_grid; ++i) t.alphas.push_back(a0 + (a1 - a0) * double(i) / double(spec.alpha_grid - 1));
   }
   for (int k = 0; k < n; ++k) {
     Eigen::VectorXd mu = Eigen::VectorXd::Zero(m);
@@ -352,23 +352,23 @@ TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd
     for (const auto& wi : w[std::size_t(k)]) cov += (wi - mu) * (wi - mu).transpose();
     cov /= d;                                              // (S16) 1/D
     cov = 0.5 * (cov + cov.transpose()).eval();            // symmetrise
-    cov.diagonal().array() += spec.covFloor;               // keep it PD when D <= m
-    Eigen::VectorXd sd(spec.stdSamples);
+    cov.diagonal().array() += spec.cov_floor;               // keep it PD when D <= m
+    Eigen::VectorXd sd(spec.std_samples);
     Eigen::VectorXd b(m);
-    for (int j = 0; j < spec.stdSamples; ++j) {
-      evaluateBasis(double(j) / double(spec.stdSamples - 1), spec.basisWidth, b);
+    for (int j = 0; j < spec.std_samples; ++j) {
+      evaluateBasis(double(j) / double(spec.std_samples - 1), spec.basis_width, b);
       sd(j) = std::sqrt(std::max(0.0, b.dot(cov * b)));
     }
     t.mean.push_back(mu);
     t.cov.push_back(cov);
-    t.phaseStd.push_back(sd);
+    t.phase_std.push_back(sd);
   }
   return t;
 }
 
-std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot) {
+std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& data_root) {
   namespace fs = std::filesystem;
-  const fs::path base = dataRoot.empty() ? fs::path(spec.path).parent_path() : fs::path(dataRoot);
+  const fs::path base = data_root.empty() ? fs::path(spec.path).parent_path() : fs::path(data_root);
   std::vector<LoadedTask> out;
   for (const TaskSpec& t : spec.tasks) {
     LoadedTask lt{t.name, {}};
@@ -376,13 +376,13 @@ std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot)
       const fs::path p = base / f;
       if (!fs::exists(p)) fail(spec.path, t.line, "demonstration '" + f + "' not found (looked at " + p.string() + ")");
       std::vector<std::string> header;
-      lt.demos.push_back(readDemo(p.string(), f, spec.headerRows, &header));
-      if (spec.headerRows > 0) {
+      lt.demos.push_back(readDemo(p.string(), f, spec.header_rows, &header));
+      if (spec.header_rows > 0) {
         // The header names every channel: each trajectory's column must be "<name>[<unit>]".
         for (const TrajectorySpec& tr : spec.trajectories) {
           const std::string want = tr.name + "[" + tr.unit + "]";
           if (tr.column < 0 || std::size_t(tr.column) >= header.size() || header[std::size_t(tr.column)] != want)
-            fail(p.string(), spec.headerRows,
+            fail(p.string(), spec.header_rows,
                  "column " + std::to_string(tr.column) + ": expected channel '" + want + "', found '" +
                      (tr.column >= 0 && std::size_t(tr.column) < header.size() ? header[std::size_t(tr.column)] : std::string("(none)")) + "'");
         }
@@ -395,16 +395,16 @@ std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot)
 
 TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded) {
   TrainedSet s;
-  s.specPath = spec.path;
+  s.spec_path = spec.path;
   s.name = spec.name;
   s.basis = spec.basis;
-  s.basisWidth = spec.basisWidth;
-  s.sampleRateHz = spec.sampleRateHz;
-  s.stdSamples = spec.stdSamples;
-  s.maxObservations = spec.maxObservations;
+  s.basis_width = spec.basis_width;
+  s.sample_rate_hz = spec.sample_rate_hz;
+  s.std_samples = spec.std_samples;
+  s.max_observations = spec.max_observations;
   s.horizon = spec.horizon;
   s.trajectories = spec.trajectories;
-  s.handDims = spec.handDims;
+  s.hand_dims = spec.hand_dims;
   for (const LoadedTask& lt : loaded) {
     std::vector<Eigen::MatrixXd> ys;
     std::vector<std::string> names;
@@ -415,7 +415,7 @@ TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded) {
     s.tasks.push_back(trainTask(lt.name, ys, spec, names));
     for (const TaskSpec& t : spec.tasks)
       if (t.name == lt.name) s.tasks.back().line = t.line;
-    s.maxAlphas = std::max(s.maxAlphas, int(s.tasks.back().alphas.size()));
+    s.max_alphas = std::max(s.max_alphas, int(s.tasks.back().alphas.size()));
   }
   return s;
 }
@@ -435,9 +435,9 @@ void emitList(std::ostringstream& o, const Eigen::VectorXd& v, const std::string
 }
 }  // namespace
 
-std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
+std::string emitHeader(const TrainedSet& s, const std::string& banner_text) {
   const int k = int(s.tasks.size()), n = int(s.trajectories.size()), m = s.basis;
-  const std::string file = s.specPath.empty() ? "promp set '" + s.name + "'" : s.specPath;
+  const std::string file = s.spec_path.empty() ? "promp set '" + s.name + "'" : s.spec_path;
   // Names go into the namespace, string literals and // comments.
   if (!codegen::isCppIdentifier(s.name)) throw CodegenError(file + ": set " + quoted(s.name) + ": not a usable C++ identifier");
   for (const TrainedTask& t : s.tasks)
@@ -447,23 +447,23 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
       throw CodegenError(file + ": trajectory " + quoted(t.name) + " [" + quoted(t.unit) + "]: name and unit must be printable ASCII without '\"' or '\\'");
   auto task = [&](int i) {
     const TrainedTask& t = s.tasks[std::size_t(i)];
-    return (t.line > 0 && !s.specPath.empty() ? file + ":" + std::to_string(t.line) : file) + ": task '" + t.name + "'";
+    return (t.line > 0 && !s.spec_path.empty() ? file + ":" + std::to_string(t.line) : file) + ": task '" + t.name + "'";
   };
   auto traj = [&](int i, int j) { return task(i) + " / trajectory '" + s.trajectories[std::size_t(j)].name + "'"; };
   std::ostringstream o;
-  o << bannerText;
+  o << banner_text;
   o << "// ProMP primitive set '" << s.name << "': " << k << " task(s) x " << n << " trajectories x " << m
     << " basis functions.\n#pragma once\n\n#include \"prescient/promp/primitive_set.hpp\"\n\n";
   o << "namespace prescient::generated::" << s.name << " {\n\n";
   o << "inline constexpr int kTasks = " << k << ";\n";
   o << "inline constexpr int kTrajectories = " << n << ";\n";
   o << "inline constexpr int kBasis = " << m << ";\n";
-  o << "inline constexpr int kMaxAlphas = " << s.maxAlphas << ";\n";
-  o << "inline constexpr int kStdSamples = " << s.stdSamples << ";\n";
-  o << "inline constexpr int kMaxObservations = " << s.maxObservations << ";\n";
+  o << "inline constexpr int kMaxAlphas = " << s.max_alphas << ";\n";
+  o << "inline constexpr int kStdSamples = " << s.std_samples << ";\n";
+  o << "inline constexpr int kMaxObservations = " << s.max_observations << ";\n";
   o << "inline constexpr int kHorizon = " << s.horizon << ";\n";
-  o << "inline constexpr double kSampleRateHz = " << codegen::formatDouble(s.sampleRateHz, file + ": sample_rate_hz") << ";\n";
-  o << "inline constexpr double kBasisWidth = " << codegen::formatDouble(s.basisWidth, file + ": basis_width") << ";\n\n";
+  o << "inline constexpr double kSampleRateHz = " << codegen::formatDouble(s.sample_rate_hz, file + ": sample_rate_hz") << ";\n";
+  o << "inline constexpr double kBasisWidth = " << codegen::formatDouble(s.basis_width, file + ": basis_width") << ";\n\n";
   o << "using Sizes = ::prescient::promp::PrimitiveSizes<kTasks, kTrajectories, kBasis, kMaxAlphas, kStdSamples,\n"
        "                                                 kMaxObservations, kHorizon>;\n\n";
   o << "inline constexpr const char* kTaskNames[kTasks] = {";
@@ -474,12 +474,12 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
   for (int i = 0; i < n; ++i) o << (i ? ", " : "") << quoted(s.trajectories[std::size_t(i)].unit);
   o << "};\n\n";
   o << "inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {\n";
-  o << "  /* basisWidth */ " << codegen::formatDouble(s.basisWidth, file + ": basis_width") << ",\n";
-  o << "  /* handCount */ " << s.handDims.size() / 3 << ",\n  /* handDims */ {";
-  for (std::size_t i = 0; i < s.handDims.size(); ++i) o << (i ? ", " : "") << s.handDims[i];
-  o << "},\n  /* meanDuration (s) */ {";
-  for (int i = 0; i < k; ++i) o << (i ? ", " : "") << codegen::formatDouble(s.tasks[std::size_t(i)].meanDuration, task(i) + ": meanDuration");
-  o << "},\n  /* alphaCount */ {";
+  o << "  /* basis_width */ " << codegen::formatDouble(s.basis_width, file + ": basis_width") << ",\n";
+  o << "  /* hand_count */ " << s.hand_dims.size() / 3 << ",\n  /* hand_dims */ {";
+  for (std::size_t i = 0; i < s.hand_dims.size(); ++i) o << (i ? ", " : "") << s.hand_dims[i];
+  o << "},\n  /* mean_duration (s) */ {";
+  for (int i = 0; i < k; ++i) o << (i ? ", " : "") << codegen::formatDouble(s.tasks[std::size_t(i)].mean_duration, task(i) + ": mean_duration");
+  o << "},\n  /* alpha_count */ {";
   for (int i = 0; i < k; ++i) o << (i ? ", " : "") << s.tasks[std::size_t(i)].alphas.size();
   o << "},\n  /* alphas (S18) */ {";
   for (int i = 0; i < k; ++i) {
@@ -489,17 +489,17 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
       o << (j ? ", " : "") << codegen::formatDouble(a[j], task(i) + ": alphas[" + std::to_string(j) + "]");
     o << "}";
   }
-  o << "},\n  /* meanWeights (S16) */ {";
+  o << "},\n  /* mean_weights (S16) */ {";
   for (int i = 0; i < k; ++i) {
     o << (i ? "," : "") << "\n   {";
     for (int j = 0; j < n; ++j) {
       o << (j ? "," : "") << "\n    // " << s.tasks[std::size_t(i)].name << " / " << s.trajectories[std::size_t(j)].name
         << "\n";
-      emitList(o, s.tasks[std::size_t(i)].mean[std::size_t(j)], "    ", traj(i, j) + ": meanWeights");
+      emitList(o, s.tasks[std::size_t(i)].mean[std::size_t(j)], "    ", traj(i, j) + ": mean_weights");
     }
     o << "}";
   }
-  o << "},\n  /* covWeights (S16), row-major */ {";
+  o << "},\n  /* cov_weights (S16), row-major */ {";
   for (int i = 0; i < k; ++i) {
     o << (i ? "," : "") << "\n   {";
     for (int j = 0; j < n; ++j) {
@@ -509,16 +509,16 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
         for (int q = 0; q < m; ++q) flat(r * m + q) = c(r, q);
       o << (j ? "," : "") << "\n    // " << s.tasks[std::size_t(i)].name << " / " << s.trajectories[std::size_t(j)].name
         << "\n";
-      emitList(o, flat, "    ", traj(i, j) + ": covWeights (row-major)");
+      emitList(o, flat, "    ", traj(i, j) + ": cov_weights (row-major)");
     }
     o << "}";
   }
-  o << "},\n  /* phaseStd */ {";
+  o << "},\n  /* phase_std */ {";
   for (int i = 0; i < k; ++i) {
     o << (i ? "," : "") << "\n   {";
     for (int j = 0; j < n; ++j) {
       o << (j ? "," : "") << "\n";
-      emitList(o, s.tasks[std::size_t(i)].phaseStd[std::size_t(j)], "    ", traj(i, j) + ": phaseStd");
+      emitList(o, s.tasks[std::size_t(i)].phase_std[std::size_t(j)], "    ", traj(i, j) + ": phase_std");
     }
     o << "}";
   }
@@ -526,10 +526,10 @@ std::string emitHeader(const TrainedSet& s, const std::string& bannerText) {
   o << "/// Traits of this set: the runtime engine is promp::Engine<Traits::Sizes>, init(Traits::set, ...).\n";
   o << "struct Traits {\n  using Sizes = " << s.name << "::Sizes;\n";
   o << "  static constexpr const ::prescient::promp::PrimitiveSet<Sizes>& set = kSet;\n";
-  o << "  static constexpr const char* const* taskNames = kTaskNames;\n";
-  o << "  static constexpr const char* const* trajectoryNames = kTrajectoryNames;\n";
-  o << "  static constexpr const char* const* trajectoryUnits = kTrajectoryUnits;\n";
-  o << "  static constexpr double sampleRateHz = kSampleRateHz;\n};\n\n";
+  o << "  static constexpr const char* const* task_names = kTaskNames;\n";
+  o << "  static constexpr const char* const* trajectory_names = kTrajectoryNames;\n";
+  o << "  static constexpr const char* const* trajectory_units = kTrajectoryUnits;\n";
+  o << "  static constexpr double sample_rate_hz = kSampleRateHz;\n};\n\n";
   o << "}  // namespace prescient::generated::" << s.name << "\n";
   return o.str();
 }

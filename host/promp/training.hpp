@@ -49,21 +49,21 @@ struct TaskSpec {
 struct Spec {
   std::string path;  // the spec file as opened
   std::string name;
-  double sampleRateHz = 0.0;
+  double sample_rate_hz = 0.0;
   int basis = 0;
-  double basisWidth = 0.0;  // 0: default
+  double basis_width = 0.0;  // 0: default
   double ridge = 1e-12;
-  double covFloor = 1e-6;
-  int stdSamples = 101;
-  int maxObservations = 0;  // 0: default
+  double cov_floor = 1e-6;
+  int std_samples = 101;
+  int max_observations = 0;  // 0: default
   int horizon = 100;
-  int headerRows = 0;  // 'header <rows>': header lines to skip (hil/common/demo_csv.hpp files have 1)
-  double onsetSpeed = 0.1;
-  double onsetWindow = 0.0;  ///< seconds; 0: one sample
-  int alphaGrid = 0;         ///< > 0: S_alpha is this many values spanning the demos' alphas (+ margin); 0: the demos' alphas
-  double alphaMargin = 0.0;
+  int header_rows = 0;  // 'header <rows>': header lines to skip (hil/common/demo_csv.hpp files have 1)
+  double onset_speed = 0.1;
+  double onset_window = 0.0;  ///< seconds; 0: one sample
+  int alpha_grid = 0;         ///< > 0: S_alpha is this many values spanning the demos' alphas (+ margin); 0: the demos' alphas
+  double alpha_margin = 0.0;
   std::vector<TrajectorySpec> trajectories;
-  std::vector<int> handDims;  // groups of 3 trajectory indices
+  std::vector<int> hand_dims;  // groups of 3 trajectory indices
   std::vector<TaskSpec> tasks;
 };
 
@@ -77,19 +77,19 @@ struct Demo {
   std::string sha256;
   Eigen::MatrixXd rows;  // rows x columns
 };
-Demo readDemo(const std::string& path, const std::string& name, int headerRows = 0,
+Demo readDemo(const std::string& path, const std::string& name, int header_rows = 0,
               std::vector<std::string>* header = nullptr);
 
 /// First and last row of the motion. With a window of w = max(1, round(window
 /// x rate)) rows the hand speed over rows [r, r + w] is |p(r + w) - p(r)| x
 /// rate / w (max over hands); the motion runs from the start r of the first
-/// window faster than onsetSpeed to the end r + w of the last one. Throws when never.
+/// window faster than onset_speed to the end r + w of the last one. Throws when never.
 struct MotionRange {
   int first = 0;
   int last = 0;
 };
-MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& handDims, double rate,
-                        double onsetSpeed, const std::string& what, double window = 0.0);
+MotionRange motionRange(const Eigen::MatrixXd& y, const std::vector<int>& hand_dims, double rate,
+                        double onset_speed, const std::string& what, double window = 0.0);
 
 /// The trajectories (columns) of a demo, rows x N. Throws naming the demo when a column is out of range.
 Eigen::MatrixXd selectTrajectories(const Demo& d, const Spec& spec);
@@ -104,45 +104,45 @@ Eigen::VectorXd ridgeWeights(const Eigen::MatrixXd& phi, const Eigen::VectorXd& 
 struct TrainedTask {
   std::string name;
   int line = 0;                         // the spec's 'task' line (0: unknown), for messages
-  double meanDuration = 0.0;            // s
+  double mean_duration = 0.0;            // s
   std::vector<double> alphas;           // per demo: duration / mean duration
   std::vector<Eigen::VectorXd> mean;    // per trajectory, m
   std::vector<Eigen::MatrixXd> cov;     // per trajectory, m x m
-  std::vector<Eigen::VectorXd> phaseStd;  // per trajectory, S
+  std::vector<Eigen::VectorXd> phase_std;  // per trajectory, S
 };
 
 struct TrainedSet {
-  std::string specPath;  // the spec (for messages; may be empty)
+  std::string spec_path;  // the spec (for messages; may be empty)
   std::string name;
   int basis = 0;
-  double basisWidth = 0.0;
-  double sampleRateHz = 0.0;
-  int stdSamples = 0;
-  int maxObservations = 0;
+  double basis_width = 0.0;
+  double sample_rate_hz = 0.0;
+  int std_samples = 0;
+  int max_observations = 0;
   int horizon = 0;
-  int maxAlphas = 0;
+  int max_alphas = 0;
   std::vector<TrajectorySpec> trajectories;
-  std::vector<int> handDims;
+  std::vector<int> hand_dims;
   std::vector<TrainedTask> tasks;
 };
 
 /// Trains one task from its demonstrations (each rows x N, already selected).
 TrainedTask trainTask(const std::string& name, const std::vector<Eigen::MatrixXd>& demos, const Spec& spec,
-                      const std::vector<std::string>& demoNames);
+                      const std::vector<std::string>& demo_names);
 
-/// Loads every demo of the spec (relative to dataRoot, or the spec's folder
+/// Loads every demo of the spec (relative to data_root, or the spec's folder
 /// when empty) and trains all tasks. `inputs` receives the hashed input list.
 struct LoadedTask {
   std::string name;
   std::vector<Demo> demos;
 };
-std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& dataRoot);
+std::vector<LoadedTask> loadDemos(const Spec& spec, const std::string& data_root);
 TrainedSet trainSet(const Spec& spec, const std::vector<LoadedTask>& loaded);
 
 /// The header generated/<set>/promp_tables.hpp, deterministic bytes. Throws
 /// CodegenError naming the spec, the task, the trajectory and the table entry
 /// of a non-finite number, and for a name that could not be emitted safely.
-std::string emitHeader(const TrainedSet& set, const std::string& bannerText);
+std::string emitHeader(const TrainedSet& set, const std::string& banner_text);
 
 /// Bounds of the spec (codegen/promp/README.md, "Ranges"): the generated
 /// kSet and the engine's size-dependent storage must each fit in this many bytes.
@@ -150,7 +150,7 @@ inline constexpr double kMaxTableBytes = 16.0 * 1024 * 1024;
 /// Bytes of promp::PrimitiveSet<Sizes> and of the promp::Engine<Sizes> arrays
 /// whose size depends on the spec (observations, horizon, covariances); a
 /// lower bound of sizeof(Engine), which also holds a few fixed-size members.
-double primitiveSetBytes(int tasks, int trajectories, int basis, int maxAlphas, int stdSamples);
-double engineBytes(int tasks, int trajectories, int basis, int maxAlphas, int maxObservations, int horizon);
+double primitiveSetBytes(int tasks, int trajectories, int basis, int max_alphas, int std_samples);
+double engineBytes(int tasks, int trajectories, int basis, int max_alphas, int max_observations, int horizon);
 
 }  // namespace prescient::promp::training

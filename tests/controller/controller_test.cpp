@@ -246,8 +246,8 @@ TEST(Controller, ABurstOfPacketsIsObservedAtMostTheBudgetPerTickAndNothingIsLost
   EXPECT_EQ(ctl->observationsDropped(), 0u);
   // Every packet reached the engine once (accepted, not stale, not rejected).
   const auto& after = ctl->prompCounters();
-  EXPECT_EQ(after.rejectedNonFinite, before.rejectedNonFinite);
-  EXPECT_EQ(after.ignoredStale, before.ignoredStale);
+  EXPECT_EQ(after.rejected_non_finite, before.rejected_non_finite);
+  EXPECT_EQ(after.ignored_stale, before.ignored_stale);
   EXPECT_DOUBLE_EQ(ctl->engine().lastObservationTime(), (packets - 1) * 0.02);
 }
 
@@ -334,7 +334,7 @@ TEST(Controller, GoldenCommandStream) {
 }
 
 TEST(Controller, LazyAlphaSumsGiveTheEagerRecognitionOnEveryTestMotion) {
-  // Engine::Settings::lazyAlphaSums only changes the work: on each of the 41
+  // Engine::Settings::lazy_alpha_sums only changes the work: on each of the 41
   // Multiple Tasks test motions (the tick benchmark's replays) every tick's
   // mode, task, alpha and joint commands are bit-identical to the eager S18
   // sums', with fewer S18 residuals evaluated.
@@ -352,17 +352,17 @@ TEST(Controller, LazyAlphaSumsGiveTheEagerRecognitionOnEveryTestMotion) {
     auto out = std::make_unique<ReplayTicks::C::Output>();
     std::uint64_t before = 0;
     ASSERT_TRUE(motion.run(
-        *eager, *out, [&](int) { before = eager->prompCounters().alphaResiduals; },
+        *eager, *out, [&](int) { before = eager->prompCounters().alpha_residuals; },
         [&](int, const ReplayTicks::C::Output& o) {
           expected.push_back(o);
-          eagerPeak = std::max<std::uint64_t>(eagerPeak, eager->prompCounters().alphaResiduals - before);
+          eagerPeak = std::max<std::uint64_t>(eagerPeak, eager->prompCounters().alpha_residuals - before);
         },
-        [](ReplayTicks::C::Settings& s) { s.promp.lazyAlphaSums = false; }));
+        [](ReplayTicks::C::Settings& s) { s.promp.lazy_alpha_sums = false; }));
     int differing = 0;
     ASSERT_TRUE(motion.run(
-        *lazy, *out, [&](int) { before = lazy->prompCounters().alphaResiduals; },
+        *lazy, *out, [&](int) { before = lazy->prompCounters().alpha_residuals; },
         [&](int j, const ReplayTicks::C::Output& o) {
-          lazyPeak = std::max<std::uint64_t>(lazyPeak, lazy->prompCounters().alphaResiduals - before);
+          lazyPeak = std::max<std::uint64_t>(lazyPeak, lazy->prompCounters().alpha_residuals - before);
           const auto& e = expected[static_cast<std::size_t>(j)];
           const bool same = o.mode == e.mode && o.task == e.task &&
                             std::memcmp(&o.alpha, &e.alpha, sizeof o.alpha) == 0 &&
@@ -372,13 +372,13 @@ TEST(Controller, LazyAlphaSumsGiveTheEagerRecognitionOnEveryTestMotion) {
                           << " vs " << e.alpha;
         },
         [](ReplayTicks::C::Settings& s) {
-          s.promp.lazyAlphaSums = true;
+          s.promp.lazy_alpha_sums = true;
         }));
     EXPECT_EQ(differing, 0) << info.file;
     EXPECT_EQ(lazy->prompCounters().recognised, eager->prompCounters().recognised) << info.file;
     EXPECT_EQ(lazy->prompCounters().reselections, eager->prompCounters().reselections) << info.file;
-    lazyResiduals += lazy->prompCounters().alphaResiduals;
-    eagerResiduals += eager->prompCounters().alphaResiduals;
+    lazyResiduals += lazy->prompCounters().alpha_residuals;
+    eagerResiduals += eager->prompCounters().alpha_residuals;
     recognised += static_cast<int>(eager->prompCounters().recognised);
   }
   EXPECT_GT(recognised, 0);

@@ -55,11 +55,11 @@ class ReplayTicks {
   /// Any robot's controller on the Multiple Tasks tables (Ctl::RobotT: C's is
   /// iCubNancy01; the channel space is the same, its home posture is the robot's).
   /// PRESCIENT_LAZY_ALPHA=1 (0) in the environment: the lazy (eager) S18
-  /// sums (Engine::Settings::lazyAlphaSums), to measure both.
+  /// sums (Engine::Settings::lazy_alpha_sums), to measure both.
   template <class Ctl, class Before, class After>
   bool run(Ctl& ctl, typename Ctl::Output& out, Before&& before, After&& after) const {
     return run(ctl, out, before, after, [](typename Ctl::Settings& s) {
-      if (const char* e = std::getenv("PRESCIENT_LAZY_ALPHA")) s.promp.lazyAlphaSums = std::atoi(e) != 0;
+      if (const char* e = std::getenv("PRESCIENT_LAZY_ALPHA")) s.promp.lazy_alpha_sums = std::atoi(e) != 0;
     });
   }
   /// Same, with `tweak(settings)` applied to the replay's settings before init().

@@ -52,12 +52,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   promp::training::Spec s;
   if (!fuzz::expectOnlyDocumentedErrors<codegen::CodegenError>(path, [&] { s = promp::training::parseSpecText(text, path); }))
     return 0;
-  FUZZ_CHECK(std::isfinite(s.sampleRateHz) && s.sampleRateHz > 0, "sample rate %g", s.sampleRateHz);
-  FUZZ_CHECK(s.basis > 0 && s.horizon > 0 && s.maxObservations >= 0 && s.stdSamples > 0, "sizes");
-  FUZZ_CHECK(std::isfinite(s.ridge) && std::isfinite(s.covFloor) && std::isfinite(s.onsetSpeed) && std::isfinite(s.basisWidth),
+  FUZZ_CHECK(std::isfinite(s.sample_rate_hz) && s.sample_rate_hz > 0, "sample rate %g", s.sample_rate_hz);
+  FUZZ_CHECK(s.basis > 0 && s.horizon > 0 && s.max_observations >= 0 && s.std_samples > 0, "sizes");
+  FUZZ_CHECK(std::isfinite(s.ridge) && std::isfinite(s.cov_floor) && std::isfinite(s.onset_speed) && std::isfinite(s.basis_width),
              "non-finite setting");
   if (!fuzz::masked("F13")) FUZZ_CHECK(!isKeyword(s.name), "set name '%s' is a C++ keyword", s.name.c_str());
   for (const auto& t : s.trajectories) FUZZ_CHECK(t.column >= 0, "negative column for %s", t.name.c_str());
-  for (int d : s.handDims) FUZZ_CHECK(d >= 0 && d < static_cast<int>(s.trajectories.size()), "hand index %d", d);
+  for (int d : s.hand_dims) FUZZ_CHECK(d >= 0 && d < static_cast<int>(s.trajectories.size()), "hand index %d", d);
   return 0;
 }

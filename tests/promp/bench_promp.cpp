@@ -27,16 +27,16 @@ struct Setup {
   /// An engine predicting task 4 on a very long motion (so every observation is conditioned).
   explicit Setup(bool predicting) {
     set = test::makeSyntheticSet<Sizes>(77);
-    for (int k = 0; k < Sizes::kTasks; ++k) set->meanDuration[k] = 1.0e7;  // phase stays < 1 for any iteration count
+    for (int k = 0; k < Sizes::kTasks; ++k) set->mean_duration[k] = 1.0e7;  // phase stays < 1 for any iteration count
     Eigen::Matrix<double, Sizes::kBasis, 1> phi;
-    evaluateBasis(0.0, set->basisWidth, phi);
+    evaluateBasis(0.0, set->basis_width, phi);
     for (int n = 0; n < Sizes::kTrajectories; ++n) {
       y0(n) = 0;
-      for (int c = 0; c < Sizes::kBasis; ++c) y0(n) += set->meanWeights[4][n][c] * phi(c);
+      for (int c = 0; c < Sizes::kBasis; ++c) y0(n) += set->mean_weights[4][n][c] * phi(c);
     }
     E::Settings s;
-    s.catchUpPerObservation = 0;
-    if (!predicting) s.recognitionSeconds = 1e9;
+    s.catch_up_per_observation = 0;
+    if (!predicting) s.recognition_seconds = 1e9;
     if (engine->init(*set, s) != Status::kOk) std::abort();
     if (predicting) {
       while (engine->mode() != Mode::kPredicting) next();
@@ -57,11 +57,11 @@ struct Setup {
 
 void BM_ConditionAllTrajectories(benchmark::State& state) {  // (S19-S23), one observation, N = 20
   Setup s(true);
-  double tStar = 1.0;
+  double t_star = 1.0;
   const E::Vector y = s.y0;
   for (auto _ : state) {
-    prescient::promp::EngineAccess::stepCondition(*s.engine, tStar, y);
-    tStar += kDt;
+    prescient::promp::EngineAccess::stepCondition(*s.engine, t_star, y);
+    t_star += kDt;
     benchmark::ClobberMemory();
   }
 }
@@ -69,11 +69,11 @@ BENCHMARK(BM_ConditionAllTrajectories);
 
 void BM_RecognitionUpdateKTasks(benchmark::State& state) {  // (S17), one observation, K = 9
   Setup s(true);
-  double tStar = 0.0;
+  double t_star = 0.0;
   const E::Vector y = s.y0;
   for (auto _ : state) {
-    prescient::promp::EngineAccess::stepRecognitionDistance(*s.engine, tStar, y);
-    tStar += kDt;
+    prescient::promp::EngineAccess::stepRecognitionDistance(*s.engine, t_star, y);
+    t_star += kDt;
     benchmark::ClobberMemory();
   }
 }

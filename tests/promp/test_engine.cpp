@@ -29,10 +29,10 @@ constexpr double kStill = 0.5;
 
 E::Settings syntheticSettings() {
   E::Settings s;
-  s.onsetSpeed = 0.02;
-  s.endSpeed = 0.01;
-  s.catchUpPerObservation = Sizes::kMaxObservations;
-  s.observationStd.setConstant(0.005);
+  s.onset_speed = 0.02;
+  s.end_speed = 0.01;
+  s.catch_up_per_observation = Sizes::kMaxObservations;
+  s.observation_std.setConstant(0.005);
   return s;
 }
 
@@ -56,8 +56,8 @@ TEST_F(Fixture, RecognisesTaskAndRecoversTimeModulation) {
   int correctTask = 0, alphaWithinStep = 0, alphaExact = 0;
   for (int trial = 0; trial < trials; ++trial) {
     const int k = trial % Sizes::kTasks;
-    const int a = int(rng() % unsigned(set->alphaCount[k]));
-    const double duration = set->alphas[k][a] * set->meanDuration[k];
+    const int a = int(rng() % unsigned(set->alpha_count[k]));
+    const double duration = set->alphas[k][a] * set->mean_duration[k];
     const W w = test::sampleWeights<Sizes>(*set, k, rng);
     ASSERT_EQ(engine->init(*set, syntheticSettings()), Status::kOk);
     for (int i = 0; i * kDt < kStill + 1.5 && engine->mode() != Mode::kPredicting; ++i)
@@ -76,7 +76,7 @@ TEST_F(Fixture, RecognisesTaskAndRecoversTimeModulation) {
 TEST_F(Fixture, EngineConditioningEqualsBatchOracle) {
   std::mt19937 rng(5);
   const int k = 2, a = 6;
-  const double duration = set->alphas[k][a] * set->meanDuration[k];
+  const double duration = set->alphas[k][a] * set->mean_duration[k];
   const W w = test::sampleWeights<Sizes>(*set, k, rng);
   int i = 0;
   for (; i * kDt < kStill + 1.8; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
@@ -91,16 +91,16 @@ TEST_F(Fixture, EngineConditioningEqualsBatchOracle) {
   Eigen::MatrixXd phi(count, M);
   Eigen::Matrix<double, M, 1> b;
   for (int r = 0; r < count; ++r) {
-    evaluateBasisDirect((first + r) * kDt - t0 < 0 ? 0.0 : ((first + r) * kDt - t0) / d, set->basisWidth, b);
+    evaluateBasisDirect((first + r) * kDt - t0 < 0 ? 0.0 : ((first + r) * kDt - t0) / d, set->basis_width, b);
     phi.row(r) = b.transpose();
   }
-  const double var = syntheticSettings().observationStd(0) * syntheticSettings().observationStd(0);
+  const double var = syntheticSettings().observation_std(0) * syntheticSettings().observation_std(0);
   for (int n = 0; n < Sizes::kTrajectories; ++n) {
     Eigen::VectorXd mu(M), y(count);
     Eigen::MatrixXd sigma(M, M);
     for (int c = 0; c < M; ++c) {
-      mu(c) = set->meanWeights[k][n][c];
-      for (int q = 0; q < M; ++q) sigma(c, q) = set->covWeights[k][n][c * M + q];
+      mu(c) = set->mean_weights[k][n][c];
+      for (int q = 0; q < M; ++q) sigma(c, q) = set->cov_weights[k][n][c * M + q];
     }
     for (int r = 0; r < count; ++r) y(r) = at(w, first + r, duration)(n);
     const Eigen::MatrixXd s = phi * sigma * phi.transpose() + var * Eigen::MatrixXd::Identity(count, count);
@@ -114,9 +114,9 @@ TEST_F(Fixture, EngineConditioningEqualsBatchOracle) {
   // The query is Phi(t) mu^ (S24) at the asked time and along the horizon.
   ASSERT_EQ(engine->query(t0 + 0.3 * d, 0.05, *pred), Status::kOk);
   ASSERT_TRUE(pred->predicted);
-  evaluateBasisDirect(0.3, set->basisWidth, b);
+  evaluateBasisDirect(0.3, set->basis_width, b);
   EXPECT_LE((pred->command - engine->conditionedMeans().transpose() * b).cwiseAbs().maxCoeff(), 1e-12);
-  evaluateBasisDirect((0.3 * d + 20 * 0.05) / d, set->basisWidth, b);
+  evaluateBasisDirect((0.3 * d + 20 * 0.05) / d, set->basis_width, b);
   EXPECT_LE((pred->horizon.col(19) - engine->conditionedMeans().transpose() * b).cwiseAbs().maxCoeff(), 1e-12);
   // ... and after conditioning on the true motion it predicts the rest well.
   ASSERT_EQ(engine->query(t0 + 0.8 * d, 0.0, *pred), Status::kOk);
@@ -126,7 +126,7 @@ TEST_F(Fixture, EngineConditioningEqualsBatchOracle) {
 TEST_F(Fixture, BadInputIsRejectedCountedAndNeverConditioned) {
   std::mt19937 rng(8);
   const int k = 1;
-  const double duration = set->meanDuration[k];
+  const double duration = set->mean_duration[k];
   const W w = test::sampleWeights<Sizes>(*set, k, rng);
   int i = 0;
   for (; i * kDt < kStill + 1.2; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
@@ -139,11 +139,11 @@ TEST_F(Fixture, BadInputIsRejectedCountedAndNeverConditioned) {
   bad(3) = std::numeric_limits<double>::infinity();
   EXPECT_EQ(engine->observe(i * kDt, bad), Status::kRejectedNonFinite);
   EXPECT_EQ(engine->observe(std::numeric_limits<double>::quiet_NaN(), at(w, i, duration)), Status::kRejectedNonFinite);
-  EXPECT_EQ(engine->counters().rejectedNonFinite, 3u);
+  EXPECT_EQ(engine->counters().rejected_non_finite, 3u);
   // older than (or as old as) the last accepted observation: ignored and counted
   EXPECT_EQ(engine->observe((i - 1) * kDt, at(w, i, duration)), Status::kIgnoredStale);
   EXPECT_EQ(engine->observe((i - 5) * kDt, at(w, i - 5, duration)), Status::kIgnoredStale);
-  EXPECT_EQ(engine->counters().ignoredStale, 2u);
+  EXPECT_EQ(engine->counters().ignored_stale, 2u);
   EXPECT_EQ(engine->counters().conditioned, conditioned);
   EXPECT_EQ(engine->conditionedMeans(), before);
   EXPECT_EQ(engine->mode(), Mode::kPredicting);
@@ -152,16 +152,16 @@ TEST_F(Fixture, BadInputIsRejectedCountedAndNeverConditioned) {
   EXPECT_EQ(engine->counters().conditioned, conditioned + 1);
   // queries past the motion's end are clamped to phase 1 and flagged
   ASSERT_EQ(engine->query(kStill + 2.0 * duration, 0.01, *pred), Status::kOk);
-  EXPECT_TRUE(pred->phaseClamped);
+  EXPECT_TRUE(pred->phase_clamped);
   EXPECT_DOUBLE_EQ(pred->phase, 1.0);
   ASSERT_EQ(engine->query(kStill + 0.5 * duration, 0.001, *pred), Status::kOk);
-  EXPECT_FALSE(pred->phaseClamped);
+  EXPECT_FALSE(pred->phase_clamped);
   EXPECT_EQ(engine->query(1.0, -0.1, *pred), Status::kInvalidArgument);
   // observations past phase 1 are flagged and not conditioned
   const double d = engine->motionDuration();
-  const auto clampedBefore = engine->counters().phaseClamped;
+  const auto clampedBefore = engine->counters().phase_clamped;
   for (++i; i * kDt < kStill + d + 0.3; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
-  EXPECT_GT(engine->counters().phaseClamped, clampedBefore);
+  EXPECT_GT(engine->counters().phase_clamped, clampedBefore);
 }
 
 TEST_F(Fixture, NoTaskCloseEnoughStaysDelayed) {
@@ -183,7 +183,7 @@ TEST_F(Fixture, NoTaskCloseEnoughStaysDelayed) {
 TEST_F(Fixture, DivergenceFallsBackAndNextMotionPredictsAgain) {
   std::mt19937 rng(11);
   const int k = 3;
-  const double duration = set->meanDuration[k];
+  const double duration = set->mean_duration[k];
   const W w = test::sampleWeights<Sizes>(*set, k, rng);
   int i = 0;
   for (; i * kDt < kStill + 1.2; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
@@ -191,11 +191,11 @@ TEST_F(Fixture, DivergenceFallsBackAndNextMotionPredictsAgain) {
   // the hand leaves the learned envelope (std + 5 cm) by 6 cm: fall back (S29)
   E::Vector y = at(w, i, duration);
   const double phase = (i * kDt - engine->motionStart()) / engine->motionDuration();
-  const double sd = set->phaseStd[k][1][int(phase * (Sizes::kStdSamples - 1))];
+  const double sd = set->phase_std[k][1][int(phase * (Sizes::kStdSamples - 1))];
   Eigen::Matrix<double, Sizes::kBasis, 1> b;
-  evaluateBasis(phase, set->basisWidth, b);
+  evaluateBasis(phase, set->basis_width, b);
   double mean = 0;
-  for (int c = 0; c < Sizes::kBasis; ++c) mean += set->meanWeights[k][1][c] * b(c);
+  for (int c = 0; c < Sizes::kBasis; ++c) mean += set->mean_weights[k][1][c] * b(c);
   y(1) = mean + sd + 0.08;
   ASSERT_EQ(engine->observe(i * kDt, y), Status::kOk);
   EXPECT_EQ(engine->mode(), Mode::kDelayed);
@@ -227,16 +227,16 @@ void expectBatchPosteriorOn(const PrimitiveSet<Sizes>& set, const E& engine, int
   Eigen::MatrixXd phi(count, M);
   Eigen::Matrix<double, M, 1> b;
   for (int r = 0; r < count; ++r) {
-    const double tStar = used[static_cast<std::size_t>(r)] * kDt - t0;
-    evaluateBasisDirect(tStar < 0 ? 0.0 : tStar / d, set.basisWidth, b);
+    const double t_star = used[static_cast<std::size_t>(r)] * kDt - t0;
+    evaluateBasisDirect(t_star < 0 ? 0.0 : t_star / d, set.basis_width, b);
     phi.row(r) = b.transpose();
   }
   for (int n = 0; n < Sizes::kTrajectories; ++n) {
     Eigen::VectorXd mu(M), y(count);
     Eigen::MatrixXd sigma(M, M);
     for (int c = 0; c < M; ++c) {
-      mu(c) = set.meanWeights[k][n][c];
-      for (int q = 0; q < M; ++q) sigma(c, q) = set.covWeights[k][n][c * M + q];
+      mu(c) = set.mean_weights[k][n][c];
+      for (int q = 0; q < M; ++q) sigma(c, q) = set.cov_weights[k][n][c * M + q];
     }
     for (int r = 0; r < count; ++r) y(r) = obs(used[static_cast<std::size_t>(r)])(n);
     const Eigen::MatrixXd s = phi * sigma * phi.transpose() + var * Eigen::MatrixXd::Identity(count, count);
@@ -258,21 +258,21 @@ void expectBatchPosterior(const PrimitiveSet<Sizes>& set, const E& engine, int k
 
 E::Settings extendedSettings() {
   E::Settings s = syntheticSettings();
-  s.earlySeconds = 0.1;
-  s.earlyMinDisplacement = 0.005;
-  s.alphaUpdateSeconds = 2.0;
-  s.normalisedDistance = true;
-  s.maxMeanDistance = 1e3;  // std units; the synthetic tasks are far apart anyway
-  s.jointAlpha = true;
-  s.posteriorDivergence = true;
-  s.fallbackMargin = 0.05;
+  s.early_seconds = 0.1;
+  s.early_min_displacement = 0.005;
+  s.alpha_update_seconds = 2.0;
+  s.normalised_distance = true;
+  s.max_mean_distance = 1e3;  // std units; the synthetic tasks are far apart anyway
+  s.joint_alpha = true;
+  s.posterior_divergence = true;
+  s.fallback_margin = 0.05;
   return s;
 }
 
 TEST_F(Fixture, EarlyPredictionIsProvisionalAndItsRestartsEqualTheBatchOracle) {
   // Before T_obs the engine already predicts with the best (task, alpha) so
   // far, re-selected as observations come; the task is fixed at T_obs and
-  // alpha^ keeps being re-estimated until alphaUpdateSeconds. Every change
+  // alpha^ keeps being re-estimated until alpha_update_seconds. Every change
   // restarts from the new prior and re-conditions the stored observations
   // (newest first): whatever the path, the posterior must equal the dense
   // batch conditioning of the final (task, alpha)'s prior on all of them.
@@ -281,16 +281,16 @@ TEST_F(Fixture, EarlyPredictionIsProvisionalAndItsRestartsEqualTheBatchOracle) {
   const int trials = 40;
   for (int trial = 0; trial < trials; ++trial) {
     const int k = trial % Sizes::kTasks;
-    const int a = int(rng() % unsigned(set->alphaCount[k]));
-    const double duration = set->alphas[k][a] * set->meanDuration[k];
+    const int a = int(rng() % unsigned(set->alpha_count[k]));
+    const double duration = set->alphas[k][a] * set->mean_duration[k];
     const W w = test::sampleWeights<Sizes>(*set, k, rng);
     // Odd trials as the controller runs it: a windowed onset, a bounded
     // catch-up, and the spare-tick work in between observations.
     E::Settings s = extendedSettings();
     if (trial % 2) {
-      s.onsetWindowSeconds = 0.1;
-      s.catchUpPerObservation = 2;
-      s.alphaUpdateSeconds = 1.2;  // the last restart's backlog is done by the end
+      s.onset_window_seconds = 0.1;
+      s.catch_up_per_observation = 2;
+      s.alpha_update_seconds = 1.2;  // the last restart's backlog is done by the end
     }
     ASSERT_EQ(engine->init(*set, s), Status::kOk);
     int i = 0;
@@ -314,7 +314,7 @@ TEST_F(Fixture, EarlyPredictionIsProvisionalAndItsRestartsEqualTheBatchOracle) {
     ASSERT_EQ(engine->backlog(), 0);
     const int first = int(std::lround(engine->motionStart() / kDt));
     expectBatchPosterior(*set, *engine, engine->task(), first, i - 1, [&](int r) { return at(w, r, duration); },
-                         extendedSettings().observationStd(0) * extendedSettings().observationStd(0));
+                         extendedSettings().observation_std(0) * extendedSettings().observation_std(0));
   }
   std::printf("[engine] early prediction in %d of %d motions, final task right in %d, %d restarts in all\n", provisional, trials,
               finalCorrect, restarts);
@@ -334,13 +334,13 @@ TEST_F(Fixture, LateObservationsCountAsIfTheyHadComeInOrder) {
   const int trials = 30;
   for (int trial = 0; trial < trials; ++trial) {
     const int k = trial % Sizes::kTasks;
-    const int a = int(rng() % unsigned(set->alphaCount[k]));
-    const double duration = set->alphas[k][a] * set->meanDuration[k];
+    const int a = int(rng() % unsigned(set->alpha_count[k]));
+    const double duration = set->alphas[k][a] * set->mean_duration[k];
     const W w = test::sampleWeights<Sizes>(*set, k, rng);
     E::Settings s = extendedSettings();
-    s.onsetWindowSeconds = 0.1;
-    s.catchUpPerObservation = 2;
-    s.alphaUpdateSeconds = 1.2;
+    s.onset_window_seconds = 0.1;
+    s.catch_up_per_observation = 2;
+    s.alpha_update_seconds = 1.2;
     ASSERT_EQ(engine->init(*set, s), Status::kOk);
     const int n = int((kStill + 1.6) / kDt);
     std::normal_distribution<double> jitter(0.0, 3.0);
@@ -373,7 +373,7 @@ TEST_F(Fixture, LateObservationsCountAsIfTheyHadComeInOrder) {
     for (int r = first; r < n; ++r)
       if (std::find(ignored.begin(), ignored.end(), r) == ignored.end()) used.push_back(r);
     expectBatchPosteriorOn(*set, *engine, engine->task(), used, [&](int r) { return at(w, r, duration); },
-                           s.observationStd(0) * s.observationStd(0));
+                           s.observation_std(0) * s.observation_std(0));
   }
   std::printf("[engine] %d late observations used over %d motions (%d fell back)\n", late_used, trials, fell_back);
   EXPECT_LE(fell_back, 2);
@@ -385,7 +385,7 @@ TEST_F(Fixture, WithoutEarlyPredictionNothingIsPredictedBeforeTobs) {
   const int k = 1;
   const W w = test::sampleWeights<Sizes>(*set, k, rng);
   for (int i = 0; i * kDt < kStill + 0.99; ++i) {
-    ASSERT_EQ(engine->observe(i * kDt, at(w, i, set->meanDuration[k])), Status::kOk);
+    ASSERT_EQ(engine->observe(i * kDt, at(w, i, set->mean_duration[k])), Status::kOk);
     EXPECT_NE(engine->mode(), Mode::kPredicting) << i;
   }
 }
@@ -397,7 +397,7 @@ TEST_F(Fixture, WindowedOnsetIgnoresSensorNoiseThatTriggersPerSampleSpeed) {
   std::normal_distribution<double> noise(0.0, 0.0003);
   auto run = [&](double window) {
     E::Settings s = syntheticSettings();
-    s.onsetWindowSeconds = window;
+    s.onset_window_seconds = window;
     EXPECT_EQ(engine->init(*set, s), Status::kOk);
     const E::Vector rest = E::Vector::Constant(0.1);
     for (int i = 0; i < 1500; ++i) {  // 30 s at rest
@@ -411,12 +411,12 @@ TEST_F(Fixture, WindowedOnsetIgnoresSensorNoiseThatTriggersPerSampleSpeed) {
   EXPECT_EQ(run(0.1), 0u);
   // A real motion still starts, at the window's start (the trainer's rule).
   E::Settings s = syntheticSettings();
-  s.onsetWindowSeconds = 0.1;
+  s.onset_window_seconds = 0.1;
   ASSERT_EQ(engine->init(*set, s), Status::kOk);
   const W w = test::sampleWeights<Sizes>(*set, 0, rng);
   int onsetRow = -1;
   for (int i = 0; i * kDt < kStill + 1.5; ++i) {
-    ASSERT_EQ(engine->observe(i * kDt, at(w, i, set->meanDuration[0])), Status::kOk);
+    ASSERT_EQ(engine->observe(i * kDt, at(w, i, set->mean_duration[0])), Status::kOk);
     if (onsetRow < 0 && engine->mode() != Mode::kIdle) onsetRow = i;
   }
   ASSERT_GE(onsetRow, 0);
@@ -429,10 +429,10 @@ TEST_F(Fixture, WindowedOnsetIgnoresSensorNoiseThatTriggersPerSampleSpeed) {
 TEST_F(Fixture, PosteriorDivergenceFollowsTheConditionedPrediction) {
   std::mt19937 rng(12);
   const int k = 2;
-  const double duration = set->meanDuration[k];
+  const double duration = set->mean_duration[k];
   const W w = test::sampleWeights<Sizes>(*set, k, rng);
   E::Settings s = extendedSettings();
-  s.alphaUpdateSeconds = 0.0;
+  s.alpha_update_seconds = 0.0;
   ASSERT_EQ(engine->init(*set, s), Status::kOk);
   int i = 0;
   for (; i * kDt < kStill + 1.3; ++i) ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
@@ -441,7 +441,7 @@ TEST_F(Fixture, PosteriorDivergenceFollowsTheConditionedPrediction) {
   // The conditioned mean and std of hand coordinate 1 at the next observation.
   const double phase = (i * kDt - engine->motionStart()) / engine->motionDuration();
   Eigen::Matrix<double, Sizes::kBasis, 1> b;
-  evaluateBasis(phase, set->basisWidth, b);
+  evaluateBasis(phase, set->basis_width, b);
   const double mean = engine->conditionedMeans().col(1).dot(b);
   const double sd = std::sqrt(b.dot(engine->conditionedCovariance(1) * b));
   E::Vector y = at(w, i, duration);
@@ -449,7 +449,7 @@ TEST_F(Fixture, PosteriorDivergenceFollowsTheConditionedPrediction) {
   ASSERT_EQ(engine->observe(i * kDt, y), Status::kOk);
   EXPECT_EQ(engine->mode(), Mode::kPredicting);
   ++i;
-  evaluateBasis((i * kDt - engine->motionStart()) / engine->motionDuration(), set->basisWidth, b);
+  evaluateBasis((i * kDt - engine->motionStart()) / engine->motionDuration(), set->basis_width, b);
   y = at(w, i, duration);
   y(1) = engine->conditionedMeans().col(1).dot(b) + std::sqrt(b.dot(engine->conditionedCovariance(1) * b)) + 0.06;
   ASSERT_EQ(engine->observe(i * kDt, y), Status::kOk);
@@ -460,14 +460,14 @@ TEST_F(Fixture, PosteriorDivergenceFollowsTheConditionedPrediction) {
 TEST_F(Fixture, ZeroAllocationsPerObservationAndQuery) {
   std::mt19937 rng(21);
   const int k = 4;
-  const double duration = set->meanDuration[k];
+  const double duration = set->mean_duration[k];
   const W w = test::sampleWeights<Sizes>(*set, k, rng);
   std::vector<E::Vector> ys;  // prepared before counting
   for (int i = 0; i * kDt < kStill + duration + 1.5; ++i) ys.push_back(at(w, i, duration));
   // ... with the controller's extensions (early prediction, restarts, windowed onset)
   E::Settings s = extendedSettings();
-  s.onsetWindowSeconds = 0.1;
-  s.catchUpPerObservation = 8;
+  s.onset_window_seconds = 0.1;
+  s.catch_up_per_observation = 8;
   ASSERT_EQ(engine->init(*set, s), Status::kOk);
   prescient::test::CountingScope scope;
   Eigen::internal::set_is_malloc_allowed(false);
@@ -491,17 +491,17 @@ TEST(EngineInit, RejectsBadSettingsAndTables) {
   E::Vector y = E::Vector::Zero();
   EXPECT_EQ(engine->observe(0.0, y), Status::kNotInitialised);
   E::Settings s = syntheticSettings();
-  s.observationStd(2) = 0.0;
+  s.observation_std(2) = 0.0;
   EXPECT_EQ(engine->init(*set, s), Status::kInvalidArgument);
   s = syntheticSettings();
-  s.recognitionSeconds = -1.0;
+  s.recognition_seconds = -1.0;
   EXPECT_EQ(engine->init(*set, s), Status::kInvalidArgument);
-  set->alphaCount[2] = 0;
+  set->alpha_count[2] = 0;
   EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kInvalidArgument);
-  set->alphaCount[2] = 3;
-  set->handDims[1] = Sizes::kTrajectories;
+  set->alpha_count[2] = 3;
+  set->hand_dims[1] = Sizes::kTrajectories;
   EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kInvalidArgument);
-  set->handDims[1] = 1;
+  set->hand_dims[1] = 1;
   EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kOk);
   EXPECT_EQ(engine->observe(0.0, y), Status::kOk);
 }
@@ -511,7 +511,7 @@ TEST(EngineInit, RejectsBadSettingsAndTables) {
 namespace {
 
 TEST(LazyAlphaSums, SameChoicesAndSameSumsAsTheEagerOnes) {
-  // lazyAlphaSums leaves the S18 sums far from the best behind and catches
+  // lazy_alpha_sums leaves the S18 sums far from the best behind and catches
   // them up from the stored observations only when a choice could need them.
   // Against the eager engine on the same stream, observation by observation:
   // the same mode, task, alpha, restarts and counters; every current sum is
@@ -526,25 +526,25 @@ TEST(LazyAlphaSums, SameChoicesAndSameSumsAsTheEagerOnes) {
   int caughtUp = 0, lagging = 0;
   for (int trial = 0; trial < 48; ++trial) {
     E::Settings s = syntheticSettings();
-    s.earlySeconds = 0.1;
-    s.earlyMinDisplacement = 0.005;
-    s.alphaUpdateSeconds = 2.0;
-    s.normalisedDistance = trial % 2 == 0;
-    s.jointAlpha = trial % 4 < 2;
-    s.maxMeanDistance = s.normalisedDistance ? 1e3 : 1.0;
-    s.catchUpPerObservation = 2;
-    s.onsetWindowSeconds = 0.1;
-    if (trial % 8 == 7) s.recognitionSeconds = 2.5;  // O = 64 observations are stored before T_obs
-    s.lazyAlphaSums = true;
-    if (trial % 3 == 0) s.lazyAlphaRatio = 1.0;     // the tightest bound: the most catching up
-    if (trial % 4 == 3) s.lazyAlphaBudget = 8;      // a small per-call budget: current sums wait too
+    s.early_seconds = 0.1;
+    s.early_min_displacement = 0.005;
+    s.alpha_update_seconds = 2.0;
+    s.normalised_distance = trial % 2 == 0;
+    s.joint_alpha = trial % 4 < 2;
+    s.max_mean_distance = s.normalised_distance ? 1e3 : 1.0;
+    s.catch_up_per_observation = 2;
+    s.onset_window_seconds = 0.1;
+    if (trial % 8 == 7) s.recognition_seconds = 2.5;  // O = 64 observations are stored before T_obs
+    s.lazy_alpha_sums = true;
+    if (trial % 3 == 0) s.lazy_alpha_ratio = 1.0;     // the tightest bound: the most catching up
+    if (trial % 4 == 3) s.lazy_alpha_budget = 8;      // a small per-call budget: current sums wait too
     E::Settings e = s;
-    e.lazyAlphaSums = false;
+    e.lazy_alpha_sums = false;
     ASSERT_EQ(lazy->init(*set, s), Status::kOk);
     ASSERT_EQ(eager->init(*set, e), Status::kOk);
     const int k = trial % Sizes::kTasks;
-    const int a = int(rng() % unsigned(set->alphaCount[k]));
-    const double duration = set->alphas[k][a] * set->meanDuration[k] * (trial % 5 == 4 ? 1.3 : 1.0);
+    const int a = int(rng() % unsigned(set->alpha_count[k]));
+    const double duration = set->alphas[k][a] * set->mean_duration[k] * (trial % 5 == 4 ? 1.3 : 1.0);
     W w = test::sampleWeights<Sizes>(*set, k, rng);
     if (trial % 6 == 5) w += 0.3 * test::sampleWeights<Sizes>(*set, (k + 1) % Sizes::kTasks, rng);  // between two tasks
     const int n = int((kStill + 3.0) / kDt);
@@ -577,7 +577,7 @@ TEST(LazyAlphaSums, SameChoicesAndSameSumsAsTheEagerOnes) {
       ASSERT_EQ(lazy->counters().fallbacks, eager->counters().fallbacks);
       ASSERT_TRUE(lazy->conditionedMeans() == eager->conditionedMeans()) << "trial " << trial << " observation " << i;
       for (int kk = 0; kk < Sizes::kTasks; ++kk)
-        for (int aa = 0; aa < set->alphaCount[kk]; ++aa) {
+        for (int aa = 0; aa < set->alpha_count[kk]; ++aa) {
           const bool current = lazy->alphaSumCurrent(kk, aa);
           if (current) {
             ASSERT_EQ(lazy->alphaDistance(kk, aa), eager->alphaDistance(kk, aa)) << "trial " << trial << " (" << kk << ", " << aa << ")";
@@ -589,8 +589,8 @@ TEST(LazyAlphaSums, SameChoicesAndSameSumsAsTheEagerOnes) {
           wasCurrent[kk][aa] = current;
         }
     }
-    lazyResiduals += lazy->counters().alphaResiduals;
-    eagerResiduals += eager->counters().alphaResiduals;
+    lazyResiduals += lazy->counters().alpha_residuals;
+    eagerResiduals += eager->counters().alpha_residuals;
   }
   std::printf("[lazy S18] residuals lazy %llu, eager %llu; %d lagging sum-observations, %d catch-ups\n",
               static_cast<unsigned long long>(lazyResiduals), static_cast<unsigned long long>(eagerResiduals), lagging, caughtUp);

@@ -17,12 +17,12 @@ namespace gen = prescient::generated::putaside_box;
 namespace pe = prescient::hil::promp_eval;
 using Engine = prescient::promp::Engine<gen::Sizes>;
 
-pe::Report runFolds(double fallbackMargin, const std::string& dir) {
+pe::Report runFolds(double fallback_margin, const std::string& dir) {
   pe::pt::Spec spec = pe::pt::parseSpec(std::string(PRESCIENT_SOURCE_DIR) + "/codegen/promp/specs/putaside_box.spec");
   Engine::Settings s;
-  s.onsetSpeed = spec.onsetSpeed;
-  s.catchUpPerObservation = gen::kMaxObservations;
-  s.fallbackMargin = fallbackMargin;
+  s.onset_speed = spec.onset_speed;
+  s.catch_up_per_observation = gen::kMaxObservations;
+  s.fallback_margin = fallback_margin;
   return pe::runLeaveOneOut<gen::Sizes>(spec, pe::pt::loadDemos(spec, dir), s);
 }
 
@@ -58,7 +58,7 @@ TEST(CommittedTables, PredictTheirOwnDemonstration) {
   const pe::pt::Demo demo = pe::pt::readDemo(p7, "p7.csv");
   auto engine = std::make_unique<Engine>();
   Engine::Settings s;
-  s.catchUpPerObservation = gen::kMaxObservations;
+  s.catch_up_per_observation = gen::kMaxObservations;
   ASSERT_EQ(engine->init(gen::Traits::set, s), prescient::promp::Status::kOk);
   const int cols[6] = {70, 71, 72, 98, 99, 100};
   auto row = [&](int r) {

@@ -67,7 +67,7 @@ TEST(Ridge, RecoversExactWeightsAndStatisticsOfKnownDemos) {
     Eigen::MatrixXd w(m, 3);
     for (int c = 0; c < m; ++c)
       for (int n = 0; n < 3; ++n) w(c, n) = 0.5 * c / (m - 1.0) * (n + 1) + 0.02 * g(rng);
-    const Eigen::MatrixXd phi = pt::basisMatrix(rows, m, spec.basisWidth);
+    const Eigen::MatrixXd phi = pt::basisMatrix(rows, m, spec.basis_width);
     demos.push_back(phi * w);
     truth.push_back(w);
     names.push_back("demo" + std::to_string(i));
@@ -76,7 +76,7 @@ TEST(Ridge, RecoversExactWeightsAndStatisticsOfKnownDemos) {
   const pt::TrainedTask t = pt::trainTask("a", demos, spec, names);
   double mean = 0;
   for (double x : durations) mean += x / d;
-  EXPECT_NEAR(t.meanDuration, mean, 1e-12);
+  EXPECT_NEAR(t.mean_duration, mean, 1e-12);
   for (int i = 0; i < d; ++i) EXPECT_NEAR(t.alphas[std::size_t(i)], durations[std::size_t(i)] / mean, 1e-12);
   for (int n = 0; n < 3; ++n) {
     Eigen::VectorXd mu = Eigen::VectorXd::Zero(m);
@@ -89,8 +89,8 @@ TEST(Ridge, RecoversExactWeightsAndStatisticsOfKnownDemos) {
     EXPECT_EQ(t.cov[std::size_t(n)], t.cov[std::size_t(n)].transpose());
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(t.cov[std::size_t(n)]).eigenvalues().minCoeff(), 0.0);
     Eigen::VectorXd b(m);
-    prescient::promp::evaluateBasisDirect(0.4, spec.basisWidth, b);
-    EXPECT_NEAR(t.phaseStd[std::size_t(n)](40), std::sqrt(b.dot(cov * b)), 1e-7);
+    prescient::promp::evaluateBasisDirect(0.4, spec.basis_width, b);
+    EXPECT_NEAR(t.phase_std[std::size_t(n)](40), std::sqrt(b.dot(cov * b)), 1e-7);
   }
 }
 
@@ -149,8 +149,8 @@ TEST(Spec, ErrorsNameFileAndLine) {
   expectSpecError("sample_rate_hz 60\nbasis 10\ntrajectory x 0 m\ntask a p q\n", "missing 'set'");
   const pt::Spec ok = pt::parseSpecText(head + "# comment\ntask a p q r  # trailing\n", "x.spec");
   EXPECT_EQ(ok.tasks.at(0).demos.size(), 3u);
-  EXPECT_NEAR(ok.basisWidth, 1.0 / 9.0, 1e-15);
-  EXPECT_EQ(ok.maxObservations, 120);
+  EXPECT_NEAR(ok.basis_width, 1.0 / 9.0, 1e-15);
+  EXPECT_EQ(ok.max_observations, 120);
 }
 
 TEST(Spec, AlphaGridAndOnsetWindow) {
@@ -160,9 +160,9 @@ TEST(Spec, AlphaGridAndOnsetWindow) {
   expectSpecError(head + "alpha_grid\n", "x.spec:5: alpha_grid needs <n> [<margin>]");
   expectSpecError(head + "onset_window -0.1\n", "x.spec:5: onset_window must be in [0, 10] seconds");
   const pt::Spec ok = pt::parseSpecText(head + "alpha_grid 7 0.1\nonset_window 0.1\ntask a p q\n", "x.spec");
-  EXPECT_EQ(ok.alphaGrid, 7);
-  EXPECT_DOUBLE_EQ(ok.alphaMargin, 0.1);
-  EXPECT_DOUBLE_EQ(ok.onsetWindow, 0.1);
+  EXPECT_EQ(ok.alpha_grid, 7);
+  EXPECT_DOUBLE_EQ(ok.alpha_margin, 0.1);
+  EXPECT_DOUBLE_EQ(ok.onset_window, 0.1);
 }
 
 // F13: every numeric field is range-checked (codegen/promp/README.md, "Ranges"),
@@ -230,24 +230,24 @@ TEST(Spec, EmittedObjectsAreBounded) {
 // F10: a non-finite number names the spec, the task, the trajectory and the entry.
 TEST(Emit, NonFiniteNumbersNameFileAndElement) {
   pt::TrainedSet s;
-  s.specPath = "specs/a.spec";
+  s.spec_path = "specs/a.spec";
   s.name = "a";
   s.basis = 2;
-  s.basisWidth = 1.0;
-  s.sampleRateHz = 50;
-  s.stdSamples = 2;
-  s.maxObservations = 2;
+  s.basis_width = 1.0;
+  s.sample_rate_hz = 50;
+  s.std_samples = 2;
+  s.max_observations = 2;
   s.horizon = 1;
-  s.maxAlphas = 2;
+  s.max_alphas = 2;
   s.trajectories = {{"x", 0, "m"}};
   pt::TrainedTask t;
   t.name = "reach";
   t.line = 7;
-  t.meanDuration = 1.0;
+  t.mean_duration = 1.0;
   t.alphas = {0.9, 1.1};
   t.mean = {Eigen::Vector2d(0.1, 0.2)};
   t.cov = {Eigen::Matrix2d::Identity()};
-  t.phaseStd = {Eigen::Vector2d(0.1, 0.1)};
+  t.phase_std = {Eigen::Vector2d(0.1, 0.1)};
   s.tasks = {t};
   EXPECT_NO_THROW((void)pt::emitHeader(s, ""));
   auto error = [](const pt::TrainedSet& bad) -> std::string {
@@ -260,15 +260,15 @@ TEST(Emit, NonFiniteNumbersNameFileAndElement) {
   };
   pt::TrainedSet a = s;
   a.tasks[0].mean[0](1) = std::nan("");
-  EXPECT_EQ(error(a), "specs/a.spec:7: task 'reach' / trajectory 'x': meanWeights[1]: cannot emit a non-finite number (nan)");
+  EXPECT_EQ(error(a), "specs/a.spec:7: task 'reach' / trajectory 'x': mean_weights[1]: cannot emit a non-finite number (nan)");
   pt::TrainedSet b = s;
   b.tasks[0].cov[0](1, 0) = INFINITY;
-  EXPECT_EQ(error(b), "specs/a.spec:7: task 'reach' / trajectory 'x': covWeights (row-major)[2]: cannot emit a non-finite number (inf)");
+  EXPECT_EQ(error(b), "specs/a.spec:7: task 'reach' / trajectory 'x': cov_weights (row-major)[2]: cannot emit a non-finite number (inf)");
   pt::TrainedSet c = s;
   c.tasks[0].alphas[1] = -INFINITY;
   EXPECT_EQ(error(c), "specs/a.spec:7: task 'reach': alphas[1]: cannot emit a non-finite number (-inf)");
   pt::TrainedSet d = s;
-  d.sampleRateHz = std::nan("");
+  d.sample_rate_hz = std::nan("");
   EXPECT_EQ(error(d), "specs/a.spec: sample_rate_hz: cannot emit a non-finite number (nan)");
   // Names that could not be emitted safely are refused by the emitter too.
   pt::TrainedSet e = s;
@@ -450,8 +450,8 @@ TEST_F(Cli, RegeneratesTheCommittedPutasideBoxTablesByteForByte) {
 // file, the line, the column (from 0) and its header name, and what is wrong.
 std::string csvError(const std::string& text, int header_rows, std::size_t min_rows = 1) {
   prescient::codegen::CsvOptions o;
-  o.headerRows = header_rows;
-  o.minRows = min_rows;
+  o.header_rows = header_rows;
+  o.min_rows = min_rows;
   try {
     (void)prescient::codegen::parseNumericCsv(text, "t.csv", o);
   } catch (const CodegenError& e) {

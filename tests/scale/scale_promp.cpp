@@ -28,21 +28,21 @@ Row runPromp() {
   // distance bound opened for the synthetic set's units.
   typename E::Settings s;
   const auto c = controller::Controller<generated::multiple_tasks::Sizes>::defaultPrompSettings();
-  s.onsetSpeed = c.onsetSpeed;
-  s.onsetWindowSeconds = c.onsetWindowSeconds;
-  s.endSpeed = c.endSpeed;
-  s.earlySeconds = c.earlySeconds;
-  s.earlyMinDisplacement = c.earlyMinDisplacement;
-  s.alphaUpdateSeconds = c.alphaUpdateSeconds;
-  s.normalisedDistance = c.normalisedDistance;
-  s.jointAlpha = c.jointAlpha;
-  s.posteriorDivergence = c.posteriorDivergence;
-  s.catchUpPerObservation = c.catchUpPerObservation;
-  s.maxMeanDistance = 1e3;
-  s.observationStd.setConstant(0.005);
+  s.onset_speed = c.onset_speed;
+  s.onset_window_seconds = c.onset_window_seconds;
+  s.end_speed = c.end_speed;
+  s.early_seconds = c.early_seconds;
+  s.early_min_displacement = c.early_min_displacement;
+  s.alpha_update_seconds = c.alpha_update_seconds;
+  s.normalised_distance = c.normalised_distance;
+  s.joint_alpha = c.joint_alpha;
+  s.posterior_divergence = c.posterior_divergence;
+  s.catch_up_per_observation = c.catch_up_per_observation;
+  s.max_mean_distance = 1e3;
+  s.observation_std.setConstant(0.005);
   std::mt19937 rng(5);
   const int task = K / 2;
-  const double duration = set->alphas[task][4] * set->meanDuration[task];
+  const double duration = set->alphas[task][4] * set->mean_duration[task];
   const auto w = promp::test::sampleWeights<Sizes>(*set, task, rng);
   constexpr double kStill = 0.5;
   const int n = int((kStill + duration + 1.0) / kDt);
@@ -62,7 +62,7 @@ Row runPromp() {
       };
       const bool choosingBefore = choosing();
       const bool predicting = engine->mode() == promp::Mode::kPredicting && engine->taskFinal();
-      const auto before = engine->counters().alphaResiduals;
+      const auto before = engine->counters().alpha_residuals;
       // The stage is known after the call (the onset observation starts recognising): both names ready.
       std::snprintf(nameRec, sizeof nameRec, "scale recognise %d %d %d %d", K, N, M, i);
       std::snprintf(nameOther, sizeof nameOther, "scale %s %d %d %d %d", predicting ? "predict" : "idle", K, N, M, i);
@@ -73,7 +73,7 @@ Row runPromp() {
       const bool rec = choosingBefore || choosing();
       CALLGRIND_DUMP_STATS_AT(rec ? nameRec : nameOther);
       stage[i] = rec ? 1 : (predicting ? 2 : 0);
-      residuals[i] = double(engine->counters().alphaResiduals - before);
+      residuals[i] = double(engine->counters().alpha_residuals - before);
       engine->idle();
       queried[i] = engine->mode() != promp::Mode::kIdle;
       std::snprintf(nameQuery, sizeof nameQuery, "scale %s %d %d %d %d", queried[i] ? "query" : "query-idle", K, N, M, i);

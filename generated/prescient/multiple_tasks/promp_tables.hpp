@@ -134,11 +134,11 @@ inline constexpr const char* kTrajectoryNames[kTrajectories] = {"com_x", "com_y"
 inline constexpr const char* kTrajectoryUnits[kTrajectories] = {"m", "m", "m", "m", "m", "m", "m", "m", "m", "rad", "rad", "rad", "rad", "rad", "rad", "rad", "rad", "rad", "rad", "rad"};
 
 inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
-  /* basisWidth */ 0.041666666666666664,
-  /* handCount */ 2,
-  /* handDims */ {3, 4, 5, 6, 7, 8},
-  /* meanDuration (s) */ {4.7250000000000005, 5.220000000000001, 5.763333333333333, 5.5249999999999995, 5.533333333333332, 4.406666666666666, 3.9666666666666663, 4.1066666666666665, 4.045},
-  /* alphaCount */ {10, 10, 10, 10, 10, 10, 10, 10, 10},
+  /* basis_width */ 0.041666666666666664,
+  /* hand_count */ 2,
+  /* hand_dims */ {3, 4, 5, 6, 7, 8},
+  /* mean_duration (s) */ {4.7250000000000005, 5.220000000000001, 5.763333333333333, 5.5249999999999995, 5.533333333333332, 4.406666666666666, 3.9666666666666663, 4.1066666666666665, 4.045},
+  /* alpha_count */ {10, 10, 10, 10, 10, 10, 10, 10, 10},
   /* alphas (S18) */ {
     {0.7847619047619048, 0.8315579071134627, 0.8783539094650206, 0.9251499118165785, 0.9719459141681364, 1.0187419165196943, 1.0655379188712522, 1.11233392122281, 1.159129923574368, 1.2059259259259258},
     {0.7810344827586208, 0.8356747552149851, 0.8903150276713495, 0.9449553001277139, 0.9995955725840784, 1.0542358450404428, 1.1088761174968071, 1.1635163899531715, 1.218156662409536, 1.2727969348659003},
@@ -149,7 +149,7 @@ inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
     {0.8054621848739496, 0.873109243697479, 0.9407563025210085, 1.008403361344538, 1.0760504201680674, 1.1436974789915968, 1.2113445378151262, 1.2789915966386558, 1.3466386554621852, 1.4142857142857146},
     {0.7319805194805195, 0.7926136363636364, 0.8532467532467533, 0.9138798701298702, 0.9745129870129869, 1.0351461038961038, 1.0957792207792207, 1.1564123376623376, 1.2170454545454545, 1.2776785714285714},
     {0.7320148331273177, 0.7951105617360253, 0.858206290344733, 0.9213020189534405, 0.9843977475621482, 1.0474934761708559, 1.1105892047795634, 1.173684933388271, 1.2367806619969786, 1.2998763906056863}},
-  /* meanWeights (S16) */ {
+  /* mean_weights (S16) */ {
    {
     // bottle_box / com_x
     {
@@ -1779,7 +1779,7 @@ inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
       0.05706605059264707, 0.04346481989958459, 0.05437272543791066, 0.041247421120390586, 
       0.043319370300294674, 0.03382674922568293, 0.034281204190511574, 0.0271625216196414, 
       0.029977285525720803}}},
-  /* covWeights (S16), row-major */ {
+  /* cov_weights (S16), row-major */ {
    {
     // bottle_box / com_x
     {
@@ -30409,7 +30409,7 @@ inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
       0.00015843374353608313, 0.00013796653650638253, 0.0001319718956501881, 0.0001444251904715577, 
       0.00013425579834362432, 0.00012088500405348242, 0.0001311478530254345, 0.00010292367226016334, 
       0.00012503736639878644}}},
-  /* phaseStd */ {
+  /* phase_std */ {
    {
     {
       0.0006725779911212947, 0.0006373625764534984, 0.0006071066630072158, 0.0005826333467820137, 
@@ -35284,10 +35284,10 @@ inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
 struct Traits {
   using Sizes = multiple_tasks::Sizes;
   static constexpr const ::prescient::promp::PrimitiveSet<Sizes>& set = kSet;
-  static constexpr const char* const* taskNames = kTaskNames;
-  static constexpr const char* const* trajectoryNames = kTrajectoryNames;
-  static constexpr const char* const* trajectoryUnits = kTrajectoryUnits;
-  static constexpr double sampleRateHz = kSampleRateHz;
+  static constexpr const char* const* task_names = kTaskNames;
+  static constexpr const char* const* trajectory_names = kTrajectoryNames;
+  static constexpr const char* const* trajectory_units = kTrajectoryUnits;
+  static constexpr double sample_rate_hz = kSampleRateHz;
 };
 
 }  // namespace prescient::generated::multiple_tasks

@@ -46,14 +46,14 @@ inline constexpr const char* kTrajectoryNames[kTrajectories] = {"right_hand_x", 
 inline constexpr const char* kTrajectoryUnits[kTrajectories] = {"m", "m", "m", "m", "m", "m"};
 
 inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
-  /* basisWidth */ 0.05263157894736842,
-  /* handCount */ 2,
-  /* handDims */ {0, 1, 2, 3, 4, 5},
-  /* meanDuration (s) */ {3.881666666666667},
-  /* alphaCount */ {10},
+  /* basis_width */ 0.05263157894736842,
+  /* hand_count */ 2,
+  /* hand_dims */ {0, 1, 2, 3, 4, 5},
+  /* mean_duration (s) */ {3.881666666666667},
+  /* alpha_count */ {10},
   /* alphas (S18) */ {
     {1.163589523400601, 0.884499785315586, 0.978960927436668, 1.060541004723057, 0.9961356805495921, 0.721339630742808, 0.7385143838557321, 1.013310433662516, 1.0218978102189782, 1.421210820094461}},
-  /* meanWeights (S16) */ {
+  /* mean_weights (S16) */ {
    {
     // putaside_box / right_hand_x
     {
@@ -97,7 +97,7 @@ inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
       0.6536142759273104, 0.5792951820293104, 0.5061960663156682, 0.42422870478912345, 
       0.4055624231029139, 0.3671619640023608, 0.35767670599781987, 0.3791635043547982, 
       0.3579037119311158, 0.40898322186706365, 0.3760087788756249, 0.4780488529812403}}},
-  /* covWeights (S16), row-major */ {
+  /* cov_weights (S16), row-major */ {
    {
     // putaside_box / right_hand_x
     {
@@ -711,7 +711,7 @@ inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
       -0.023885231076535608, -0.016722346841735423, -0.017361175219113744, -0.007951561210857706, 
       -0.006807848727146947, -0.0016528326545607367, 0.0010952479496106403, 0.009078503083153713, 
       0.01069877491481958, 0.01911703850376662, 0.018771908172753142, 0.028275613958215474}}},
-  /* phaseStd */ {
+  /* phase_std */ {
    {
     {
       0.06208568296874075, 0.06059568774163003, 0.059073232927849675, 0.05753949351656924, 
@@ -880,10 +880,10 @@ inline constexpr ::prescient::promp::PrimitiveSet<Sizes> kSet = {
 struct Traits {
   using Sizes = putaside_box::Sizes;
   static constexpr const ::prescient::promp::PrimitiveSet<Sizes>& set = kSet;
-  static constexpr const char* const* taskNames = kTaskNames;
-  static constexpr const char* const* trajectoryNames = kTrajectoryNames;
-  static constexpr const char* const* trajectoryUnits = kTrajectoryUnits;
-  static constexpr double sampleRateHz = kSampleRateHz;
+  static constexpr const char* const* task_names = kTaskNames;
+  static constexpr const char* const* trajectory_names = kTrajectoryNames;
+  static constexpr const char* const* trajectory_units = kTrajectoryUnits;
+  static constexpr double sample_rate_hz = kSampleRateHz;
 };
 
 }  // namespace prescient::generated::putaside_box

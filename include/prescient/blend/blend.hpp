@@ -21,25 +21,25 @@ double sigmoidWeight(int i, int dy) noexcept;
 
 /// Per-dimension sigmoid blend y' = (1 - beta_n) from + beta_n to (S27), where
 /// dimension n lasts dy_n = round(|to_n - from_n| x ticksPerUnit_n) ticks, the
-/// initial difference in mm (Cartesian, ticksPerUnit = 1000 for metres) or in
-/// tenths of a degree (postural, ticksPerUnit = 10 for degrees) (S28).
-/// `maxTicks` caps dy_n (0: no cap).
+/// initial difference in mm (Cartesian, ticks_per_unit = 1000 for metres) or in
+/// tenths of a degree (postural, ticks_per_unit = 10 for degrees) (S28).
+/// `max_ticks` caps dy_n (0: no cap).
 template <int N>
 class Blender {
  public:
   using Vector = Eigen::Matrix<double, N, 1>;
 
   /// Starts a blend from `from` to `to` (their difference now fixes dy_n).
-  [[nodiscard]] Status start(const Vector& from, const Vector& to, const Vector& ticksPerUnit,
-                             int maxTicks = 0) noexcept {
-    if (!from.allFinite() || !to.allFinite() || !ticksPerUnit.allFinite() || maxTicks < 0 ||
-        !(ticksPerUnit.array() > 0.0).all()) {
+  [[nodiscard]] Status start(const Vector& from, const Vector& to, const Vector& ticks_per_unit,
+                             int max_ticks = 0) noexcept {
+    if (!from.allFinite() || !to.allFinite() || !ticks_per_unit.allFinite() || max_ticks < 0 ||
+        !(ticks_per_unit.array() > 0.0).all()) {
       return Status::kInvalidArgument;
     }
     for (int n = 0; n < N; ++n) {
-      const double ticks = std::round(std::abs(to(n) - from(n)) * ticksPerUnit(n));
+      const double ticks = std::round(std::abs(to(n) - from(n)) * ticks_per_unit(n));
       long dy = ticks > 2.0e9 ? 2000000000L : long(ticks);
-      if (maxTicks > 0 && dy > maxTicks) dy = maxTicks;
+      if (max_ticks > 0 && dy > max_ticks) dy = max_ticks;
       dy_[n] = int(dy);
     }
     tick_ = 0;

@@ -97,17 +97,17 @@ class Controller {
     // start is slow, so the 2 cm/s crossing came ~0.3 s after the true start;
     // the datasets' 0.1 mm noise moves ~1.4 mm/s over 0.1 s, far below. The
     // replay measured every ratio lower with it on all datasets and delays (issue 10).
-    p.onsetSpeed = 0.01;
-    p.onsetWindowSeconds = 0.1;
-    p.endSpeed = 0.01;
-    p.earlySeconds = 0.1;
-    p.earlyMinDisplacement = 0.003;  // 30x the datasets' 0.1 mm sensor noise
-    p.alphaUpdateSeconds = 3.0;
-    p.normalisedDistance = true;
-    p.maxMeanDistance = 3.0;  // mean residual per sample and trajectory, in learned std (+ observation std)
-    p.jointAlpha = true;
-    p.posteriorDivergence = true;
-    p.catchUpPerObservation = 2;  // a restart's backlog over more observations: bounds the tick (README, tick benchmark)
+    p.onset_speed = 0.01;
+    p.onset_window_seconds = 0.1;
+    p.end_speed = 0.01;
+    p.early_seconds = 0.1;
+    p.early_min_displacement = 0.003;  // 30x the datasets' 0.1 mm sensor noise
+    p.alpha_update_seconds = 3.0;
+    p.normalised_distance = true;
+    p.max_mean_distance = 3.0;  // mean residual per sample and trajectory, in learned std (+ observation std)
+    p.joint_alpha = true;
+    p.posterior_divergence = true;
+    p.catch_up_per_observation = 2;  // a restart's backlog over more observations: bounds the tick (README, tick benchmark)
     return p;
   }
 

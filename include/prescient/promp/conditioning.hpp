@@ -17,7 +17,7 @@ inline void sigmaTimesPhi(const Eigen::Matrix<double, M, M>& sigma, const Eigen:
     if (phi(j) > 1e-17) s += sigma.col(j) * phi(j);
 }
 
-/// Conditions w ~ N(mu, Sigma) on y* = phi' w + e, e ~ N(0, obsVariance):
+/// Conditions w ~ N(mu, Sigma) on y* = phi' w + e, e ~ N(0, obs_variance):
 ///   L = Sigma phi (Sigma*_y + phi' Sigma phi)^-1          (S20)
 ///   mu^ = mu + L (y* - phi' mu)                            (S21)
 ///   Sigma^ = Sigma - L phi' Sigma                           (S22)
@@ -30,10 +30,10 @@ inline void sigmaTimesPhi(const Eigen::Matrix<double, M, M>& sigma, const Eigen:
 /// Returns false (and leaves mu, Sigma unchanged) when d is not positive.
 template <int M>
 [[nodiscard]] inline bool conditionScalar(Eigen::Matrix<double, M, 1>& mu, Eigen::Matrix<double, M, M>& sigma,
-                                          const Eigen::Matrix<double, M, 1>& phi, double y, double obsVariance,
+                                          const Eigen::Matrix<double, M, 1>& phi, double y, double obs_variance,
                                           Eigen::Matrix<double, M, 1>& s) noexcept {
   sigmaTimesPhi<M>(sigma, phi, s);
-  const double d = obsVariance + phi.dot(s);
+  const double d = obs_variance + phi.dot(s);
   if (!(d > 0.0)) return false;
   const double innovation = y - phi.dot(mu);        // (S21) y* - Phi' mu
   mu += s * (innovation / d);                       // (S21) with L = s / d (S20)

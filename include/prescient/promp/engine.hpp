@@ -9,7 +9,7 @@
 //   recognising: + K A basis evaluations + K A N m multiply-adds       (S18 distances)
 //                (also while an early prediction's task is provisional; once the
 //                task is fixed and alpha^ is still re-estimated: A of each)
-//                With lazyAlphaSums (off by default) only the (task, alpha) sums
+//                With lazy_alpha_sums (off by default) only the (task, alpha) sums
 //                near the best are kept current; the others lag behind and are
 //                caught up from the stored observations when a choice could
 //                need them (see argminAlpha(): the same choices, bit for bit).
@@ -20,9 +20,9 @@
 //                kRecent - 2) one per later observe(), all of them before a
 //                (task, alpha) is chosen
 //   a restart (new task or alpha^): N m^2 copies, then the stored observations
-//                are conditioned catchUpPerObservation per observe()
+//                are conditioned catch_up_per_observation per observe()
 //   at recognition (once): + N m^2 copies, then as predicting
-//   predicting:  + (1 + catchUpPerObservation) x (1 basis + N x 4 m^2)  (S19-S23)
+//   predicting:  + (1 + catch_up_per_observation) x (1 basis + N x 4 m^2)  (S19-S23)
 //                + 1 basis + 6 m for the divergence test                  (S29)
 // query(): (1 + H) basis evaluations + (1 + H) N m multiply-adds.
 #include <Eigen/Core>
@@ -56,24 +56,24 @@ class Engine {
   using HorizonBlock = Eigen::Matrix<double, N, H>;
 
   struct Settings {
-    double onsetSpeed = 0.10;          ///< hand speed (m/s) whose first crossing starts a motion
-    double onsetWindowSeconds = 0.0;   ///< speeds are displacements over this window (the trainer's onset_window); 0: since the previous observation
-    double endSpeed = 0.05;            ///< hand speed (m/s) below which the hand counts as still
-    double endStillSeconds = 0.5;      ///< still this long (and phase >= 1 when predicting) ends the motion
-    double recognitionSeconds = 1.0;   ///< T_obs of S17/S18: observations up to t* = this, about n_obs
-    double maxMeanDistance = 0.10;     ///< S17 mean |y - Phi mu| per sample (units of y) above which no task is close enough
-    double fallbackMargin = 0.05;      ///< S29: Delta sigma = learned std + this margin (m)
-    int catchUpPerObservation = 8;     ///< stored observations conditioned per observe() after recognition
-    Vector observationStd = Vector::Constant(0.02);  ///< sqrt(Sigma*_y) per trajectory (S20); 2 cm: best of 2 mm-5 cm on the PutasideBox leave-one-out
+    double onset_speed = 0.10;          ///< hand speed (m/s) whose first crossing starts a motion
+    double onset_window_seconds = 0.0;   ///< speeds are displacements over this window (the trainer's onset_window); 0: since the previous observation
+    double end_speed = 0.05;            ///< hand speed (m/s) below which the hand counts as still
+    double end_still_seconds = 0.5;      ///< still this long (and phase >= 1 when predicting) ends the motion
+    double recognition_seconds = 1.0;   ///< T_obs of S17/S18: observations up to t* = this, about n_obs
+    double max_mean_distance = 0.10;     ///< S17 mean |y - Phi mu| per sample (units of y) above which no task is close enough
+    double fallback_margin = 0.05;      ///< S29: Delta sigma = learned std + this margin (m)
+    int catch_up_per_observation = 8;     ///< stored observations conditioned per observe() after recognition
+    Vector observation_std = Vector::Constant(0.02);  ///< sqrt(Sigma*_y) per trajectory (S20); 2 cm: best of 2 mm-5 cm on the PutasideBox leave-one-out
     // Extensions of the paper's single recognition at T_obs. The defaults are
     // the paper's method; controller::defaultPrompSettings() turns them on.
-    double earlySeconds = -1.0;          ///< >= 0: predict from this t* on with the provisional best (task, alpha), re-selected at every observation until recognitionSeconds fixes the task; < 0: off
-    double earlyMinDisplacement = 0.01;  ///< ... once some hand is this far (m) from where it was at the onset
-    double alphaUpdateSeconds = 0.0;     ///< after recognition alpha^ is re-estimated (S18 on the growing window) until this t*; 0: never
-    double switchHysteresis = 0.05;      ///< a new task or alpha must beat the current one's distance by this fraction
-    bool normalisedDistance = false;     ///< S17/S18 residuals in units of the learned per-phase std + observationStd, not raw units of y
-    bool jointAlpha = false;             ///< (task, alpha) = argmin of the S18 distances over both, not the task by S17 first
-    bool posteriorDivergence = false;    ///< S29 against the conditioned prediction (its std) instead of the learned prior
+    double early_seconds = -1.0;          ///< >= 0: predict from this t* on with the provisional best (task, alpha), re-selected at every observation until recognition_seconds fixes the task; < 0: off
+    double early_min_displacement = 0.01;  ///< ... once some hand is this far (m) from where it was at the onset
+    double alpha_update_seconds = 0.0;     ///< after recognition alpha^ is re-estimated (S18 on the growing window) until this t*; 0: never
+    double switch_hysteresis = 0.05;      ///< a new task or alpha must beat the current one's distance by this fraction
+    bool normalised_distance = false;     ///< S17/S18 residuals in units of the learned per-phase std + observation_std, not raw units of y
+    bool joint_alpha = false;             ///< (task, alpha) = argmin of the S18 distances over both, not the task by S17 first
+    bool posterior_divergence = false;    ///< S29 against the conditioned prediction (its std) instead of the learned prior
     // Work, not results: the S18 sums far from the best are left behind and
     // caught up only when a choice could depend on them (the same choices and
     // the same sums, bit for bit, as false: tests/promp/test_engine.cpp and
@@ -81,9 +81,9 @@ class Engine {
     // the 41 Multiple Tasks test motions it halves the S18 work (115k vs 212k
     // residuals) but a choice's forced catch-up raises the worst tick (261 vs
     // 180 residuals; docs/BENCHMARKS.md, "Tick cost").
-    bool lazyAlphaSums = false;
-    double lazyAlphaRatio = 1.5;  ///< a sum stays current while <= this x the best sum at the last choice
-    int lazyAlphaBudget = 64;     ///< S18 residuals per observe() / idle() call: past it the current sums wait too (caught up by later calls, or by a choice that needs them)
+    bool lazy_alpha_sums = false;
+    double lazy_alpha_ratio = 1.5;  ///< a sum stays current while <= this x the best sum at the last choice
+    int lazy_alpha_budget = 64;     ///< S18 residuals per observe() / idle() call: past it the current sums wait too (caught up by later calls, or by a choice that needs them)
   };
 
   struct Prediction {
@@ -93,13 +93,13 @@ class Engine {
     double step = 0.0;      ///< horizon spacing (s)
     double phase = 0.0;     ///< phase of `command`, clamped to [0, 1]
     bool predicted = false; ///< false: command/horizon hold the last observation (delayed reference)
-    bool phaseClamped = false;  ///< some queried phase was beyond 1 and clamped
+    bool phase_clamped = false;  ///< some queried phase was beyond 1 and clamped
   };
 
   struct Counters {
-    std::uint32_t rejectedNonFinite = 0;
-    std::uint32_t ignoredStale = 0;
-    std::uint32_t phaseClamped = 0;  ///< observations past phase 1: flagged, not conditioned
+    std::uint32_t rejected_non_finite = 0;
+    std::uint32_t ignored_stale = 0;
+    std::uint32_t phase_clamped = 0;  ///< observations past phase 1: flagged, not conditioned
     std::uint32_t conditioned = 0;   ///< observations conditioned on (each over all N)
     std::uint32_t motions = 0;
     std::uint32_t recognised = 0;
@@ -107,8 +107,8 @@ class Engine {
     std::uint32_t fallbacks = 0;     ///< S29 divergences
     std::uint32_t reselections = 0;  ///< provisional task or alpha^ changed (conditioning restarted)
     std::uint32_t late = 0;          ///< late (out-of-order) observations used (S17/S18 sums, S19-S23)
-    std::uint32_t lateIgnored = 0;   ///< late observations from before the motion's start, or with no motion under way
-    std::uint32_t alphaResiduals = 0;  ///< S18 residuals evaluated (work counter: lazyAlphaSums saves these)
+    std::uint32_t late_ignored = 0;   ///< late observations from before the motion's start, or with no motion under way
+    std::uint32_t alpha_residuals = 0;  ///< S18 residuals evaluated (work counter: lazy_alpha_sums saves these)
   };
 
   /// Binds the tables (which must outlive the engine) and the settings; resets the state.
@@ -117,7 +117,7 @@ class Engine {
     if (!validSet(set) || !validSettings(settings)) return Status::kInvalidArgument;
     set_ = &set;
     settings_ = settings;
-    for (int n = 0; n < N; ++n) obsVariance_(n) = settings.observationStd(n) * settings.observationStd(n);
+    for (int n = 0; n < N; ++n) obs_variance_(n) = settings.observation_std(n) * settings.observation_std(n);
     counters_ = Counters{};
     restartTimeline();
     initialised_ = true;
@@ -131,47 +131,47 @@ class Engine {
   void restartTimeline() noexcept {
     resetMotion();
     mode_ = Mode::kIdle;
-    hasLast_ = false;
-    lastTime_ = 0.0;
-    lastY_.setZero();
-    recentHead_ = -1;
-    recentCount_ = 0;
+    has_last_ = false;
+    last_time_ = 0.0;
+    last_y_.setZero();
+    recent_head_ = -1;
+    recent_count_ = 0;
   }
 
   /// One observation y(t - tau_f), stamped with the operator time (s).
-  [[nodiscard]] Status observe(double operatorTime, const Vector& y) noexcept {
+  [[nodiscard]] Status observe(double operator_time, const Vector& y) noexcept {
     if (!initialised_) return Status::kNotInitialised;
-    workLeft_ = settings_.lazyAlphaSums ? settings_.lazyAlphaBudget : INT32_MAX;
-    if (!std::isfinite(operatorTime) || !y.allFinite()) {
-      ++counters_.rejectedNonFinite;
+    work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
+    if (!std::isfinite(operator_time) || !y.allFinite()) {
+      ++counters_.rejected_non_finite;
       return Status::kRejectedNonFinite;
     }
-    if (hasLast_ && !(operatorTime > lastTime_)) {
-      ++counters_.ignoredStale;
+    if (has_last_ && !(operator_time > last_time_)) {
+      ++counters_.ignored_stale;
       return Status::kIgnoredStale;
     }
-    if (!hasLast_) {
-      hasLast_ = true;
-      lastTime_ = operatorTime;
-      lastY_ = y;
-      remember(operatorTime, y);
+    if (!has_last_) {
+      has_last_ = true;
+      last_time_ = operator_time;
+      last_y_ = y;
+      remember(operator_time, y);
       return Status::kOk;
     }
-    const double dt = operatorTime - lastTime_;
+    const double dt = operator_time - last_time_;
     int from = -1;  // recent observation the speed is measured from
-    const double speed = windowSpeed(operatorTime, y, from);
+    const double speed = windowSpeed(operator_time, y, from);
     switch (mode_) {
       case Mode::kIdle:
-        if (from >= 0 && speed > settings_.onsetSpeed) startMotion(operatorTime, y, from);  // onset: t0 = the window's start
+        if (from >= 0 && speed > settings_.onset_speed) startMotion(operator_time, y, from);  // onset: t0 = the window's start
         break;
       case Mode::kRecognising: {
-        const double tStar = operatorTime - t0_;
+        const double t_star = operator_time - t0_;
         drainOnset(1);
-        push(tStar, y);
+        push(t_star, y);
         const bool still = updateStill(speed, dt);
-        if (tStar >= settings_.recognitionSeconds || obsCount_ == O) {
+        if (t_star >= settings_.recognition_seconds || obs_count_ == O) {
           recognise();
-        } else if (settings_.earlySeconds >= 0.0 && tStar >= settings_.earlySeconds && onsetLeft_ == 0 && moved(y)) {
+        } else if (settings_.early_seconds >= 0.0 && t_star >= settings_.early_seconds && onset_left_ == 0 && moved(y)) {
           if (reselect(true)) {  // provisional (task, alpha): predicting before T_obs
             mode_ = Mode::kPredicting;
             catchUp();
@@ -182,37 +182,37 @@ class Engine {
         break;
       }
       case Mode::kPredicting: {
-        const double tStar = operatorTime - t0_;
+        const double t_star = operator_time - t0_;
         drainOnset(1);
         // Observations are stored while the task or alpha^ may still change
         // (a change re-conditions them all); afterwards only S17 runs on.
-        const bool updating = obsCount_ < O && (!final_ || tStar < settings_.alphaUpdateSeconds);
-        if (updating) push(tStar, y);
-        else accumulateDistance(tStar, y);  // keep the S17 distance running
-        if (final_ && diverged(tStar, y)) {  // (S29)
+        const bool updating = obs_count_ < O && (!final_ || t_star < settings_.alpha_update_seconds);
+        if (updating) push(t_star, y);
+        else accumulateDistance(t_star, y);  // keep the S17 distance running
+        if (final_ && diverged(t_star, y)) {  // (S29)
           ++counters_.fallbacks;
           mode_ = Mode::kDelayed;
           break;
         }
         bool restarted = false;
-        if (!final_ && (tStar >= settings_.recognitionSeconds || obsCount_ == O)) {
+        if (!final_ && (t_star >= settings_.recognition_seconds || obs_count_ == O)) {
           restarted = recognise();
           if (mode_ != Mode::kPredicting) break;
         } else if (updating) {
           restarted = reselect(!final_);
         }
-        if (!restarted) condition(tStar, y);  // a restart re-conditions every stored observation, this one included
+        if (!restarted) condition(t_star, y);  // a restart re-conditions every stored observation, this one included
         catchUp();
-        if (updateStill(speed, dt) && tStar >= duration_) mode_ = Mode::kIdle;
+        if (updateStill(speed, dt) && t_star >= duration_) mode_ = Mode::kIdle;
         break;
       }
       case Mode::kDelayed:
         if (updateStill(speed, dt)) mode_ = Mode::kIdle;
         break;
     }
-    lastTime_ = operatorTime;
-    lastY_ = y;
-    remember(operatorTime, y);
+    last_time_ = operator_time;
+    last_y_ = y;
+    remember(operator_time, y);
     return Status::kOk;
   }
 
@@ -222,32 +222,32 @@ class Engine {
   /// (task, alpha) may change, conditioned on when predicting. It takes no
   /// part in the time-ordered decisions (onset, stillness, S29 divergence).
   /// Bounded work as observe() for one observation.
-  [[nodiscard]] Status observeLate(double operatorTime, const Vector& y) noexcept {
+  [[nodiscard]] Status observeLate(double operator_time, const Vector& y) noexcept {
     if (!initialised_) return Status::kNotInitialised;
-    workLeft_ = settings_.lazyAlphaSums ? settings_.lazyAlphaBudget : INT32_MAX;
-    if (!std::isfinite(operatorTime) || !y.allFinite()) {
-      ++counters_.rejectedNonFinite;
+    work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
+    if (!std::isfinite(operator_time) || !y.allFinite()) {
+      ++counters_.rejected_non_finite;
       return Status::kRejectedNonFinite;
     }
-    if (hasLast_ && operatorTime > lastTime_) return observe(operatorTime, y);  // not late after all
-    const double tStar = operatorTime - t0_;
-    if ((mode_ != Mode::kRecognising && mode_ != Mode::kPredicting) || !(tStar >= 0.0)) {
-      ++counters_.lateIgnored;
+    if (has_last_ && operator_time > last_time_) return observe(operator_time, y);  // not late after all
+    const double t_star = operator_time - t0_;
+    if ((mode_ != Mode::kRecognising && mode_ != Mode::kPredicting) || !(t_star >= 0.0)) {
+      ++counters_.late_ignored;
       return Status::kIgnoredStale;
     }
     ++counters_.late;
     if (mode_ == Mode::kRecognising) {
-      push(tStar, y);
+      push(t_star, y);
       return Status::kOk;
     }
-    const bool updating = obsCount_ < O && (!final_ || lastTime_ - t0_ < settings_.alphaUpdateSeconds);
-    if (updating) push(tStar, y);
-    else accumulateDistance(tStar, y);
-    condition(tStar, y);  // stored after the pending backlog: not in it, conditioned now
+    const bool updating = obs_count_ < O && (!final_ || last_time_ - t0_ < settings_.alpha_update_seconds);
+    if (updating) push(t_star, y);
+    else accumulateDistance(t_star, y);
+    condition(t_star, y);  // stored after the pending backlog: not in it, conditioned now
     return Status::kOk;
   }
-  [[nodiscard]] Status observeLateNs(std::int64_t operatorTimeNs, const Vector& y) noexcept {
-    return observeLate(double(operatorTimeNs) * 1e-9, y);
+  [[nodiscard]] Status observeLateNs(std::int64_t operator_time_ns, const Vector& y) noexcept {
+    return observeLate(double(operator_time_ns) * 1e-9, y);
   }
 
   /// Spare work for a tick with no observation (the caller's choice, e.g. every
@@ -256,7 +256,7 @@ class Engine {
   /// when, never what, the engine computes (the sums and updates commute).
   void idle() noexcept {
     if (!initialised_) return;
-    workLeft_ = settings_.lazyAlphaSums ? settings_.lazyAlphaBudget : INT32_MAX;
+    work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
     if (mode_ == Mode::kRecognising || mode_ == Mode::kPredicting) {
       drainOnset(1);
       advanceLagging();
@@ -274,11 +274,11 @@ class Engine {
     std::uint64_t d = touchLines(this, sizeof(*this));
     if (!initialised_) return d;
     if (mode_ == Mode::kPredicting && task_ >= 0) {
-      d += touchLines(&set_->meanWeights[task_][0][0], sizeof(set_->meanWeights[0]));
-      d += touchLines(&set_->phaseStd[task_][0][0], sizeof(set_->phaseStd[0]));
+      d += touchLines(&set_->mean_weights[task_][0][0], sizeof(set_->mean_weights[0]));
+      d += touchLines(&set_->phase_std[task_][0][0], sizeof(set_->phase_std[0]));
     } else {
-      d += touchLines(&set_->meanWeights[0][0][0], sizeof(set_->meanWeights));
-      if (settings_.normalisedDistance) d += touchLines(&set_->phaseStd[0][0][0], sizeof(set_->phaseStd));
+      d += touchLines(&set_->mean_weights[0][0][0], sizeof(set_->mean_weights));
+      if (settings_.normalised_distance) d += touchLines(&set_->phase_std[0][0][0], sizeof(set_->phase_std));
     }
     return d;
   }
@@ -290,8 +290,8 @@ class Engine {
   }
 
   /// Same, with the operator time stamp in nanoseconds.
-  [[nodiscard]] Status observeNs(std::int64_t operatorTimeNs, const Vector& y) noexcept {
-    return observe(double(operatorTimeNs) * 1e-9, y);
+  [[nodiscard]] Status observeNs(std::int64_t operator_time_ns, const Vector& y) noexcept {
+    return observe(double(operator_time_ns) * 1e-9, y);
   }
 
   /// Fills `out` with y at operator time `time` and the H samples after it,
@@ -302,34 +302,34 @@ class Engine {
     if (!std::isfinite(time) || !std::isfinite(step) || step < 0.0) return Status::kInvalidArgument;
     out.time = time;
     out.step = step;
-    out.phaseClamped = false;
+    out.phase_clamped = false;
     if (mode_ != Mode::kPredicting) {
       out.predicted = false;
       out.phase = 0.0;
-      out.command = lastY_;
-      out.horizon = lastY_.replicate(1, H);
+      out.command = last_y_;
+      out.horizon = last_y_.replicate(1, H);
       return Status::kOk;
     }
     out.predicted = true;
     const double v = (time - t0_) / duration_;
-    out.phaseClamped = v > 1.0;
+    out.phase_clamped = v > 1.0;
     out.phase = v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
-    evaluateBasis(v, set_->basisWidth, phi_);
-    out.command.noalias() = muHat_.transpose() * phi_;  // (S24) y = Phi(t) mu^
-    const double vEnd = (time + double(H) * step - t0_) / duration_;
-    if (vEnd > 1.0) out.phaseClamped = true;
-    evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basisWidth, phiH_);
-    meansByRow_ = muHat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
+    evaluateBasis(v, set_->basis_width, phi_);
+    out.command.noalias() = mu_hat_.transpose() * phi_;  // (S24) y = Phi(t) mu^
+    const double v_end = (time + double(H) * step - t0_) / duration_;
+    if (v_end > 1.0) out.phase_clamped = true;
+    evaluateBasisSeries((time + step - t0_) / duration_, step / duration_, set_->basis_width, phi_h_);
+    means_by_row_ = mu_hat_.transpose();  // N x m column-major: each sample is m axpys over the N outputs
     // (S24) per sample. Not one (N x m)(m x H) product: Eigen's GEMM path
     // allocates its blocking buffers on the stack with alloca (unbounded
     // stack, refused by toolchain/stack-usage.sh) and is no cheaper here.
-    for (int h = 0; h < H; ++h) out.horizon.col(h).noalias() = meansByRow_ * phiH_.col(h);
+    for (int h = 0; h < H; ++h) out.horizon.col(h).noalias() = means_by_row_ * phi_h_.col(h);
     return Status::kOk;
   }
 
   /// query() at the last observation's time + `ahead`.
   [[nodiscard]] Status queryAhead(double ahead, double step, Prediction& out) noexcept {
-    return query(lastTime_ + ahead, step, out);
+    return query(last_time_ + ahead, step, out);
   }
 
   Mode mode() const noexcept { return mode_; }
@@ -337,31 +337,31 @@ class Engine {
   int task() const noexcept { return task_; }
   /// Time modulation alpha^ (S18): duration = alpha^ x mean duration; 0 before recognition.
   double alpha() const noexcept { return alpha_; }
-  int alphaIndex() const noexcept { return alphaIndex_; }
+  int alphaIndex() const noexcept { return alpha_index_; }
   /// S17 distance sum of task k over the observations of this motion so far.
   double distance(int k) const noexcept { return (k >= 0 && k < K) ? distance_[k] : 0.0; }
   /// That sum divided by (observations x N): mean |y - Phi mu| per sample.
   double meanDistance(int k) const noexcept {
-    return distanceSamples_ > 0 ? distance(k) / (double(distanceSamples_) * N) : 0.0;
+    return distance_samples_ > 0 ? distance(k) / (double(distance_samples_) * N) : 0.0;
   }
-  int observationsInMotion() const noexcept { return distanceSamples_; }
-  /// S18 distance sum of (task k, alpha index a) so far; with lazyAlphaSums it
+  int observationsInMotion() const noexcept { return distance_samples_; }
+  /// S18 distance sum of (task k, alpha index a) so far; with lazy_alpha_sums it
   /// may lag behind (alphaSumCurrent() false), then a lower bound of the sum.
-  double alphaDistance(int k, int a) const noexcept { return (k >= 0 && k < K && a >= 0 && a < A) ? alphaDistance_[k][a] : 0.0; }
+  double alphaDistance(int k, int a) const noexcept { return (k >= 0 && k < K && a >= 0 && a < A) ? alpha_distance_[k][a] : 0.0; }
   bool alphaSumCurrent(int k, int a) const noexcept {
-    return k >= 0 && k < K && a >= 0 && a < A && alphaDone_[k][a] >= alphaPushes_;
+    return k >= 0 && k < K && a >= 0 && a < A && alpha_done_[k][a] >= alpha_pushes_;
   }
   /// Operator time of the motion's start t0 (s).
   double motionStart() const noexcept { return t0_; }
   /// Expected duration alpha^ x mean duration (s) of the recognised task.
   double motionDuration() const noexcept { return duration_; }
-  double lastObservationTime() const noexcept { return lastTime_; }
+  double lastObservationTime() const noexcept { return last_time_; }
   /// Stored observations not yet conditioned after recognition.
-  int backlog() const noexcept { return mode_ == Mode::kPredicting ? pendingNext_ + 1 : 0; }
+  int backlog() const noexcept { return mode_ == Mode::kPredicting ? pending_next_ + 1 : 0; }
   /// True once the task is fixed (T_obs reached); false while an early prediction's task is provisional.
   bool taskFinal() const noexcept { return final_; }
-  const Means& conditionedMeans() const noexcept { return muHat_; }
-  const Covariance& conditionedCovariance(int n) const noexcept { return sigmaHat_[n]; }
+  const Means& conditionedMeans() const noexcept { return mu_hat_; }
+  const Covariance& conditionedCovariance(int n) const noexcept { return sigma_hat_[n]; }
   const Counters& counters() const noexcept { return counters_; }
   const Settings& settings() const noexcept { return settings_; }
 
@@ -372,62 +372,62 @@ class Engine {
   using TaskMeans = Eigen::Map<const Eigen::Matrix<double, N, M, Eigen::RowMajor>>;
 
   static bool validSet(const Set& s) noexcept {
-    if (!(s.basisWidth > 0.0) || !std::isfinite(s.basisWidth)) return false;
-    if (s.handCount < 0 || 3 * s.handCount > kMaxHandCoordinates) return false;
-    for (int i = 0; i < 3 * s.handCount; ++i)
-      if (s.handDims[i] < 0 || s.handDims[i] >= N) return false;
+    if (!(s.basis_width > 0.0) || !std::isfinite(s.basis_width)) return false;
+    if (s.hand_count < 0 || 3 * s.hand_count > kMaxHandCoordinates) return false;
+    for (int i = 0; i < 3 * s.hand_count; ++i)
+      if (s.hand_dims[i] < 0 || s.hand_dims[i] >= N) return false;
     for (int k = 0; k < K; ++k) {
-      if (!(s.meanDuration[k] > 0.0) || !std::isfinite(s.meanDuration[k])) return false;
-      if (s.alphaCount[k] < 1 || s.alphaCount[k] > A) return false;
-      for (int a = 0; a < s.alphaCount[k]; ++a)
+      if (!(s.mean_duration[k] > 0.0) || !std::isfinite(s.mean_duration[k])) return false;
+      if (s.alpha_count[k] < 1 || s.alpha_count[k] > A) return false;
+      for (int a = 0; a < s.alpha_count[k]; ++a)
         if (!(s.alphas[k][a] > 0.0) || !std::isfinite(s.alphas[k][a])) return false;
     }
     return true;
   }
 
   static bool validSettings(const Settings& s) noexcept {
-    return s.onsetSpeed > 0.0 && s.endSpeed >= 0.0 && s.endStillSeconds >= 0.0 && s.recognitionSeconds > 0.0 &&
-           s.maxMeanDistance > 0.0 && s.fallbackMargin >= 0.0 && s.catchUpPerObservation >= 0 &&
-           s.observationStd.allFinite() && (s.observationStd.array() > 0.0).all() && std::isfinite(s.earlySeconds) &&
-           s.onsetWindowSeconds >= 0.0 && s.onsetWindowSeconds <= 10.0 &&
-           s.earlyMinDisplacement >= 0.0 && s.alphaUpdateSeconds >= 0.0 && s.switchHysteresis >= 0.0 &&
-           s.switchHysteresis < 1.0 && s.lazyAlphaRatio >= 1.0 && std::isfinite(s.lazyAlphaRatio) &&
-           s.lazyAlphaBudget >= 0;
+    return s.onset_speed > 0.0 && s.end_speed >= 0.0 && s.end_still_seconds >= 0.0 && s.recognition_seconds > 0.0 &&
+           s.max_mean_distance > 0.0 && s.fallback_margin >= 0.0 && s.catch_up_per_observation >= 0 &&
+           s.observation_std.allFinite() && (s.observation_std.array() > 0.0).all() && std::isfinite(s.early_seconds) &&
+           s.onset_window_seconds >= 0.0 && s.onset_window_seconds <= 10.0 &&
+           s.early_min_displacement >= 0.0 && s.alpha_update_seconds >= 0.0 && s.switch_hysteresis >= 0.0 &&
+           s.switch_hysteresis < 1.0 && s.lazy_alpha_ratio >= 1.0 && std::isfinite(s.lazy_alpha_ratio) &&
+           s.lazy_alpha_budget >= 0;
   }
 
   void resetMotion() noexcept {
-    obsCount_ = 0;
-    onsetLeft_ = 0;
-    onsetSlot_ = 0;
-    pendingNext_ = -1;
+    obs_count_ = 0;
+    onset_left_ = 0;
+    onset_slot_ = 0;
+    pending_next_ = -1;
     final_ = false;
-    distanceSamples_ = 0;
-    alphaPushes_ = 0;
-    alphaBound_ = HUGE_VAL;  // no choice yet: every sum current
+    distance_samples_ = 0;
+    alpha_pushes_ = 0;
+    alpha_bound_ = HUGE_VAL;  // no choice yet: every sum current
     for (int k = 0; k < K; ++k) {
       distance_[k] = 0.0;
       for (int a = 0; a < A; ++a) {
-        alphaDistance_[k][a] = 0.0;
-        alphaDone_[k][a] = 0;
+        alpha_distance_[k][a] = 0.0;
+        alpha_done_[k][a] = 0;
       }
     }
     task_ = -1;
-    alphaIndex_ = -1;
+    alpha_index_ = -1;
     alpha_ = 0.0;
     duration_ = 1.0;
-    stillTime_ = 0.0;
+    still_time_ = 0.0;
   }
 
   /// Hand displacement from `from` to y: the largest over the hands (all
   /// trajectories when the set names no hand).
   template <class F>
   double handDisplacement(const Vector& y, const Eigen::MatrixBase<F>& from) const noexcept {
-    if (set_->handCount == 0) return (y - from).norm();
+    if (set_->hand_count == 0) return (y - from).norm();
     double best = 0.0;
-    for (int h = 0; h < set_->handCount; ++h) {
+    for (int h = 0; h < set_->hand_count; ++h) {
       double s2 = 0.0;
       for (int i = 0; i < 3; ++i) {
-        const int d = set_->handDims[3 * h + i];
+        const int d = set_->hand_dims[3 * h + i];
         s2 += (y(d) - from(d)) * (y(d) - from(d));
       }
       if (s2 > best) best = s2;
@@ -438,33 +438,33 @@ class Engine {
   /// Ring of the last kRecent accepted observations (for the windowed speed
   /// and to hand a motion its observations from the window's start).
   void remember(double t, const Vector& y) noexcept {
-    recentHead_ = (recentHead_ + 1) % kRecent;
-    recentT_[recentHead_] = t;
-    recentY_.col(recentHead_) = y;
-    if (recentCount_ < kRecent) ++recentCount_;
+    recent_head_ = (recent_head_ + 1) % kRecent;
+    recent_t_[recent_head_] = t;
+    recent_y_.col(recent_head_) = y;
+    if (recent_count_ < kRecent) ++recent_count_;
   }
   /// Ring slot of the i-th newest remembered observation (0: the newest).
-  int recentSlot(int i) const noexcept { return (recentHead_ - i + kRecent) % kRecent; }
+  int recentSlot(int i) const noexcept { return (recent_head_ - i + kRecent) % kRecent; }
 
   /// Hand speed at (t, y) over the newest remembered observation at least
-  /// onsetWindowSeconds older (the previous one when the window is 0); `from`
+  /// onset_window_seconds older (the previous one when the window is 0); `from`
   /// gets its age index (-1 and speed 0 when none is old enough yet).
   double windowSpeed(double t, const Vector& y, int& from) const noexcept {
     from = -1;
-    for (int i = 0; i < recentCount_; ++i) {
+    for (int i = 0; i < recent_count_; ++i) {
       const int slot = recentSlot(i);
-      const double age = t - recentT_[slot];
-      if (age >= settings_.onsetWindowSeconds && age > 0.0) {
+      const double age = t - recent_t_[slot];
+      if (age >= settings_.onset_window_seconds && age > 0.0) {
         from = i;
-        return handDisplacement(y, recentY_.col(slot)) / age;
+        return handDisplacement(y, recent_y_.col(slot)) / age;
       }
     }
     return 0.0;
   }
 
   bool updateStill(double speed, double dt) noexcept {
-    stillTime_ = speed < settings_.endSpeed ? stillTime_ + dt : 0.0;
-    return stillTime_ >= settings_.endStillSeconds;
+    still_time_ = speed < settings_.end_speed ? still_time_ + dt : 0.0;
+    return still_time_ >= settings_.end_still_seconds;
   }
 
   /// Onset at (time, y), measured from the remembered observation `from`
@@ -473,21 +473,21 @@ class Engine {
   void startMotion(double time, const Vector& y, int from) noexcept {
     resetMotion();
     ++counters_.motions;
-    t0_ = recentT_[recentSlot(from)];
+    t0_ = recent_t_[recentSlot(from)];
     mode_ = Mode::kRecognising;
-    push(0.0, recentY_.col(recentSlot(from)));
+    push(0.0, recent_y_.col(recentSlot(from)));
     // The window's other observations join one per later observe() (their sums
     // commute), so the onset costs two pushes, not the whole window at once.
-    onsetLeft_ = from;
-    onsetSlot_ = from > 0 ? recentSlot(from - 1) : 0;
+    onset_left_ = from;
+    onset_slot_ = from > 0 ? recentSlot(from - 1) : 0;
     push(time - t0_, y);
   }
 
   /// Pushes up to `count` of the onset window's observations not pushed yet (oldest first).
   void drainOnset(int count) noexcept {
-    for (; count > 0 && onsetLeft_ > 0; --count, --onsetLeft_) {
-      push(recentT_[onsetSlot_] - t0_, recentY_.col(onsetSlot_));
-      onsetSlot_ = (onsetSlot_ + 1) % kRecent;
+    for (; count > 0 && onset_left_ > 0; --count, --onset_left_) {
+      push(recent_t_[onset_slot_] - t0_, recent_y_.col(onset_slot_));
+      onset_slot_ = (onset_slot_ + 1) % kRecent;
     }
   }
 
@@ -495,34 +495,34 @@ class Engine {
   /// distance at its mean duration and at every alpha of S_alpha_k.
   ///
   /// The sums add the observations in push order, which is also their storage
-  /// order (obsY_, obsT_): sum (k, a) holds the first alphaDone_[k][a] pushes.
-  /// A sum behind alphaPushes_ is lazy: a lower bound of its eager value
+  /// order (obs_y_, obs_t_): sum (k, a) holds the first alpha_done_[k][a] pushes.
+  /// A sum behind alpha_pushes_ is lazy: a lower bound of its eager value
   /// (every residual is >= 0), caught up from storage in the same order (so
   /// to the same bits) when argminAlpha() needs it. While a sum is current it
-  /// stays current if it is the chosen pair's, or lazyAlphaSums is off, or it
-  /// is within lazyAlphaRatio x the best sum at the last choice.
-  void push(double tStar, const Vector& y) noexcept {
-    const bool stored = obsCount_ < O;
+  /// stays current if it is the chosen pair's, or lazy_alpha_sums is off, or it
+  /// is within lazy_alpha_ratio x the best sum at the last choice.
+  void push(double t_star, const Vector& y) noexcept {
+    const bool stored = obs_count_ < O;
     if (stored) {
-      obsY_.col(obsCount_) = y;
-      obsT_[obsCount_] = tStar;
-      ++obsCount_;
+      obs_y_.col(obs_count_) = y;
+      obs_t_[obs_count_] = t_star;
+      ++obs_count_;
     }
-    accumulateDistance(tStar, y);
+    accumulateDistance(t_star, y);
     // Once the task is fixed only its alpha^ can still change: its S18 sums alone.
     const int kFrom = final_ ? task_ : 0, kTo = final_ ? task_ + 1 : K;
-    const int before = alphaPushes_;
-    ++alphaPushes_;
+    const int before = alpha_pushes_;
+    ++alpha_pushes_;
     for (int k = kFrom; k < kTo; ++k)
-      for (int a = 0; a < set_->alphaCount[k]; ++a) {
+      for (int a = 0; a < set_->alpha_count[k]; ++a) {
         if (!stored) catchUpAlpha(k, a, before);  // (never on the 41 motions: O is not reached) no storage to catch up from later
-        else if (alphaDone_[k][a] != before) continue;  // lagging: stays lazy
-        else if (settings_.lazyAlphaSums && !(alphaDistance_[k][a] <= alphaBound_) && !(k == task_ && a == alphaIndex_))
+        else if (alpha_done_[k][a] != before) continue;  // lagging: stays lazy
+        else if (settings_.lazy_alpha_sums && !(alpha_distance_[k][a] <= alpha_bound_) && !(k == task_ && a == alpha_index_))
           continue;  // far from the best: becomes lazy
-        else if (workLeft_ <= 0 && !(k == task_ && a == alphaIndex_))
+        else if (work_left_ <= 0 && !(k == task_ && a == alpha_index_))
           continue;  // this call's budget is spent: waits for a later call (or a choice that needs it)
-        alphaDistance_[k][a] += alphaResidual(k, a, tStar, y);  // (S18)
-        ++alphaDone_[k][a];
+        alpha_distance_[k][a] += alphaResidual(k, a, t_star, y);  // (S18)
+        ++alpha_done_[k][a];
       }
     advanceLagging();
   }
@@ -533,40 +533,40 @@ class Engine {
   int alphaRowsTo() const noexcept { return final_ ? task_ + 1 : K; }
 
   /// Spare work: up to `budget` residuals into the lagging sums that are
-  /// below alphaBound_ (those a later choice is the likeliest to need), the
+  /// below alpha_bound_ (those a later choice is the likeliest to need), the
   /// least first, so the catch-up a choice may force stays small. Changes
   /// when, never what, a sum adds (the same residuals in the same order).
   void advanceLagging() noexcept {
-    if (!settings_.lazyAlphaSums) return;
+    if (!settings_.lazy_alpha_sums) return;
     const int kFrom = alphaRowsFrom(), kTo = alphaRowsTo();
-    while (workLeft_ > 0) {
+    while (work_left_ > 0) {
       int bk = -1, ba = 0;
       for (int k = kFrom; k < kTo; ++k)
-        for (int a = 0; a < set_->alphaCount[k]; ++a)
-          if (alphaDone_[k][a] < alphaPushes_ && alphaDone_[k][a] < obsCount_ && alphaDistance_[k][a] <= alphaBound_ &&
-              (bk < 0 || alphaDistance_[k][a] < alphaDistance_[bk][ba]))
+        for (int a = 0; a < set_->alpha_count[k]; ++a)
+          if (alpha_done_[k][a] < alpha_pushes_ && alpha_done_[k][a] < obs_count_ && alpha_distance_[k][a] <= alpha_bound_ &&
+              (bk < 0 || alpha_distance_[k][a] < alpha_distance_[bk][ba]))
             bk = k, ba = a;
       if (bk < 0) return;
-      while (workLeft_ > 0 && alphaDone_[bk][ba] < alphaPushes_ && alphaDone_[bk][ba] < obsCount_ && alphaDistance_[bk][ba] <= alphaBound_)
-        catchUpAlpha(bk, ba, alphaDone_[bk][ba] + 1);
+      while (work_left_ > 0 && alpha_done_[bk][ba] < alpha_pushes_ && alpha_done_[bk][ba] < obs_count_ && alpha_distance_[bk][ba] <= alpha_bound_)
+        catchUpAlpha(bk, ba, alpha_done_[bk][ba] + 1);
     }
   }
 
-  /// (S18) residual of observation (tStar, y) at alpha index a of task k.
+  /// (S18) residual of observation (t_star, y) at alpha index a of task k.
   template <class Y>
-  double alphaResidual(int k, int a, double tStar, const Eigen::MatrixBase<Y>& y) noexcept {
-    ++counters_.alphaResiduals;
-    --workLeft_;
-    return residual(k, tStar / (set_->alphas[k][a] * set_->meanDuration[k]), y);
+  double alphaResidual(int k, int a, double t_star, const Eigen::MatrixBase<Y>& y) noexcept {
+    ++counters_.alpha_residuals;
+    --work_left_;
+    return residual(k, t_star / (set_->alphas[k][a] * set_->mean_duration[k]), y);
   }
 
-  /// Adds the stored observations sum (k, a) is missing, up to push `upTo`
+  /// Adds the stored observations sum (k, a) is missing, up to push `up_to`
   /// (exclusive; always stored: an observation that cannot be stored first
   /// brings every sum up to date), in push order.
-  void catchUpAlpha(int k, int a, int upTo) noexcept {
-    if (upTo > obsCount_) upTo = obsCount_;  // (never: see above; keeps the storage index in range)
-    for (int& i = alphaDone_[k][a]; i < upTo; ++i)
-      alphaDistance_[k][a] += alphaResidual(k, a, obsT_[i], obsY_.col(i));
+  void catchUpAlpha(int k, int a, int up_to) noexcept {
+    if (up_to > obs_count_) up_to = obs_count_;  // (never: see above; keeps the storage index in range)
+    for (int& i = alpha_done_[k][a]; i < up_to; ++i)
+      alpha_distance_[k][a] += alphaResidual(k, a, obs_t_[i], obs_y_.col(i));
   }
 
   /// (S18) the first (k, a) in row order with the least sum over tasks
@@ -584,30 +584,30 @@ class Engine {
       ba = 0;
       double second = HUGE_VAL;  // least value but the least's (first in row order on ties)
       for (int k = kFrom; k < kTo; ++k)
-        for (int a = 0; a < set_->alphaCount[k]; ++a) {
+        for (int a = 0; a < set_->alpha_count[k]; ++a) {
           if (k == kFrom && a == 0) continue;
-          if (alphaDistance_[k][a] < alphaDistance_[bk][ba]) {
-            second = alphaDistance_[bk][ba];
+          if (alpha_distance_[k][a] < alpha_distance_[bk][ba]) {
+            second = alpha_distance_[bk][ba];
             bk = k, ba = a;
-          } else if (alphaDistance_[k][a] < second) {
-            second = alphaDistance_[k][a];
+          } else if (alpha_distance_[k][a] < second) {
+            second = alpha_distance_[k][a];
           }
         }
-      if (alphaDone_[bk][ba] >= alphaPushes_) break;
+      if (alpha_done_[bk][ba] >= alpha_pushes_) break;
       // Past `second` (or tied with it: then row order decides, so re-check) it may lose the lead.
-      while (alphaDone_[bk][ba] < alphaPushes_ && alphaDistance_[bk][ba] < second) catchUpAlpha(bk, ba, alphaDone_[bk][ba] + 1);
-      if (alphaDone_[bk][ba] < alphaPushes_ && alphaDistance_[bk][ba] == second) catchUpAlpha(bk, ba, alphaDone_[bk][ba] + 1);
+      while (alpha_done_[bk][ba] < alpha_pushes_ && alpha_distance_[bk][ba] < second) catchUpAlpha(bk, ba, alpha_done_[bk][ba] + 1);
+      if (alpha_done_[bk][ba] < alpha_pushes_ && alpha_distance_[bk][ba] == second) catchUpAlpha(bk, ba, alpha_done_[bk][ba] + 1);
     }
-    alphaBound_ = settings_.lazyAlphaRatio * alphaDistance_[bk][ba];
+    alpha_bound_ = settings_.lazy_alpha_ratio * alpha_distance_[bk][ba];
   }
 
-  void accumulateDistance(double tStar, const Vector& y) noexcept {
-    for (int k = 0; k < K; ++k) distance_[k] += residual(k, tStar / set_->meanDuration[k], y);  // (S17)
-    ++distanceSamples_;
+  void accumulateDistance(double t_star, const Vector& y) noexcept {
+    for (int k = 0; k < K; ++k) distance_[k] += residual(k, t_star / set_->mean_duration[k], y);  // (S17)
+    ++distance_samples_;
   }
 
-  /// |y - Phi(v) mu_k| summed over the trajectories; with normalisedDistance
-  /// each term is divided by the learned std at phase v plus observationStd.
+  /// |y - Phi(v) mu_k| summed over the trajectories; with normalised_distance
+  /// each term is divided by the learned std at phase v plus observation_std.
   /// The S17/S18 residuals are the engine's hot loop (K (1 + A) of them per
   /// push while recognising): phi and the prediction live in locals, not in
   /// members, so the compiler keeps them in registers instead of reloading
@@ -615,19 +615,19 @@ class Engine {
   /// fewer instructions per residual, the same arithmetic (docs/BENCHMARKS.md, "Tick cost").
   double residual(int k, double v, const Vector& y) const noexcept {
     Weights phi;
-    evaluateBasis(v, set_->basisWidth, phi);
+    evaluateBasis(v, set_->basis_width, phi);
     // pred = mu_k Phi: one fixed-size dot per trajectory over its contiguous
     // weights (the generic matrix-vector kernel costs ~3x more at 20 x 25).
-    const double* w = &set_->meanWeights[k][0][0];
+    const double* w = &set_->mean_weights[k][0][0];
     Vector pred;
     for (int n = 0; n < N; ++n) pred(n) = Eigen::Map<const Weights>(w + n * M).dot(phi);
-    if (!settings_.normalisedDistance) return (y - pred).cwiseAbs().sum();
+    if (!settings_.normalised_distance) return (y - pred).cwiseAbs().sum();
     const PhaseSample p = phaseSample(v);
-    const double* sd = set_->phaseStd[k][0];
-    const Vector& obsStd = settings_.observationStd;
+    const double* sd = set_->phase_std[k][0];
+    const Vector& obs_std = settings_.observation_std;
     double sum = 0.0;
     for (int n = 0; n < N; ++n, sd += S)
-      sum += std::abs(y(n) - pred(n)) / (((1.0 - p.f) * sd[p.j] + p.f * sd[p.j + 1]) + obsStd(n));
+      sum += std::abs(y(n) - pred(n)) / (((1.0 - p.f) * sd[p.j] + p.f * sd[p.j + 1]) + obs_std(n));
     return sum;
   }
 
@@ -644,17 +644,17 @@ class Engine {
   }
   /// Learned std of trajectory n of task k at that phase (linear between samples).
   double learnedStd(int k, int n, PhaseSample p) const noexcept {
-    const double* sd = set_->phaseStd[k][n];
+    const double* sd = set_->phase_std[k][n];
     return (1.0 - p.f) * sd[p.j] + p.f * sd[p.j + 1];
   }
 
-  /// Some hand is at least earlyMinDisplacement from where it was at the onset.
-  bool moved(const Vector& y) const noexcept { return handDisplacement(y, obsY_.col(0)) >= settings_.earlyMinDisplacement; }
+  /// Some hand is at least early_min_displacement from where it was at the onset.
+  bool moved(const Vector& y) const noexcept { return handDisplacement(y, obs_y_.col(0)) >= settings_.early_min_displacement; }
 
   /// (S17) + (S18) on the distances so far: the best task (when `task` is
   /// false, the current one) and its alpha.
   void bestPair(bool task, int& bk, int& ba) noexcept {
-    if (task && settings_.jointAlpha) {
+    if (task && settings_.joint_alpha) {
       argminAlpha(0, K, bk, ba);
       return;
     }
@@ -667,22 +667,22 @@ class Engine {
 
   double taskDistance(int k, int a) const noexcept {
     if (k < 0 || k >= K || a < 0 || a >= A) return 0.0;  // (never: k, a come from bestPair; keeps GCC's bounds analysis quiet for K = 1)
-    return settings_.jointAlpha ? alphaDistance_[k][a] : distance_[k];
+    return settings_.joint_alpha ? alpha_distance_[k][a] : distance_[k];
   }
 
   /// Re-selects (task, alpha) with hysteresis; on a change restarts the
   /// conditioning from the new prior. Returns true when it restarted. A
-  /// candidate farther than maxMeanDistance is never adopted.
+  /// candidate farther than max_mean_distance is never adopted.
   bool reselect(bool task) noexcept {
-    if (task_ >= 0) catchUpAlpha(task_, alphaIndex_, alphaPushes_);  // (a no-op: the chosen pair's sum stays current)
+    if (task_ >= 0) catchUpAlpha(task_, alpha_index_, alpha_pushes_);  // (a no-op: the chosen pair's sum stays current)
     int k, a;
     bestPair(task, k, a);
-    if (meanDistance(k) > settings_.maxMeanDistance) return false;
+    if (meanDistance(k) > settings_.max_mean_distance) return false;
     if (task_ >= 0) {
-      const double keep = 1.0 - settings_.switchHysteresis;
-      if (k == task_ && a == alphaIndex_) return false;
-      if (k != task_ && !(taskDistance(k, a) < keep * taskDistance(task_, alphaIndex_))) return false;
-      if (k == task_ && !(alphaDistance_[k][a] < keep * alphaDistance_[k][alphaIndex_])) return false;
+      const double keep = 1.0 - settings_.switch_hysteresis;
+      if (k == task_ && a == alpha_index_) return false;
+      if (k != task_ && !(taskDistance(k, a) < keep * taskDistance(task_, alpha_index_))) return false;
+      if (k == task_ && !(alpha_distance_[k][a] < keep * alpha_distance_[k][alpha_index_])) return false;
       ++counters_.reselections;
     }
     adopt(k, a);
@@ -692,29 +692,29 @@ class Engine {
   /// Prior of (task k, alpha index a); every stored observation pending (catchUp()).
   void adopt(int k, int a) noexcept {
     task_ = k;
-    alphaIndex_ = a;
+    alpha_index_ = a;
     alpha_ = set_->alphas[k][a];
-    duration_ = alpha_ * set_->meanDuration[k];
+    duration_ = alpha_ * set_->mean_duration[k];
     for (int n = 0; n < N; ++n) {
-      muHat_.col(n) = Eigen::Map<const Weights>(&set_->meanWeights[k][n][0]);
-      sigmaHat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->covWeights[k][n][0]);
+      mu_hat_.col(n) = Eigen::Map<const Weights>(&set_->mean_weights[k][n][0]);
+      sigma_hat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->cov_weights[k][n][0]);
     }
-    pendingNext_ = obsCount_ - 1;
+    pending_next_ = obs_count_ - 1;
   }
 
   /// Recognition at T_obs (S17, S18): fixes the task. Returns true when the
   /// conditioning restarted (a new task or alpha).
   bool recognise() noexcept {
-    drainOnset(onsetLeft_);  // every observation counts before a choice
-    int best, bestA;
-    bestPair(true, best, bestA);
-    if (meanDistance(best) > settings_.maxMeanDistance) {
+    drainOnset(onset_left_);  // every observation counts before a choice
+    int best, best_a;
+    bestPair(true, best, best_a);
+    if (meanDistance(best) > settings_.max_mean_distance) {
       ++counters_.unrecognised;
       mode_ = Mode::kDelayed;  // no task close enough: stay delayed
       return false;
     }
-    const bool restart = best != task_ || bestA != alphaIndex_;
-    if (restart) adopt(best, bestA);
+    const bool restart = best != task_ || best_a != alpha_index_;
+    if (restart) adopt(best, best_a);
     final_ = true;
     ++counters_.recognised;
     mode_ = Mode::kPredicting;
@@ -722,101 +722,101 @@ class Engine {
     return restart;
   }
 
-  /// Conditions up to catchUpPerObservation pending stored observations, the
+  /// Conditions up to catch_up_per_observation pending stored observations, the
   /// newest first (the Gaussian updates commute, so the order only changes
   /// which ones count while the backlog lasts: the recent ones matter most).
   void catchUp() noexcept {
-    for (int i = 0; i < settings_.catchUpPerObservation && pendingNext_ >= 0; ++i, --pendingNext_)
-      condition(obsT_[pendingNext_], obsY_.col(pendingNext_));
+    for (int i = 0; i < settings_.catch_up_per_observation && pending_next_ >= 0; ++i, --pending_next_)
+      condition(obs_t_[pending_next_], obs_y_.col(pending_next_));
   }
 
   /// (S19)-(S23) on all N trajectories at t* (phase t*/(alpha^ T)).
   template <class Y>
-  void condition(double tStar, const Eigen::MatrixBase<Y>& y) noexcept {
-    const double v = tStar / duration_;
+  void condition(double t_star, const Eigen::MatrixBase<Y>& y) noexcept {
+    const double v = t_star / duration_;
     if (v > 1.0) {  // past the motion's end: flagged, not conditioned
-      ++counters_.phaseClamped;
+      ++counters_.phase_clamped;
       return;
     }
-    evaluateBasis(v, set_->basisWidth, phi_);  // (S19) Phi at t*
+    evaluateBasis(v, set_->basis_width, phi_);  // (S19) Phi at t*
     bool ok = true;
     for (int n = 0; n < N; ++n) {
-      Weights mu = muHat_.col(n);
-      ok = conditionScalar<M>(mu, sigmaHat_[n], phi_, y(n), obsVariance_(n), s_) && ok;
-      muHat_.col(n) = mu;
+      Weights mu = mu_hat_.col(n);
+      ok = conditionScalar<M>(mu, sigma_hat_[n], phi_, y(n), obs_variance_(n), s_) && ok;
+      mu_hat_.col(n) = mu;
     }
     if (ok) ++counters_.conditioned;
   }
 
   /// (S29) |y - Phi mu_w| > learned std + margin on any hand coordinate; with
-  /// posteriorDivergence against the conditioned mean and its std instead.
-  bool diverged(double tStar, const Vector& y) noexcept {
-    double v = tStar / duration_;
+  /// posterior_divergence against the conditioned mean and its std instead.
+  bool diverged(double t_star, const Vector& y) noexcept {
+    double v = t_star / duration_;
     if (v > 1.0) v = 1.0;
-    evaluateBasis(v, set_->basisWidth, phi_);
-    if (settings_.posteriorDivergence) {
-      for (int i = 0; i < 3 * set_->handCount; ++i) {
-        const int d = set_->handDims[i];
-        sigmaTimesPhi<M>(sigmaHat_[d], phi_, s_);
+    evaluateBasis(v, set_->basis_width, phi_);
+    if (settings_.posterior_divergence) {
+      for (int i = 0; i < 3 * set_->hand_count; ++i) {
+        const int d = set_->hand_dims[i];
+        sigmaTimesPhi<M>(sigma_hat_[d], phi_, s_);
         const double std = std::sqrt(phi_.dot(s_) > 0.0 ? phi_.dot(s_) : 0.0);
-        if (std::abs(y(d) - muHat_.col(d).dot(phi_)) > std + settings_.fallbackMargin) return true;
+        if (std::abs(y(d) - mu_hat_.col(d).dot(phi_)) > std + settings_.fallback_margin) return true;
       }
       return false;
     }
     const PhaseSample p = phaseSample(v);
-    for (int i = 0; i < 3 * set_->handCount; ++i) {
-      const int d = set_->handDims[i];
-      const double mean = Eigen::Map<const Weights>(&set_->meanWeights[task_][d][0]).dot(phi_);
-      if (std::abs(y(d) - mean) > learnedStd(task_, d, p) + settings_.fallbackMargin) return true;
+    for (int i = 0; i < 3 * set_->hand_count; ++i) {
+      const int d = set_->hand_dims[i];
+      const double mean = Eigen::Map<const Weights>(&set_->mean_weights[task_][d][0]).dot(phi_);
+      if (std::abs(y(d) - mean) > learnedStd(task_, d, p) + settings_.fallback_margin) return true;
     }
     return false;
   }
 
   const Set* set_ = nullptr;
   Settings settings_{};
-  Vector obsVariance_ = Vector::Ones();
+  Vector obs_variance_ = Vector::Ones();
   bool initialised_ = false;
   Mode mode_ = Mode::kIdle;
   Counters counters_{};
 
-  bool hasLast_ = false;
-  double lastTime_ = 0.0;
-  Vector lastY_ = Vector::Zero();
-  static constexpr int kRecent = 32;  ///< remembered observations: covers onsetWindowSeconds up to 32 observation periods
-  double recentT_[kRecent] = {};
-  Eigen::Matrix<double, N, kRecent> recentY_ = Eigen::Matrix<double, N, kRecent>::Zero();
-  int recentHead_ = -1;
-  int recentCount_ = 0;
-  int onsetSlot_ = 0;  ///< ring slot of the next onset-window observation to push
-  int onsetLeft_ = 0;  ///< onset-window observations not pushed yet
+  bool has_last_ = false;
+  double last_time_ = 0.0;
+  Vector last_y_ = Vector::Zero();
+  static constexpr int kRecent = 32;  ///< remembered observations: covers onset_window_seconds up to 32 observation periods
+  double recent_t_[kRecent] = {};
+  Eigen::Matrix<double, N, kRecent> recent_y_ = Eigen::Matrix<double, N, kRecent>::Zero();
+  int recent_head_ = -1;
+  int recent_count_ = 0;
+  int onset_slot_ = 0;  ///< ring slot of the next onset-window observation to push
+  int onset_left_ = 0;  ///< onset-window observations not pushed yet
   double t0_ = 0.0;
-  double stillTime_ = 0.0;
+  double still_time_ = 0.0;
 
-  Eigen::Matrix<double, N, O> obsY_ = Eigen::Matrix<double, N, O>::Zero();
-  double obsT_[O] = {};
-  int obsCount_ = 0;
-  int pendingNext_ = -1;  ///< stored observations [0, pendingNext_] still to condition (newest first)
+  Eigen::Matrix<double, N, O> obs_y_ = Eigen::Matrix<double, N, O>::Zero();
+  double obs_t_[O] = {};
+  int obs_count_ = 0;
+  int pending_next_ = -1;  ///< stored observations [0, pending_next_] still to condition (newest first)
   bool final_ = false;    ///< task fixed (T_obs reached)
 
   double distance_[K] = {};
-  double alphaDistance_[K][A] = {};
-  int alphaDone_[K][A] = {};  ///< pushes included in alphaDistance_ (the first ones, in push order)
-  int alphaPushes_ = 0;       ///< pushes so far this motion
-  int workLeft_ = 0;          ///< S18 residuals left in this call's lazyAlphaBudget
-  double alphaBound_ = HUGE_VAL;  ///< sums above it are left lazy (lazyAlphaRatio x the best at the last choice)
-  int distanceSamples_ = 0;
+  double alpha_distance_[K][A] = {};
+  int alpha_done_[K][A] = {};  ///< pushes included in alpha_distance_ (the first ones, in push order)
+  int alpha_pushes_ = 0;       ///< pushes so far this motion
+  int work_left_ = 0;          ///< S18 residuals left in this call's lazy_alpha_budget
+  double alpha_bound_ = HUGE_VAL;  ///< sums above it are left lazy (lazy_alpha_ratio x the best at the last choice)
+  int distance_samples_ = 0;
 
   int task_ = -1;
-  int alphaIndex_ = -1;
+  int alpha_index_ = -1;
   double alpha_ = 0.0;
   double duration_ = 1.0;
-  Means muHat_ = Means::Zero();
-  Eigen::Matrix<double, N, M> meansByRow_ = Eigen::Matrix<double, N, M>::Zero();
-  Covariance sigmaHat_[N];
+  Means mu_hat_ = Means::Zero();
+  Eigen::Matrix<double, N, M> means_by_row_ = Eigen::Matrix<double, N, M>::Zero();
+  Covariance sigma_hat_[N];
 
   Weights phi_ = Weights::Zero();
   Weights s_ = Weights::Zero();
-  Eigen::Matrix<double, M, H> phiH_ = Eigen::Matrix<double, M, H>::Zero();
+  Eigen::Matrix<double, M, H> phi_h_ = Eigen::Matrix<double, M, H>::Zero();
 };
 
 }  // namespace prescient::promp

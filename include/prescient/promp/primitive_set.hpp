@@ -33,15 +33,15 @@ struct PrimitiveSet {
   static constexpr int A = Sizes::kMaxAlphas;
   static constexpr int S = Sizes::kStdSamples;
 
-  double basisWidth;                      ///< RBF standard deviation in phase units (S13)
-  int handCount;                          ///< number of hands (0..2)
-  int handDims[kMaxHandCoordinates];      ///< trajectory index of hand h's x, y, z at [3h..3h+2]
-  double meanDuration[K];                 ///< mean demonstration duration (s)
-  int alphaCount[K];                      ///< |S_alpha_k|
+  double basis_width;                      ///< RBF standard deviation in phase units (S13)
+  int hand_count;                          ///< number of hands (0..2)
+  int hand_dims[kMaxHandCoordinates];      ///< trajectory index of hand h's x, y, z at [3h..3h+2]
+  double mean_duration[K];                 ///< mean demonstration duration (s)
+  int alpha_count[K];                      ///< |S_alpha_k|
   double alphas[K][A];                    ///< S_alpha_k: demo duration / mean duration (S18)
-  double meanWeights[K][N][M];            ///< mu_w (S16)
-  double covWeights[K][N][M * M];         ///< Sigma_w (S16), row-major, symmetric positive definite
-  double phaseStd[K][N][S];               ///< learned std of y_n at phase j/(S-1): sqrt(phi' Sigma_w phi)
+  double mean_weights[K][N][M];            ///< mu_w (S16)
+  double cov_weights[K][N][M * M];         ///< Sigma_w (S16), row-major, symmetric positive definite
+  double phase_std[K][N][S];               ///< learned std of y_n at phase j/(S-1): sqrt(phi' Sigma_w phi)
 };
 
 }  // namespace prescient::promp
