@@ -1,7 +1,7 @@
 #pragma once
 // Whole-body inverse kinematics (S1) as one QP per 10 ms tick.
 //
-//   min_nu  sum_i w_i |J_i nu - xdot_i|^2 + sum_j w_j (qdot_j - qdot_ref_j)^2 + w_p omega_base,z^2 + eps |nu|^2
+//   min_nu  sum_i w_i |J_i nu - xdot_i|^2 + sum_j w_j (qdot_j - qdot_ref_j)^2 + eps |nu|^2
 //   s.t.    J_comxy nu = cxy_dot            (CoM x and y, 2 rows: rate- and acceleration-limited)
 //           J_lsole nu = -gamma e_lsole / dt, J_rsole nu = -gamma e_rsole / dt   (6 + 6 rows)
 //           max(-vmax', (qmin - q)/dt) <= qdot <= min(vmax', (qmax - q)/dt)
@@ -21,10 +21,7 @@
 // (with braking: |cdot| <= sqrt(2 a |e|)). In the cart-table model the ZMP is
 // p = c - (z_c/g) c'', so |p - c| <= (z_c/g) a_max (0.5 m/s^2 at z_c ~ 0.5 m:
 // 2.5 cm) while the CoM itself stays inside the support polygon less the
-// margin (one row per edge): the ZMP stays inside. Between the soles, the CoM
-// target keeps min_load_share of the line from the right to the left sole
-// centre and the ZMP min_zmp_share (capture point and rate change bounded,
-// see Settings): each foot keeps a share of the weight. (Issue 12: with CoM y free
+// margin (one row per edge): the ZMP stays inside. (Issue 12: with CoM y free
 // the hand tasks swung the pelvis sideways at ~3 m/s^2 and the simulated robot
 // rolled over a sole edge.)
 // Leg torques (issue 12: PutasideBox's deep squats with an upright pelvis put
@@ -101,20 +98,7 @@ struct Settings {
   // the right to the left sole centre within [rho, 1 - rho] of it, so each foot
   // keeps ~rho of the weight (issue 12: with the CoM over one sole the other,
   // nearly unloaded, slid under the legs' internal forces). 0: off.
-  double min_load_share = 0.3;
-  // The cart-table ZMP keeps min_zmp_share of the weight on each foot: along
-  // the same line, the capture point xi = c + cdot / omega stays in
-  // [rho_z, 1 - rho_z] and each tick's CoM rate change keeps
-  // p = c - cddot / omega^2 there (omega^2 = g / z_c). rho_z < min_load_share:
-  // leaving the CoM band's edge needs the ZMP beyond it. 0: off.
-  double min_zmp_share = 0.2;
-  // Cost w |omega_base,z|^2 on the pelvis' yaw rate. The legs close a chain
-  // through the floor: yawing the pelvis on the fixed feet twists it, and under
-  // position servos the legs' lag becomes an antagonistic force pair on the
-  // soles (issue 12: PutasideBox's turn, 8-11 N per sole in opposite x
-  // directions for 0.7 s, 2.9 mm of creep). The torso's yaw joint turns the
-  // upper body instead. 0: off.
-  double w_pelvis_yaw_rate = 5.0;
+  double min_load_share = 0.2;
   // Static gravity torque of the support joints bounded to this fraction of
   // their URDF effort (the rest: dynamics and the servos' margin); <= 0: off.
   double support_torque_fraction = 0.6;
@@ -535,7 +519,6 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
     problem_.g[6 + j] -= w * qdot_ref;
   }
   problem_.H.diagonal().array() += s.regularisation;
-  problem_.H(5, 5) += s.w_pelvis_yaw_rate;  // nu[5]: the base's angular velocity about the world vertical
 
   // ---- equalities: CoM x and y, both soles ----
   (void)kin_.comJacobian(J3_);
@@ -562,35 +545,12 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
         target[1] += shift * u.y();
       }
     }
-    Eigen::Vector2d v;
     for (int i = 0; i < 2; ++i) {
       const double e = target[i] - kin_.com()[i];
       const double v_ff = std::clamp(ref_v[i], -s.max_com_speed, s.max_com_speed);
       const double vmax = std::min(s.max_com_speed, std::sqrt(2.0 * a * std::abs(e)) + std::abs(v_ff));
-      v[i] = std::clamp(v_ff + s.k_com * e, -vmax, vmax);
-    }
-    const Eigen::Vector2d u = sole_center_[0] - sole_center_[1];
-    const double span = u.norm();
-    const double z_c = kin_.com().z() - 0.5 * (sole_target_[0].p.z() + sole_target_[1].p.z());
-    if (s.min_zmp_share > 0 && s.min_zmp_share < 0.5 && span > 1e-4 && z_c > 0.05) {
-      // Load-share band of the cart-table ZMP along the sole-centre line (LIPM,
-      // omega^2 = g / z_c): the divergent component xi = c + cdot / omega
-      // (capture point) stays in [rho_z, 1 - rho_z] of the line, and the
-      // tick's rate change keeps p = c - cddot / omega^2 in it.
-      const Eigen::Vector2d uh = u / span;
-      const double omega2 = 9.81 / z_c, omega = std::sqrt(omega2);
-      const double at = (kin_.com().template head<2>() - sole_center_[1]).dot(uh);
-      const double lo_u = s.min_zmp_share * span, hi_u = (1.0 - s.min_zmp_share) * span;
-      const double vu = v.dot(uh);
-      const double vu_dcm = std::clamp(vu, omega * (lo_u - at), std::max(omega * (lo_u - at), omega * (hi_u - at)));
-      const double prev_u = com_rate_.dot(uh);
-      const double au = (vu_dcm - prev_u) / dt;
-      const double a_lo = omega2 * (at - hi_u), a_hi = omega2 * (at - lo_u);
-      const double au_zmp = std::clamp(au, std::min(a_lo, a_hi), a_hi);
-      v += (prev_u + au_zmp * dt - vu) * uh;
-    }
-    for (int i = 0; i < 2; ++i) {
-      com_rate_[i] = std::clamp(v[i], com_rate_[i] - dv, com_rate_[i] + dv);
+      const double v = std::clamp(v_ff + s.k_com * e, -vmax, vmax);
+      com_rate_[i] = std::clamp(v, com_rate_[i] - dv, com_rate_[i] + dv);
       problem_.beq[i] = com_rate_[i];
     }
   }
