@@ -241,6 +241,7 @@ void MujocoPlant::step(const PlantJoints& command) {
   double worst = 1e9;
   bool saturated[kPlantJoints] = {};
   bool lost_contact = false;
+  Eigen::Vector3d force_sum[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   for (int k = 0; k < kStepsPerTick; ++k) {
     mj_step(m_, d_);
     for (int j = 0; j < kPlantJoints; ++j)
@@ -250,8 +251,12 @@ void MujocoPlant::step(const PlantJoints& command) {
     const double mk = copMargin(sk, &contact);
     if (!contact) lost_contact = true;
     if (mk < worst) worst = mk;
+    for (int f = 0; f < 2; ++f) force_sum[f] += sk.foot_force[f];
     if (k == kStepsPerTick - 1) s = sk;
   }
+  // The contact forces alternate from one 1 ms step to the next (soft contact,
+  // pyramidal cone): a tick reports their mean over its physics steps.
+  for (int f = 0; f < 2; ++f) s.foot_force[f] = force_sum[f] / kStepsPerTick;
   t_ += kStepsPerTick * m_->opt.timestep;
   readState();
   PlantMetrics& M = metrics_;
@@ -310,6 +315,12 @@ void MujocoPlant::step(const PlantJoints& command) {
     s.base = base_;
     s.q = q_;
     s.command = command;
+    s.com = Eigen::Vector3d(d_->subtree_com + 3 * root_body_) - Eigen::Vector3d(0, 0, offset_);
+    kinematics::Pose root_cmd;
+    root_cmd.R = R_cmd;
+    root_cmd.p = p_cmd;
+    (void)kin_->update(root_cmd, command);
+    s.com_command = kin_->com();
     for (int j = 0; j < kPlantJoints; ++j) {
       s.torque[j] = d_->actuator_force[act_[j]];
       s.torque_limit[j] = effort_[j];

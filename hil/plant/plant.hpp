@@ -35,8 +35,10 @@ struct PlantSample {
   kinematics::Pose base;               // the executed posture
   PlantJoints q = PlantJoints::Zero();
   PlantJoints command = PlantJoints::Zero();  // the set points of this tick
-  Eigen::Vector3d foot_force[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // sole-floor contact force on each sole (world) [N]
+  Eigen::Vector3d foot_force[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};  // sole-floor contact force on each sole (world), mean over the tick's physics steps [N]
   Eigen::Vector2d slip[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  // each sole's horizontal displacement since settling [m]
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // the simulated robot's centre of mass (the caller's world) [m]
+  Eigen::Vector3d com_command = Eigen::Vector3d::Zero();  // that of the commanded posture (the commanded root, see PlantMetrics) [m]
   PlantJoints torque = PlantJoints::Zero();   // actuator torques at the tick's last physics step [N m]
   PlantJoints torque_limit = PlantJoints::Zero();  // their limits (URDF effort) [N m]
 };

@@ -196,6 +196,8 @@ std::string plantTraceCsv(const Trace& tr) {
   o << "t_s,root_x_m,root_y_m,root_z_m,tilt_deg,root_z_command_m,tilt_vs_command_deg,cop_valid,cop_x_m,cop_y_m,margin_m,polygon_size";
   for (int j = 0; j < kPlantJoints; ++j) o << ",q_" << gen::kJointTable[j].name;
   for (int j = 0; j < kPlantJoints; ++j) o << ",cmd_" << gen::kJointTable[j].name;
+  o << ",slip_l_x_m,slip_l_y_m,slip_r_x_m,slip_r_y_m,f_l_x_n,f_l_y_n,f_l_z_n,f_r_x_n,f_r_y_n,f_r_z_n,com_x_m,com_y_m,com_z_m,com_command_x_m,com_command_y_m,com_command_z_m";
+  for (int j = 0; j < kPlantJoints; ++j) o << ",tau_" << gen::kJointTable[j].name;
   o << '\n';
   char b[64];
   for (const PlantSample& s : tr.plant) {
@@ -216,6 +218,25 @@ std::string plantTraceCsv(const Trace& tr) {
         std::snprintf(b, sizeof b, ",%.6g", (*v)[j]);
         o << b;
       }
+    for (int f = 0; f < 2; ++f)
+      for (int k = 0; k < 2; ++k) {
+        std::snprintf(b, sizeof b, ",%.6g", s.slip[f][k]);
+        o << b;
+      }
+    for (int f = 0; f < 2; ++f)
+      for (int k = 0; k < 3; ++k) {
+        std::snprintf(b, sizeof b, ",%.6g", s.foot_force[f][k]);
+        o << b;
+      }
+    for (const Eigen::Vector3d* v : {&s.com, &s.com_command})
+      for (int k = 0; k < 3; ++k) {
+        std::snprintf(b, sizeof b, ",%.6g", (*v)[k]);
+        o << b;
+      }
+    for (int j = 0; j < kPlantJoints; ++j) {
+      std::snprintf(b, sizeof b, ",%.6g", s.torque[j]);
+      o << b;
+    }
     o << '\n';
   }
   return o.str();
