@@ -16,21 +16,17 @@ foreach(module controller ik kinematics link promp qp scale)
 endforeach()
 
 # The whole controller tick over the replayed Multiple Tasks test motions, per
-# stage (tests/controller/replay_ticks.hpp).
+# stage (tests/controller/replay_ticks.hpp), and the cold tick: caches evicted
+# before each tick's receive (issue 15).
 if(_bench_controller AND PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
-  add_executable(bench_controller bench_controller.cpp)
-  target_include_directories(bench_controller PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_options(bench_controller PRIVATE ${PRESCIENT_WARN_FLAGS})
-  target_link_libraries(bench_controller PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
-  target_compile_definitions(bench_controller PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
-  add_dependencies(bench_controller datasets)
-  # The cold tick: caches evicted before each tick's receive (issue 15).
-  add_executable(bench_cold_tick bench_cold_tick.cpp)
-  target_include_directories(bench_cold_tick PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_options(bench_cold_tick PRIVATE ${PRESCIENT_WARN_FLAGS})
-  target_link_libraries(bench_cold_tick PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
-  target_compile_definitions(bench_cold_tick PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
-  add_dependencies(bench_cold_tick datasets)
+  foreach(_bench bench_controller bench_cold_tick)
+    add_executable(${_bench} ${_bench}.cpp)
+    target_include_directories(${_bench} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+    target_compile_options(${_bench} PRIVATE ${PRESCIENT_WARN_FLAGS})
+    target_link_libraries(${_bench} PRIVATE prescient::runtime prescient_hil_replay benchmark::benchmark)
+    target_compile_definitions(${_bench} PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
+    add_dependencies(${_bench} datasets)
+  endforeach()
 endif()
 
 # The IK tick on the reaching motion (tests/ik/reaching_motion.hpp).
