@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "common/stats.hpp"
 #include "promp/training.hpp"
 #include "prescient/multiple_tasks/promp_tables.hpp"
 #include "prescient/promp/basis.hpp"
@@ -139,11 +140,7 @@ double uniformError(const std::vector<MotionReport>& reports, const std::vector<
   return 0.5 * (lo + hi);
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+double median(const std::vector<double>& v) { return tools::quantile(v, 0.5); }  // the tools' one definition
 
 }  // namespace
 
