@@ -49,6 +49,8 @@ struct SessionOptions {
   // Neither counts in the work per tick (receive + tick).
   double warm_us = 500;
   std::string warm_mode = "dry";
+  // The robot's attribution probes of its slow ticks (issue 15; robotMain's --probe): on by default.
+  bool probe = true;
   bool udp_baseline = false;    // no-compensation baseline from a second UDP session
   std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in
   std::string out_dir;          // children's logs and series; report.txt
@@ -98,6 +100,7 @@ struct SessionRun {
   Spread tick_us;                 // the controller's own total per tick
   Spread wake_late_us;            // wake-up - deadline
   std::string scheduling;         // what the robot got (SCHED_FIFO or not, mlockall)
+  std::vector<std::string> attribution;  // the probes' findings on the slow ticks (one line each; empty with --probe off)
   double startup_slack_s = 0;     // robot ready this long before the epoch
   // With a plant (SessionOptions::plant): what the robot process's plant reported.
   struct Plant {

@@ -73,6 +73,77 @@ std::int64_t realtimeOffsetNs() {
   return rt - (ma + (mb - ma) / 2);
 }
 
+std::int64_t threadCpuNs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+namespace {
+// The first unsigned number after `key` at a line start in b, or 0.
+const char* lineAfter(const char* b, const char* key) {
+  const std::size_t n = std::strlen(key);
+  for (const char* p = b; p && *p; p = std::strchr(p, '\n')) {
+    if (*p == '\n') ++p;
+    if (std::strncmp(p, key, n) == 0) return p + n;
+  }
+  return nullptr;
+}
+}  // namespace
+
+namespace {
+// Column `cpu` of a per-CPU table (a header line of CPU names, then "NAME: n0 n1 ... [description]"), summed over its rows.
+std::uint64_t perCpuColumn(int fd, int cpu, char* b, std::size_t capacity) {
+  const ssize_t n = pread(fd, b, capacity - 1, 0);
+  if (n <= 0) return 0;
+  b[n] = '\0';
+  std::uint64_t sum = 0;
+  const char* p = std::strchr(b, '\n');
+  while (p && *p) {
+    ++p;
+    const char* colon = std::strchr(p, ':');
+    const char* eol = std::strchr(p, '\n');
+    if (!colon || (eol && colon > eol)) break;
+    const char* q = colon + 1;
+    char* e = nullptr;
+    for (int c = 0; c <= cpu; ++c) {
+      const unsigned long long v = std::strtoull(q, &e, 10);
+      if (e == q) break;  // a row with fewer columns (ERR, MIS)
+      if (c == cpu) sum += v;
+      q = e;
+    }
+    p = eol;
+  }
+  return sum;
+}
+}  // namespace
+
+KernelCounts readKernelCounts(int stat_fd, int interrupts_fd, int softirqs_fd, int cpu) {
+  KernelCounts k;
+  char b[16384];
+  if (stat_fd >= 0) {
+    const ssize_t n = pread(stat_fd, b, sizeof b - 1, 0);
+    if (n <= 0) return k;
+    b[n] = '\0';
+    // "cpu  user nice system idle iowait irq softirq steal ...": the 8th number.
+    if (const char* p = lineAfter(b, "cpu ")) {
+      char* e = nullptr;
+      for (int f = 0; f < 8; ++f) {
+        const unsigned long long v = std::strtoull(p, &e, 10);
+        if (e == p) break;
+        if (f == 7) k.steal = v;
+        p = e;
+      }
+    }
+    if (const char* p = lineAfter(b, "intr ")) k.intr = std::strtoull(p, nullptr, 10);
+    if (const char* p = lineAfter(b, "softirq ")) k.softirq = std::strtoull(p, nullptr, 10);
+  }
+  if (interrupts_fd >= 0 && cpu >= 0) k.cpu_irq = perCpuColumn(interrupts_fd, cpu, b, sizeof b);
+  if (softirqs_fd >= 0 && cpu >= 0) k.cpu_softirq = perCpuColumn(softirqs_fd, cpu, b, sizeof b);
+  k.ok = true;
+  return k;
+}
+
 void sleepUntil(std::int64_t t_ns) {
   timespec ts;
   ts.tv_sec = static_cast<time_t>(t_ns / 1000000000LL);

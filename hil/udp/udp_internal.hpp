@@ -39,6 +39,22 @@ std::int64_t realtimeOffsetNs();
 /// clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME) until `t_ns` (EINTR resumed).
 void sleepUntil(std::int64_t t_ns);
 
+/// CLOCK_THREAD_CPUTIME_ID [ns] (a system call here: ~1.4 us on the VM).
+std::int64_t threadCpuNs();
+
+/// What the kernel counted, for the robot loop's attribution of slow ticks
+/// (issue 15): /proc/stat's interrupt and softirq totals (all CPUs) and the
+/// steal time of all CPUs [USER_HZ ticks]; the interrupts (/proc/interrupts:
+/// every row, timer, IPIs and devices) and softirqs (/proc/softirqs) of one
+/// CPU. Read through file descriptors opened once (pread: no allocation).
+struct KernelCounts {
+  std::uint64_t intr = 0, softirq = 0, steal = 0, cpu_irq = 0, cpu_softirq = 0;
+  bool ok = false;
+};
+/// stat_fd: /proc/stat, interrupts_fd: /proc/interrupts, softirqs_fd:
+/// /proc/softirqs (any may be -1); cpu: the column of the per-CPU files.
+KernelCounts readKernelCounts(int stat_fd, int interrupts_fd, int softirqs_fd, int cpu);
+
 /// 127.0.0.1:port.
 sockaddr_in loopback(int port);
 /// A UDP socket bound to 127.0.0.1:0 (close-on-exec); `port` gets the ephemeral port.

@@ -1,18 +1,25 @@
 // The three processes of the real link over UDP (see udp.hpp).
+#include <fcntl.h>
 #include <poll.h>
 #include <sched.h>
 #include <sys/mman.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cstdarg>
+#include <cstdio>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <new>
+#include <string>
+#include <type_traits>
 
 #include "common/demo_csv.hpp"
 #include "common/rng.hpp"
@@ -76,6 +83,171 @@ void checkBeforeEpoch(const char* role, std::int64_t epoch_ns) {
 // Test only: the role dies 1 s into the session, as a crash would.
 void maybeCrash(double crash_at_s, std::int64_t epoch_ns) {
   if (crash_at_s >= 0 && monoNs() - epoch_ns > static_cast<std::int64_t>(crash_at_s * 1e9)) std::abort();
+}
+
+// The robot loop's memory (issue 15): one anonymous region, 2 MiB-aligned and
+// a multiple of 2 MiB, advised MADV_HUGEPAGE when `huge` (THP "madvise" mode:
+// the kernel then backs it with 2 MiB pages if it has them: one TLB entry
+// instead of ~370 for the controller, its checkpoints and tables), prefaulted.
+// take() carves it in order; nothing is freed before the end.
+class LoopRegion {
+ public:
+  static constexpr std::size_t kHuge = std::size_t{2} << 20;
+  LoopRegion(std::size_t bytes, bool huge) : size_((bytes + kHuge - 1) / kHuge * kHuge) {
+    raw_size_ = size_ + kHuge;
+    raw_ = mmap(nullptr, raw_size_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (raw_ == MAP_FAILED) throw Error(std::string("udp-robot: mmap of the loop's memory: ") + std::strerror(errno));
+    const std::uintptr_t r = reinterpret_cast<std::uintptr_t>(raw_);
+    base_ = reinterpret_cast<unsigned char*>((r + kHuge - 1) / kHuge * kHuge);
+    if (huge) (void)madvise(base_, size_, MADV_HUGEPAGE);
+    std::memset(base_, 0, size_);  // fault it in now (as huge pages if advised and available)
+  }
+  ~LoopRegion() { munmap(raw_, raw_size_); }
+  LoopRegion(const LoopRegion&) = delete;
+  LoopRegion& operator=(const LoopRegion&) = delete;
+  void* take(std::size_t bytes, std::size_t align) {
+    used_ = (used_ + align - 1) / align * align;
+    if (used_ + bytes > size_) throw Error("udp-robot: the loop's memory region is too small");
+    void* p = base_ + used_;
+    used_ += bytes;
+    return p;
+  }
+  std::size_t size() const { return size_; }
+  // AnonHugePages of the region's mapping (/proc/self/smaps), KiB.
+  std::uint64_t hugeKiB() const {
+    std::ifstream in("/proc/self/smaps");
+    std::string line;
+    bool inside = false;
+    std::uint64_t kib = 0;
+    const std::uintptr_t lo = reinterpret_cast<std::uintptr_t>(base_), hi = lo + size_;
+    while (std::getline(in, line)) {
+      unsigned long a = 0, b = 0;
+      if (std::sscanf(line.c_str(), "%lx-%lx ", &a, &b) == 2) {  // a mapping's header line
+        inside = a < hi && b > lo;
+        continue;
+      }
+      unsigned long v = 0;
+      if (inside && std::sscanf(line.c_str(), "AnonHugePages: %lu kB", &v) == 1) kib += v;
+    }
+    return kib;
+  }
+
+ private:
+  std::size_t size_ = 0, raw_size_ = 0, used_ = 0;
+  void* raw_ = nullptr;
+  unsigned char* base_ = nullptr;
+};
+
+// Touches the stack the loop will use (256 KiB below this frame), so that no
+// stack page is first faulted inside the timed window.
+__attribute__((noinline)) void prefaultStack() {
+  volatile unsigned char pages[256 * 1024];
+  for (std::size_t k = 0; k < sizeof pages; k += 4096) pages[k] = 0;
+}
+
+std::string printf1(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string printf1(const char* format, ...) {
+  char b[1024];
+  va_list ap;
+  va_start(ap, format);
+  std::vsnprintf(b, sizeof b, format, ap);
+  va_end(ap);
+  return b;
+}
+
+std::string spreadText(const std::vector<double>& v) {
+  if (v.empty()) return "no ticks";
+  const Spread s = spreadOf(v);
+  return printf1("median %.1f / p99 %.1f / max %.1f us over %zu ticks", s.median, s.p99, s.max, v.size());
+}
+
+// The robot loop's attribution of its slow ticks (issue 15), one line per
+// finding, from the per-tick probes (see --probe in robotMain).
+std::vector<std::string> attributionText(const std::vector<std::int64_t>& work_ns, const std::vector<std::int64_t>& cpu_ns,
+                                         const std::vector<std::int32_t>& faults,
+                                         const std::vector<std::int32_t>& nivcsw, const std::vector<std::int32_t>& nvcsw,
+                                         const std::vector<std::int32_t>& migrated, const std::vector<std::int32_t>& cpu_irq,
+                                         const std::vector<std::int32_t>& cpu_softirq, const std::vector<std::int64_t>& spin_ns,
+                                         const std::vector<std::int64_t>& spin_gap_ns, const std::vector<std::int32_t>& spin_stalls,
+                                         const std::vector<std::int64_t>& rerun_ns, const std::vector<std::int64_t>& rerun_cpu_ns,
+                                         std::uint64_t rerun_identical, std::uint64_t rerun_differs, std::int64_t steal_ticks,
+                                         std::int64_t goal_ns, std::int64_t stall_ns, bool rerun) {
+  const std::size_t n = work_ns.size();
+  auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
+  // "wall = CPU": the thread's CPU clock advanced as much as the wall clock
+  // (within 5 us + 5 %: the two clock reads' own system calls are inside it).
+  auto cpuBehind = [&](std::size_t i) { return work_ns[i] - cpu_ns[i] > 5000 + work_ns[i] / 20; };
+  auto preempted = [&](std::size_t i) { return nivcsw[i] > 0 || nvcsw[i] > 0 || migrated[i] != 0; };
+  std::vector<double> all, cpu, clean, quiet;
+  for (std::size_t i = 0; i < n; ++i) {
+    all.push_back(us(work_ns[i]));
+    cpu.push_back(us(cpu_ns[i]));
+    if (!preempted(i) && !cpuBehind(i)) {
+      clean.push_back(us(work_ns[i]));
+      if (cpu_irq[i] == 0 && cpu_softirq[i] == 0) quiet.push_back(us(work_ns[i]));
+    }
+  }
+  std::size_t with_faults = 0;
+  for (std::size_t i = 0; i < n; ++i) with_faults += faults[i] > 0;
+  std::vector<std::string> t;
+  t.push_back("work per tick, all ticks: " + spreadText(all) + "; the thread's CPU time over the same span: " + spreadText(cpu));
+  t.push_back("work per tick, the ticks not preempted and with CPU time = wall time (within 5 us + 5 %): " + spreadText(clean) +
+              "; of those, without an interrupt or softirq on this CPU from before the spin to the window's end: " + spreadText(quiet));
+  for (const std::int64_t bound : {goal_ns, 2 * goal_ns}) {
+    std::size_t over = 0, pre = 0, behind = 0, irq = 0, irq_spin_gap = 0, none = 0, reran = 0, faulted = 0;
+    std::vector<double> re, re_cpu, orig;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (work_ns[i] <= bound) continue;
+      ++over;
+      faulted += faults[i] > 0;
+      if (preempted(i)) ++pre;
+      else if (cpuBehind(i)) ++behind;
+      else if (cpu_irq[i] > 0 || cpu_softirq[i] > 0) {
+        ++irq;
+        irq_spin_gap += spin_gap_ns[i] >= 5000;
+      }
+      else ++none;
+      if (rerun_ns[i] >= 0) {
+        ++reran;
+        re.push_back(us(rerun_ns[i]));
+        re_cpu.push_back(us(rerun_cpu_ns[i]));
+        orig.push_back(us(work_ns[i]));
+      }
+    }
+    std::string line = printf1("ticks over %.0f us: %zu; preempted in the guest (context switch or CPU change) %zu; CPU time behind the wall "
+                               "time (the vCPU stopped, and the guest saw it) %zu; CPU time = wall time with an interrupt or softirq on this CPU "
+                               "%zu (of them %zu with a gap >= 5 us in the spin, where it may have been instead); with none of these %zu "
+                               "(page faults in the window: %zu of the %zu)",
+                               us(bound), over, pre, behind, irq, irq_spin_gap, none, faulted, over);
+    if (bound == goal_ns && rerun)
+      line += printf1("; re-run right after (same state and datagrams, caches warm) %zu of them: %s, its CPU time %s; the originals %s", reran,
+                      spreadText(re).c_str(), spreadText(re_cpu).c_str(), spreadText(orig).c_str());
+    t.push_back(line);
+  }
+  if (rerun)
+    t.push_back(printf1("re-runs bit-identical to the real tick (joint commands, reference, mode, task, alpha): %llu, different: %llu",
+                        static_cast<unsigned long long>(rerun_identical), static_cast<unsigned long long>(rerun_differs)));
+  double spun = 0, work_s = 0;
+  std::int64_t max_gap = 0;
+  std::size_t ticks_with_stall = 0;
+  long stalls = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    spun += static_cast<double>(spin_ns[i]) * 1e-9;
+    work_s += static_cast<double>(work_ns[i]) * 1e-9;
+    max_gap = std::max(max_gap, spin_gap_ns[i]);
+    stalls += spin_stalls[i];
+    ticks_with_stall += spin_stalls[i] > 0;
+  }
+  if (spun > 0) {
+    const double rate = static_cast<double>(stalls) / spun;
+    t.push_back(printf1("the warm step's spin (only clock reads, %.3f s in all): %ld gaps >= %.0f us (%.0f per s of spinning; in %zu "
+                        "ticks), longest %.1f us; at that rate the %.3f s of work would hold ~%.1f such stalls",
+                        spun, stalls, us(stall_ns), rate, ticks_with_stall, us(max_gap), work_s, rate * work_s));
+  }
+  t.push_back(printf1("ticks with a page fault in the window: %zu of %zu", with_faults, n));
+  t.push_back(steal_ticks >= 0 ? printf1("steal time over the run (/proc/stat, all CPUs): %.0f ms", static_cast<double>(steal_ticks) * 1e3 / static_cast<double>(sysconf(_SC_CLK_TCK)))
+                               : std::string("steal time: /proc/stat not readable"));
+  return t;
 }
 
 }  // namespace
@@ -335,6 +507,25 @@ int robotMain(const std::vector<std::string>& args) {
   const bool dry_run = warm_ns > 0 && warm_mode == "dry";
   const std::string out_prefix = a.str("--out");
   const double crash_at = a.num("--crash-at", -1);
+  // The attribution probes (issue 15): the thread's CPU clock, its context
+  // switches and CPU, and the kernel's interrupt counts, read on both sides of
+  // the timed window (never inside it: the window holds only its two
+  // CLOCK_MONOTONIC reads, as without the probes), and the gaps of the warm
+  // step's spin (a loop of clock reads: any gap there is the machine's, not
+  // this code's). `--probe 0`: none of it.
+  const bool probe = a.num("--probe", 1) != 0;
+  // --early-receive 1 (with the warm step): the datagrams already pending at
+  // the warm step's start are received there (decode, MAC, into the
+  // controller), the dry runs then run this tick's own work ahead, and the
+  // window starts with a final non-blocking receive that is usually empty.
+  // Every datagram still reaches the controller before the tick it did before
+  // (those arriving up to the deadline), in the same order, with the same
+  // arrival stamps.
+  const bool early_receive = warm_ns > 0 && a.num("--early-receive", 1) != 0;
+  // --huge-pages 1: the loop's memory (the controller, its checkpoints, a copy
+  // of the primitive tables, the receive batches) in one 2 MiB-aligned region
+  // advised MADV_HUGEPAGE (THP is "madvise" here), prefaulted.
+  const bool huge_pages = a.num("--huge-pages", 1) != 0;
   tightTimers();
   const bool stamps = enableArrivalStamps(fd);
 
@@ -360,8 +551,19 @@ int robotMain(const std::vector<std::string>& args) {
   if (!plant_name.empty()) throw Error("udp-robot: built without the MuJoCo plant (hil/plant)");
 #endif
   std::vector<double> plant_us(static_cast<std::size_t>(ticks) + 1, 0.0);
-  auto ctl = std::make_unique<C>();
-  const controller::Status init = ctl->init(mt::kSet, replaySettings<mt::Sizes>(dm, compensation), base0, q0);
+  // The loop's memory: one region (see --huge-pages), carved in order.
+  using Set = std::remove_cv_t<std::remove_reference_t<decltype(mt::kSet)>>;
+  const std::size_t region_bytes = 3 * sizeof(C) + sizeof(Set) + 2 * sizeof(ReceiveBatch) + 2 * sizeof(C::Output) + 8 * 64;
+  LoopRegion region(region_bytes, huge_pages);
+  C* const ctl = new (region.take(sizeof(C), alignof(C))) C();
+  Set* const set = new (region.take(sizeof(Set), alignof(Set))) Set(mt::kSet);  // the same values, next to the controller
+  unsigned char* const saved = static_cast<unsigned char*>(region.take(sizeof(C), 64));
+  unsigned char* const post = static_cast<unsigned char*>(region.take(sizeof(C), 64));
+  ReceiveBatch* const batch = new (region.take(sizeof(ReceiveBatch), alignof(ReceiveBatch))) ReceiveBatch();
+  ReceiveBatch* const early_batch = new (region.take(sizeof(ReceiveBatch), alignof(ReceiveBatch))) ReceiveBatch();
+  C::Output* const dry_out = new (region.take(sizeof(C::Output), alignof(C::Output))) C::Output();
+  C::Output* const rerun_out = new (region.take(sizeof(C::Output), alignof(C::Output))) C::Output();
+  const controller::Status init = ctl->init(*set, replaySettings<mt::Sizes>(dm, compensation), base0, q0);
   if (init != controller::Status::kOk) throw Error(std::string("udp-robot: controller init failed (") + controller::toString(init) + ")");
   int joint_of[kChannels];
   (void)controller::postureJointMap<kinematics::NancyRobot>(joint_of);
@@ -376,28 +578,51 @@ int robotMain(const std::vector<std::string>& args) {
   // checkpoint, not a copy: the Controller is not copyable (the IK's
   // self-collision holds its FCL capsules in place); its bytes go back to the
   // address they came from, and it owns no heap memory.
-  std::vector<unsigned char> saved(dry_run ? sizeof(C) : 0);
   std::array<std::uint8_t, ReceiveBatch::kCapacity> last_datagram{};
   std::size_t last_size = 0;
-  auto dry_out = std::make_unique<C::Output>();
   std::vector<double> ctl_us(n, 0.0);
-  auto batch = std::make_unique<ReceiveBatch>();
+  std::vector<int> early_count(n, 0);
   std::array<std::uint8_t, link::kFeedbackPacketBytes> fb{};
   std::vector<double> tau_b_s(n, 0.0);
   std::uint64_t feedback_sent = 0;
   C::Output out;
+  // Per tick, the probes (see --probe): thread CPU time across the window,
+  // involuntary / voluntary context switches, CPU change, interrupts and
+  // softirqs (all CPUs; softirqs of this CPU), the longest gap of the spin and
+  // its length, and the re-run of a slow tick (below).
+  std::vector<std::int64_t> cpu_ns(n, 0), spin_ns(n, 0), spin_gap_ns(n, 0), rerun_ns(n, -1), rerun_cpu_ns(n, -1);
+  std::vector<std::int32_t> spin_stalls(n, 0), minflt(n, 0), nivcsw(n, 0), nvcsw(n, 0), migrated(n, 0), cpu_irq(n, 0), cpu_softirq(n, 0);
+  const int stat_fd = probe ? open("/proc/stat", O_RDONLY | O_CLOEXEC) : -1;
+  const int interrupts_fd = probe ? open("/proc/interrupts", O_RDONLY | O_CLOEXEC) : -1;
+  const int softirqs_fd = probe ? open("/proc/softirqs", O_RDONLY | O_CLOEXEC) : -1;
+  // A tick whose work exceeds the goal (issue 15: 100 us) is run once more
+  // right after its cycle, outside every timed span, on the same state (the
+  // dry run's checkpoint, which is the state at the deadline) and the same
+  // datagrams: its time says what the tick's own code costs with its caches
+  // warm, and its output must be bit-identical (checked and counted).
+  constexpr std::int64_t kGoalNs = 100000;
+  constexpr std::int64_t kStallNs = 50000;  // a spin gap this long counts as a stall of the machine
+  const bool rerun = probe && dry_run;
+  std::uint64_t rerun_identical = 0, rerun_differs = 0;
+  const KernelCounts run_k0 = probe ? readKernelCounts(stat_fd, -1, -1, -1) : KernelCounts{};
   std::string scheduling = "SCHED_OTHER";
   if (realtime) {
     sched_param sp{};
     sp.sched_priority = 50;
     if (sched_setscheduler(0, SCHED_FIFO, &sp) == 0) scheduling = "SCHED_FIFO 50";
     else scheduling += std::string(" (SCHED_FIFO refused: ") + std::strerror(errno) + ")";
-    if (mlockall(MCL_CURRENT) == 0) scheduling += ", memory locked";
+    // The stack the loop will use, faulted in now (a new stack page inside
+    // the window would be a page fault there); MCL_FUTURE: anything mapped later stays locked too.
+    prefaultStack();
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) scheduling += ", memory locked";
     else scheduling += std::string(", mlockall refused: ") + std::strerror(errno);
   } else {
     scheduling += " (--no-rt)";
   }
   if (!stamps) scheduling += ", no kernel arrival stamps (arrival = wake-up)";
+  scheduling += ", loop memory " + fmt(static_cast<std::uint64_t>(region.size() >> 10)) + " KiB" +
+                (huge_pages ? " advised MADV_HUGEPAGE (" + fmt(region.hugeKiB()) + " KiB in huge pages)" : " in 4 KiB pages");
+  if (early_receive) scheduling += ", pending datagrams received in the warm step";
   if (warm_ns > 0)
     scheduling += ", caches warmed " + fmt(static_cast<double>(warm_ns) * 1e-3) + " us before each deadline (" +
                   (dry_run ? "dry run of the tick on the saved state, restored; then Controller::warm()" : "Controller::warm()") + ")";
@@ -405,61 +630,126 @@ int robotMain(const std::vector<std::string>& args) {
   checkBeforeEpoch("udp-robot", epoch);
 
   // ---- the 100 Hz loop: no allocation, no output ----
-  std::uint64_t received = 0, late_starts = 0, overruns = 0, misses = 0;
+  std::uint64_t received = 0, received_early = 0, late_starts = 0, overruns = 0, misses = 0;
   int held = 0, task = -1;
   double min_distance = 1e9, fallback_time = -1;
   std::uint32_t fallbacks_before = 0;
   std::uint64_t warm_digest = 0, warm_late = 0, dry_runs = 0;
   constexpr int kMaxDryRuns = 16;
   constexpr int kMaxReceivePerTick = 64;
+  std::int64_t probe_reserve = probe ? 50000 : 0;
+  // Every pending datagram, one recvmmsg per ReceiveBatch::kMax, into the
+  // controller in the kernel's order with its kernel arrival stamp; the last
+  // batch stays in `into` (the re-run's datagrams when there was one batch).
+  auto receiveAll = [&](ReceiveBatch& into, std::int64_t offset, std::int64_t now, int& batches, int& got_last) {
+    int total = 0;
+    batches = 0;
+    got_last = 0;
+    for (int k = 0; k < kMaxReceivePerTick; k += ReceiveBatch::kMax) {
+      const int got = receiveBatch(fd, into, offset, now);
+      ++batches;
+      got_last = got;
+      total += got;
+      for (int g = 0; g < got; ++g) (void)ctl->receive(into.bytes[g], into.size[g], into.arrival_mono_ns[g] - epoch);
+      if (dry_run && got > 0) {
+        last_size = into.size[got - 1];
+        std::memcpy(last_datagram.data(), into.bytes[got - 1], last_size);
+      }
+      if (got < ReceiveBatch::kMax) break;
+    }
+    return total;
+  };
   for (int j = 0; j <= ticks; ++j) {
     const std::int64_t deadline = epoch + static_cast<std::int64_t>(j) * kTickNs;
     const std::size_t i = static_cast<std::size_t>(j);
+    KernelCounts k0;
+    int cpu0 = -1;
+    int early_batches = 0, early_got = 0;
     if (warm_ns > 0) {  // wake early, warm the caches, spin to the deadline (the tick starts warm); not in the work per tick
       sleepUntil(deadline - warm_ns);
       const std::int64_t w0 = monoNs();
+      if (early_receive) {
+        // The datagrams that are already here go to the controller now (the
+        // same calls, in the same order, with the same kernel arrival stamps as
+        // at the deadline), so the dry runs below run this very tick ahead.
+        const std::int64_t offset = realtimeOffsetNs();
+        early_count[i] = receiveAll(*early_batch, offset, w0, early_batches, early_got);
+        received_early += static_cast<std::uint64_t>(early_count[i]);
+      }
       // The dry run again while another fits (twice the last one's time)
       // before the deadline (the time would be spun away anyway): the last
       // one ends at most ~two (warm, so shorter) runs before the deadline, leaving the other processes little
       // time to cool the caches again. Bounded: kMaxDryRuns.
       for (int r = 0; dry_run && r < kMaxDryRuns; ++r) {
         const std::int64_t r0 = monoNs();
-        std::memcpy(saved.data(), static_cast<const void*>(ctl.get()), sizeof(C));
+        std::memcpy(saved, static_cast<const void*>(ctl), sizeof(C));
         // The receive path too (decode, MAC, windows): the newest datagram once more (a duplicate).
-        if (last_size > 0) (void)ctl->receive(last_datagram.data(), last_size, deadline - epoch);
+        if (last_size > 0 && early_count[i] == 0) (void)ctl->receive(last_datagram.data(), last_size, deadline - epoch);
         (void)ctl->tick(deadline - epoch, *dry_out);
-        std::memcpy(static_cast<void*>(ctl.get()), saved.data(), sizeof(C));
+        std::memcpy(static_cast<void*>(ctl), saved, sizeof(C));
         const std::int64_t r1 = monoNs();
         ++dry_runs;
-        if (r1 + 2 * (r1 - r0) >= deadline) break;  // room for one more, with a margin for its spread
+        if (r1 + 2 * (r1 - r0) + probe_reserve >= deadline) break;  // room for one more, with a margin for its spread (and the probes' read)
       }
       warm_digest += ctl->warm();
       const std::int64_t w1 = monoNs();
       warm_spent_ns[i] = w1 - w0;
       warm_late += w1 > deadline;
-      while (monoNs() < deadline) {
+      // The kernel's counts before the window, read here (~25-60 us) rather
+      // than at the deadline: the spin then shows whether anything happened
+      // between them and the window (a gap), and the tick starts on time.
+      if (probe) {
+        cpu0 = sched_getcpu();
+        k0 = readKernelCounts(-1, interrupts_fd, softirqs_fd, cpu0);
+        // The dry runs leave the last read's time + 10 us for it (at most 100 us).
+        probe_reserve = std::min<std::int64_t>(monoNs() - w1 + 10000, 100000);
       }
+      const std::int64_t s0 = monoNs();
+      std::int64_t prev = s0, gap = 0;
+      std::int32_t gaps = 0;
+      for (std::int64_t t = monoNs(); t < deadline; t = monoNs()) {
+        gap = std::max(gap, t - prev);
+        gaps += t - prev >= kStallNs;
+        prev = t;
+      }
+      spin_ns[i] = std::max<std::int64_t>(0, deadline - s0);
+      spin_gap_ns[i] = gap;
+      spin_stalls[i] = gaps;
     } else {
       sleepUntil(deadline);
+      if (probe) {
+        cpu0 = sched_getcpu();
+        k0 = readKernelCounts(-1, interrupts_fd, softirqs_fd, cpu0);
+      }
+    }
+    // The probes' "before" side next to the window: context switches, then the CPU clock.
+    rusage ru0{};
+    std::int64_t c0 = 0;
+    if (probe) {
+      (void)getrusage(RUSAGE_THREAD, &ru0);
+      c0 = threadCpuNs();
     }
     const std::int64_t wake = monoNs();
     const std::int64_t offset = realtimeOffsetNs();
-    // One recvmmsg per ReceiveBatch::kMax datagrams (usually the only system call of the tick).
-    for (int k = 0; k < kMaxReceivePerTick; k += ReceiveBatch::kMax) {
-      const int got = receiveBatch(fd, *batch, offset, wake);
-      for (int g = 0; g < got; ++g) {
-        ++received;
-        (void)ctl->receive(batch->bytes[g], batch->size[g], batch->arrival_mono_ns[g] - epoch);
-      }
-      if (dry_run && got > 0) {
-        last_size = batch->size[got - 1];
-        std::memcpy(last_datagram.data(), batch->bytes[got - 1], last_size);
-      }
-      if (got < ReceiveBatch::kMax) break;
-    }
+    int batches = 0, batch_got = 0;
+    // Usually the only system call of the tick (with --early-receive usually empty).
+    received += static_cast<std::uint64_t>(receiveAll(*batch, offset, wake, batches, batch_got));
     const std::int64_t received_at = monoNs();
     (void)ctl->tick(wake - epoch, out);
     const std::int64_t end = monoNs();  // the work per tick: receive + tick, nothing else
+    if (probe) {  // the "after" side, innermost first
+      cpu_ns[i] = threadCpuNs() - c0;
+      rusage ru1{};
+      (void)getrusage(RUSAGE_THREAD, &ru1);
+      const int cpu1 = sched_getcpu();
+      const KernelCounts k1 = readKernelCounts(-1, interrupts_fd, softirqs_fd, cpu0);
+      nivcsw[i] = static_cast<std::int32_t>(ru1.ru_nivcsw - ru0.ru_nivcsw);
+      nvcsw[i] = static_cast<std::int32_t>(ru1.ru_nvcsw - ru0.ru_nvcsw);
+      minflt[i] = static_cast<std::int32_t>(ru1.ru_minflt - ru0.ru_minflt + ru1.ru_majflt - ru0.ru_majflt);
+      migrated[i] = cpu1 != cpu0;
+      cpu_irq[i] = k0.ok && k1.ok ? static_cast<std::int32_t>(k1.cpu_irq - k0.cpu_irq) : -1;
+      cpu_softirq[i] = k0.ok && k1.ok ? static_cast<std::int32_t>(k1.cpu_softirq - k0.cpu_softirq) : -1;
+    }
     // The feedback stream (issue 11): robot time, mode, posture digest, via the relay.
     if (ctl->feedback(wake - epoch, fb.data(), fb.size()) == fb.size() && sendTo(fd, relay, fb.data(), fb.size())) ++feedback_sent;
     tau_b_s[i] = out.tau_b_s;
@@ -473,6 +763,26 @@ int robotMain(const std::vector<std::string>& args) {
       if (fallback_time < 0) fallback_time = j * 0.01;
     }
     const std::int64_t done = monoNs();  // + the feedback send and this tool's recording
+    if (rerun && end - wake > kGoalNs && batches == 1 && monoNs() + 2000000 < deadline + kTickNs - warm_ns) {
+      // The slow tick once more (see rerun above): the saved state is the one
+      // at the deadline (the dry runs put it back; with --early-receive it
+      // holds the datagrams received in the warm step); the batch still holds
+      // this tick's datagrams (one recvmmsg). After it, the real state goes back.
+      std::memcpy(post, static_cast<const void*>(ctl), sizeof(C));
+      std::memcpy(static_cast<void*>(ctl), saved, sizeof(C));
+      const std::int64_t rc0 = threadCpuNs(), r0 = monoNs();
+      for (int g = 0; g < batch_got; ++g) (void)ctl->receive(batch->bytes[g], batch->size[g], batch->arrival_mono_ns[g] - epoch);
+      (void)ctl->tick(wake - epoch, *rerun_out);
+      const std::int64_t r1 = monoNs(), rc1 = threadCpuNs();
+      rerun_ns[i] = r1 - r0;
+      rerun_cpu_ns[i] = rc1 - rc0;
+      const bool same = std::memcmp(rerun_out->q.data(), out.q.data(), sizeof(double) * static_cast<std::size_t>(out.q.size())) == 0 &&
+                        std::memcmp(rerun_out->reference.data(), out.reference.data(), sizeof(double) * kChannels) == 0 &&
+                        rerun_out->mode == out.mode && rerun_out->task == out.task &&
+                        std::memcmp(&rerun_out->alpha, &out.alpha, sizeof(double)) == 0;
+      ++(same ? rerun_identical : rerun_differs);
+      std::memcpy(static_cast<void*>(ctl), post, sizeof(C));
+    }
     actual_ns[i] = wake - epoch;
     late_ns[i] = wake - deadline;
     work_ns[i] = end - wake;
@@ -510,6 +820,28 @@ int robotMain(const std::vector<std::string>& args) {
     o.close();
     if (!o || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw Error(path + ": cannot write");
   }
+  if (probe) {
+    const std::string path = out_prefix + "-ticks.csv";
+    std::ofstream o(path + ".tmp");
+    o << "tick,late_ns,work_ns,receive_ns,cpu_ns,page_faults,nivcsw,nvcsw,migrated,cpu_irq,cpu_softirq,early_datagrams,warm_ns,spin_ns,spin_gap_ns,spin_stalls,"
+         "rerun_ns,rerun_cpu_ns,controller_us\n";
+    for (std::size_t i = 0; i < n; ++i)
+      o << i << ',' << late_ns[i] << ',' << work_ns[i] << ',' << receive_ns[i] << ',' << cpu_ns[i] << ',' << minflt[i] << ',' << nivcsw[i] << ',' << nvcsw[i]
+        << ',' << migrated[i] << ',' << cpu_irq[i] << ',' << cpu_softirq[i] << ',' << early_count[i] << ',' << warm_spent_ns[i] << ','
+        << spin_ns[i] << ',' << spin_gap_ns[i] << ',' << spin_stalls[i] << ',' << rerun_ns[i] << ',' << rerun_cpu_ns[i] << ','
+        << fmt(ctl_us[i]) << '\n';
+    o.close();
+    if (!o || std::rename((path + ".tmp").c_str(), path.c_str()) != 0) throw Error(path + ": cannot write");
+  }
+  std::vector<std::string> attribution;
+  if (probe) {
+    const KernelCounts run_k1 = readKernelCounts(stat_fd, -1, -1, -1);
+    attribution = attributionText(work_ns, cpu_ns, minflt, nivcsw, nvcsw, migrated, cpu_irq, cpu_softirq, spin_ns, spin_gap_ns, spin_stalls, rerun_ns,
+                                  rerun_cpu_ns, rerun_identical, rerun_differs, run_k1.ok && run_k0.ok ? static_cast<std::int64_t>(run_k1.steal - run_k0.steal) : -1,
+                                  kGoalNs, kStallNs, rerun);
+  }
+  for (const int f : {stat_fd, interrupts_fd, softirqs_fd})
+    if (f >= 0) close(f);
   const auto& lc = ctl->linkCounters();
   std::vector<double> work_us(n), late_us(n), cycle_us(n), warm_us(n), receive_us(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -521,7 +853,7 @@ int robotMain(const std::vector<std::string>& args) {
   }
   std::vector<std::pair<std::string, std::string>> kv = {
       {"ticks", fmt(ticks)},
-      {"received", fmt(static_cast<std::uint64_t>(received))},
+      {"received", fmt(static_cast<std::uint64_t>(received + received_early))},
       {"delivered", fmt(static_cast<std::uint64_t>(lc.delivered + lc.late_delivered))},
       {"dropped", fmt(static_cast<std::uint64_t>(lc.dropped()))},
       {"late", fmt(static_cast<std::uint64_t>(lc.late))},
@@ -538,6 +870,7 @@ int robotMain(const std::vector<std::string>& args) {
       {"warm_digest", fmt(warm_digest)},
       {"warm_late", fmt(warm_late)},
       {"dry_runs", fmt(dry_runs)},
+      {"received_early", fmt(received_early)},
       {"startup_slack_s", fmt(slack)},
       {"feedback_sent", fmt(static_cast<std::uint64_t>(feedback_sent))},
       {"tau_b_final", fmt(tau_b_s.back())},
@@ -576,6 +909,7 @@ int robotMain(const std::vector<std::string>& args) {
     append(kv, spreadKv("plant_step_us", plant_us));
   }
 #endif
+  for (std::size_t k = 0; k < attribution.size(); ++k) kv.emplace_back("attribution_" + std::to_string(k), attribution[k]);
   writeKeyValues(out_prefix + ".txt", kv);
   return 0;
 }

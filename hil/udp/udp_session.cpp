@@ -260,6 +260,7 @@ SessionRun readRun(const std::string& prefix) {
   r.warm_late = u(kvNum(rk, "warm_late", rf));
   r.dry_runs = u(kvNum(rk, "dry_runs", rf));
   r.wake_late_us = kvSpread(rk, "wake_late_us", rf);
+  for (int k = 0; rk.count("attribution_" + std::to_string(k)); ++k) r.attribution.push_back(rk.at("attribution_" + std::to_string(k)));
   if (rk.count("plant")) {
     SessionRun::Plant& p = r.plant;
     p.on = true;
@@ -314,7 +315,7 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
                                          "--jitter", fmt(dm.jitter), "--tau-b", fmt(dm.tau_b), "--estimate-tau-b",
                                          dm.estimate_tau_b ? "1" : "0", "--measure-tau-b", dm.measure_tau_b ? "1" : "0", "--relay-port",
                                          fmt(relay_port), "--compensation", compensation ? "1" : "0", "--realtime",
-                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--warm-mode", o.warm_mode, "--out", prefix + "-robot",
+                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--warm-mode", o.warm_mode, "--probe", o.probe ? "1" : "0", "--out", prefix + "-robot",
                                          "--motion-file", motion_file};
   if (!o.plant.empty()) robot_args.insert(robot_args.end(), {"--plant", o.plant, "--urdf", o.urdf});
   std::vector<std::string> relay_args = {"--fd", "3", "--to-port", fmt(robot_port), "--back-port", fmt(operator_port),
@@ -548,6 +549,10 @@ std::string formatSession(const SessionResult& r, const SessionOptions& o) {
                     o.warm_mode.c_str(), o.warm_us, x.warm_us.median, x.warm_us.p99, x.warm_us.max, static_cast<unsigned long long>(x.warm_late),
                     x.ticks >= 0 ? static_cast<double>(x.dry_runs) / (x.ticks + 1) : 0.0);
       s << line;
+    }
+    if (!x.attribution.empty()) {
+      s << "  attribution of the work per tick (probes on both sides of the window; per tick in " << (&x == &r.comp ? "comp" : "none") << "-robot-ticks.csv):\n";
+      for (const std::string& a : x.attribution) s << "    " << a << "\n";
     }
     if (x.plant.on) {
       const SessionRun::Plant& p = x.plant;
