@@ -51,6 +51,11 @@ struct SessionOptions {
   std::string warm_mode = "dry";
   // The robot's attribution probes of its slow ticks (issue 15; robotMain's --probe): on by default.
   bool probe = true;
+  // The robot's loop (issue 15): receive the pending datagrams in the warm
+  // step (the dry runs then run the tick's own work ahead; the window's
+  // receive is then usually empty), and its memory in huge pages. Both on by default.
+  bool early_receive = true;
+  bool huge_pages = true;
   bool udp_baseline = false;    // no-compensation baseline from a second UDP session
   std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in
   std::string out_dir;          // children's logs and series; report.txt
@@ -101,6 +106,8 @@ struct SessionRun {
   Spread wake_late_us;            // wake-up - deadline
   std::string scheduling;         // what the robot got (SCHED_FIFO or not, mlockall)
   std::vector<std::string> attribution;  // the probes' findings on the slow ticks (one line each; empty with --probe off)
+  std::uint64_t received_early = 0;      // datagrams received in the warm step (--early-receive)
+  std::uint64_t rerun_identical = 0, rerun_differs = 0;  // re-runs of the slow ticks: bit-identical to the real tick or not
   double startup_slack_s = 0;     // robot ready this long before the epoch
   // With a plant (SessionOptions::plant): what the robot process's plant reported.
   struct Plant {

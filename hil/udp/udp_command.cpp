@@ -2,7 +2,7 @@
 //    [--jitter 100ms] [--loss p] [--duplicate p] [--seed s] [--estimate-tau-b] [--duration s]
 //    [--tau-b-link MEAN[,STD]] [--measure-tau-b]  (the relay delays the robot's feedback by the true return delay)
 //    [--plant mujoco [--urdf U]]  (the robot process steps the replay's MuJoCo plant with its commands)
-//    [--baseline replay|udp] [--no-rt] [--warm T (0.5ms; 0: off) [--warm-mode dry|touch]] [--probe on|off] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
+//    [--baseline replay|udp] [--no-rt] [--warm T (0.5ms; 0: off) [--warm-mode dry|touch]] [--probe on|off] [--early-receive on|off] [--huge-pages on|off] [--start-margin s] [--data <datasets dir>] [--out <dir>] [--quiet]`
 // The real link over UDP (see udp/udp.hpp): operator, delay relay and robot as
 // three processes on loopback; prints the Table S2-style report of the
 // session, its comparison with the in-process replay, link counters, deadline
@@ -81,10 +81,10 @@ int runUdp(const std::vector<std::string>& args) {
       o.warm_mode = value();
       if (o.warm_mode != "dry" && o.warm_mode != "touch") throw codegen::CodegenError("--warm-mode: dry or touch, not '" + o.warm_mode + "'");
     }
-    else if (a == "--probe") {
+    else if (a == "--probe" || a == "--early-receive" || a == "--huge-pages") {
       const std::string& v = value();
-      if (v != "on" && v != "off") throw codegen::CodegenError("--probe: on or off, not '" + v + "'");
-      o.probe = v == "on";
+      if (v != "on" && v != "off") throw codegen::CodegenError(a + ": on or off, not '" + v + "'");
+      (a == "--probe" ? o.probe : a == "--early-receive" ? o.early_receive : o.huge_pages) = v == "on";
     }
     else if (a == "--start-margin") o.start_margin = parseSeconds(a, value());
     else if (a == "--data") o.data_dir = value();

@@ -590,7 +590,7 @@ int robotMain(const std::vector<std::string>& args) {
   // involuntary / voluntary context switches, CPU change, interrupts and
   // softirqs (all CPUs; softirqs of this CPU), the longest gap of the spin and
   // its length, and the re-run of a slow tick (below).
-  std::vector<std::int64_t> cpu_ns(n, 0), spin_ns(n, 0), spin_gap_ns(n, 0), rerun_ns(n, -1), rerun_cpu_ns(n, -1);
+  std::vector<std::int64_t> sleep_late_ns(n, 0), cpu_ns(n, 0), spin_ns(n, 0), spin_gap_ns(n, 0), rerun_ns(n, -1), rerun_cpu_ns(n, -1);
   std::vector<std::int32_t> spin_stalls(n, 0), minflt(n, 0), nivcsw(n, 0), nvcsw(n, 0), migrated(n, 0), cpu_irq(n, 0), cpu_softirq(n, 0);
   const int stat_fd = probe ? open("/proc/stat", O_RDONLY | O_CLOEXEC) : -1;
   const int interrupts_fd = probe ? open("/proc/interrupts", O_RDONLY | O_CLOEXEC) : -1;
@@ -668,6 +668,7 @@ int robotMain(const std::vector<std::string>& args) {
     if (warm_ns > 0) {  // wake early, warm the caches, spin to the deadline (the tick starts warm); not in the work per tick
       sleepUntil(deadline - warm_ns);
       const std::int64_t w0 = monoNs();
+      sleep_late_ns[i] = w0 - (deadline - warm_ns);
       if (early_receive) {
         // The datagrams that are already here go to the controller now (the
         // same calls, in the same order, with the same kernel arrival stamps as
@@ -717,6 +718,7 @@ int robotMain(const std::vector<std::string>& args) {
       spin_stalls[i] = gaps;
     } else {
       sleepUntil(deadline);
+      sleep_late_ns[i] = monoNs() - deadline;
       if (probe) {
         cpu0 = sched_getcpu();
         k0 = readKernelCounts(-1, interrupts_fd, softirqs_fd, cpu0);
@@ -823,10 +825,10 @@ int robotMain(const std::vector<std::string>& args) {
   if (probe) {
     const std::string path = out_prefix + "-ticks.csv";
     std::ofstream o(path + ".tmp");
-    o << "tick,late_ns,work_ns,receive_ns,cpu_ns,page_faults,nivcsw,nvcsw,migrated,cpu_irq,cpu_softirq,early_datagrams,warm_ns,spin_ns,spin_gap_ns,spin_stalls,"
+    o << "tick,sleep_late_ns,late_ns,work_ns,receive_ns,cpu_ns,page_faults,nivcsw,nvcsw,migrated,cpu_irq,cpu_softirq,early_datagrams,warm_ns,spin_ns,spin_gap_ns,spin_stalls,"
          "rerun_ns,rerun_cpu_ns,controller_us\n";
     for (std::size_t i = 0; i < n; ++i)
-      o << i << ',' << late_ns[i] << ',' << work_ns[i] << ',' << receive_ns[i] << ',' << cpu_ns[i] << ',' << minflt[i] << ',' << nivcsw[i] << ',' << nvcsw[i]
+      o << i << ',' << sleep_late_ns[i] << ',' << late_ns[i] << ',' << work_ns[i] << ',' << receive_ns[i] << ',' << cpu_ns[i] << ',' << minflt[i] << ',' << nivcsw[i] << ',' << nvcsw[i]
         << ',' << migrated[i] << ',' << cpu_irq[i] << ',' << cpu_softirq[i] << ',' << early_count[i] << ',' << warm_spent_ns[i] << ','
         << spin_ns[i] << ',' << spin_gap_ns[i] << ',' << spin_stalls[i] << ',' << rerun_ns[i] << ',' << rerun_cpu_ns[i] << ','
         << fmt(ctl_us[i]) << '\n';
@@ -836,9 +838,18 @@ int robotMain(const std::vector<std::string>& args) {
   std::vector<std::string> attribution;
   if (probe) {
     const KernelCounts run_k1 = readKernelCounts(stat_fd, -1, -1, -1);
+    std::size_t late_ticks = 0, late_sleep = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (late_ns[i] <= 1000000) continue;
+      ++late_ticks;
+      late_sleep += sleep_late_ns[i] > late_ns[i] / 2;
+    }
     attribution = attributionText(work_ns, cpu_ns, minflt, nivcsw, nvcsw, migrated, cpu_irq, cpu_softirq, spin_ns, spin_gap_ns, spin_stalls, rerun_ns,
                                   rerun_cpu_ns, rerun_identical, rerun_differs, run_k1.ok && run_k0.ok ? static_cast<std::int64_t>(run_k1.steal - run_k0.steal) : -1,
                                   kGoalNs, kStallNs, rerun);
+    attribution.push_back(printf1("ticks started > 1 ms late: %zu, of them %zu because the sleep itself (clock_nanosleep, before any of this loop's "
+                                  "work) woke more than half of it late",
+                                  late_ticks, late_sleep));
   }
   for (const int f : {stat_fd, interrupts_fd, softirqs_fd})
     if (f >= 0) close(f);
@@ -871,6 +882,8 @@ int robotMain(const std::vector<std::string>& args) {
       {"warm_late", fmt(warm_late)},
       {"dry_runs", fmt(dry_runs)},
       {"received_early", fmt(received_early)},
+      {"rerun_identical", fmt(rerun_identical)},
+      {"rerun_differs", fmt(rerun_differs)},
       {"startup_slack_s", fmt(slack)},
       {"feedback_sent", fmt(static_cast<std::uint64_t>(feedback_sent))},
       {"tau_b_final", fmt(tau_b_s.back())},

@@ -260,6 +260,9 @@ SessionRun readRun(const std::string& prefix) {
   r.warm_late = u(kvNum(rk, "warm_late", rf));
   r.dry_runs = u(kvNum(rk, "dry_runs", rf));
   r.wake_late_us = kvSpread(rk, "wake_late_us", rf);
+  if (rk.count("received_early")) r.received_early = u(kvNum(rk, "received_early", rf));
+  if (rk.count("rerun_identical")) r.rerun_identical = u(kvNum(rk, "rerun_identical", rf));
+  if (rk.count("rerun_differs")) r.rerun_differs = u(kvNum(rk, "rerun_differs", rf));
   for (int k = 0; rk.count("attribution_" + std::to_string(k)); ++k) r.attribution.push_back(rk.at("attribution_" + std::to_string(k)));
   if (rk.count("plant")) {
     SessionRun::Plant& p = r.plant;
@@ -315,7 +318,7 @@ SessionRun runOne(const SessionOptions& o, const Demonstration& demo, const std:
                                          "--jitter", fmt(dm.jitter), "--tau-b", fmt(dm.tau_b), "--estimate-tau-b",
                                          dm.estimate_tau_b ? "1" : "0", "--measure-tau-b", dm.measure_tau_b ? "1" : "0", "--relay-port",
                                          fmt(relay_port), "--compensation", compensation ? "1" : "0", "--realtime",
-                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--warm-mode", o.warm_mode, "--probe", o.probe ? "1" : "0", "--out", prefix + "-robot",
+                                         o.realtime ? "1" : "0", "--warm-us", fmt(o.warm_us), "--warm-mode", o.warm_mode, "--probe", o.probe ? "1" : "0", "--early-receive", o.early_receive ? "1" : "0", "--huge-pages", o.huge_pages ? "1" : "0", "--out", prefix + "-robot",
                                          "--motion-file", motion_file};
   if (!o.plant.empty()) robot_args.insert(robot_args.end(), {"--plant", o.plant, "--urdf", o.urdf});
   std::vector<std::string> relay_args = {"--fd", "3", "--to-port", fmt(robot_port), "--back-port", fmt(operator_port),

@@ -63,6 +63,17 @@ TEST(UdpSession, CompensatedErrorWithin20PercentOfTheReplay) {
   std::printf("[udp] delivered to the controller: UDP %llu, replay %llu\n", static_cast<unsigned long long>(r.comp.delivered),
               static_cast<unsigned long long>(r.replay_delivered));
   EXPECT_NEAR(static_cast<double>(r.comp.delivered), static_cast<double>(r.replay_delivered), 0.05 * static_cast<double>(r.replay_delivered));
+  // The robot loop (issue 15): the warm step received most datagrams ahead of
+  // the deadline (--early-receive, the default), the attribution is in the
+  // report, and every slow tick run again on the same state and datagrams
+  // gave the real tick's output bit for bit.
+  EXPECT_GT(r.comp.received_early, r.comp.robot_received / 2);
+  EXPECT_LE(r.comp.received_early, r.comp.robot_received);
+  EXPECT_FALSE(r.comp.attribution.empty());
+  EXPECT_EQ(r.comp.rerun_differs, 0u);
+  std::printf("[udp] slow ticks re-run: %llu bit-identical, %llu different; datagrams received in the warm step %llu of %llu\n",
+              static_cast<unsigned long long>(r.comp.rerun_identical), static_cast<unsigned long long>(r.comp.rerun_differs),
+              static_cast<unsigned long long>(r.comp.received_early), static_cast<unsigned long long>(r.comp.robot_received));
   // The robot ran the replay's ticks.
   EXPECT_EQ(r.comp.ticks, sessionTicks(readDemo((fs::path(PRESCIENT_DATASETS_DIR) / r.info.file).string()), o.delay));
   ASSERT_GT(p, 0);
