@@ -40,13 +40,13 @@ struct SessionOptions {
   bool realtime = true;         // try SCHED_FIFO + mlockall in the robot (reported either way)
   // The robot wakes this long before each deadline, warms its caches and
   // spins to the deadline, so the tick does not start cold (issue 15). 0: off
-  // (--warm 0). Default 0.5 ms: the dry run's first (cold) pass takes
-  // ~130-180 us median, ~200-400 us p99 on the shared 2-core VM.
-  // warm_mode "dry": the next tick run ahead on the controller's saved state,
-  // the state restored (code, tables, stack and object all cached), repeated
-  // while another run fits before the deadline, then Controller::warm(); "touch": Controller::warm() only (one load per line of
-  // the controller object and of the ProMP tables the next tick uses).
-  // Neither counts in the work per tick (receive + tick).
+  // (--warm 0). Default 0.5 ms. warm_mode "dry": the datagrams already pending
+  // are received first (early_receive), then the tick is run ahead on the
+  // controller's saved state and the state restored (code, tables, stack and
+  // object all cached), repeated while another run fits before the deadline,
+  // then Controller::warm(); "touch": Controller::warm() only (one load per
+  // line of the controller object and of the ProMP tables the next tick uses).
+  // Neither counts in the work per tick (the window's receive + tick).
   double warm_us = 500;
   std::string warm_mode = "dry";
   // The robot's attribution probes of its slow ticks (issue 15; robotMain's --probe): on by default.

@@ -206,6 +206,14 @@ std::vector<std::string> attributionText(const std::vector<std::int64_t>& work_n
   t.push_back("work per tick, all ticks: " + spreadText(all) + "; the thread's CPU time over the same span: " + spreadText(cpu));
   t.push_back("work per tick, the ticks not preempted and with CPU time = wall time (within 5 us + 5 %): " + spreadText(clean) +
               "; of those, without an interrupt or softirq on this CPU from before the spin to the window's end: " + spreadText(quiet));
+  // Said in the report: on this VM (a PVM guest, no steal accounting) a stall
+  // of the vCPU the guest does not see is charged to the running thread as CPU
+  // time (a loop of clock reads shows ms gaps with CPU time = wall time), so
+  // "CPU time = wall time" does not clear the machine; the re-runs below do separate.
+  t.push_back(printf1("CPU time = wall time in %zu of %zu windows; a vCPU stall the guest does not see is charged to the thread as CPU "
+                      "time too, so this does not separate the machine from this code: the re-runs of the slow ticks (same work, "
+                      "caches warm) below do",
+                      clean.size(), n));
   for (const std::int64_t bound : {goal_ns, 2 * goal_ns}) {
     std::size_t over = 0, pre = 0, behind = 0, irq = 0, irq_spin_gap = 0, none = 0, reran = 0, faulted = 0;
     std::vector<double> re, re_cpu, orig;
