@@ -29,6 +29,12 @@ if(_bench_controller AND PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
   endforeach()
 endif()
 
+# The machine's own stalls, seen by a loop of clock reads (issue 15; x86-64 host only).
+if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_executable(stall_probe stall_probe.cpp)
+  target_compile_options(stall_probe PRIVATE ${PRESCIENT_WARN_FLAGS})
+endif()
+
 # The IK tick on the reaching motion (tests/ik/reaching_motion.hpp).
 if(_bench_ik AND NOT CMAKE_CROSSCOMPILING)
   add_executable(bench_ik bench_ik.cpp)
