@@ -200,12 +200,17 @@ std::vector<std::string> attributionText(const std::vector<std::int64_t>& work_n
       if (cpu_irq[i] == 0 && cpu_softirq[i] == 0) quiet.push_back(us(work_ns[i]));
     }
   }
-  std::size_t with_faults = 0;
-  for (std::size_t i = 0; i < n; ++i) with_faults += faults[i] > 0;
+  std::size_t with_faults = 0, irq_counted = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    with_faults += faults[i] > 0;
+    irq_counted += cpu_irq[i] >= 0;
+  }
   std::vector<std::string> t;
   t.push_back("work per tick, all ticks: " + spreadText(all) + "; the thread's CPU time over the same span: " + spreadText(cpu));
   t.push_back("work per tick, the ticks not preempted and with CPU time = wall time (within 5 us + 5 %): " + spreadText(clean) +
-              "; of those, without an interrupt or softirq on this CPU from before the spin to the window's end: " + spreadText(quiet));
+              (irq_counted == 0 ? std::string("; interrupts not counted (no warm step: their reads would delay the tick)")
+                                : "; of those, without an interrupt or softirq on this CPU from before the spin to the window's end: " +
+                                      spreadText(quiet)));
   // Said in the report: on this VM (a PVM guest, no steal accounting) a stall
   // of the vCPU the guest does not see is charged to the running thread as CPU
   // time (a loop of clock reads shows ms gaps with CPU time = wall time), so
@@ -742,10 +747,9 @@ int robotMain(const std::vector<std::string>& args) {
     } else {
       sleepUntil(deadline);
       sleep_late_ns[i] = monoNs() - deadline;
-      if (probe) {
-        cpu0 = sched_getcpu();
-        k0 = readKernelCounts(-1, interrupts_fd, softirqs_fd, cpu0);
-      }
+      // No spin to hide the kernel counts' reads (25-70 us) in: not counted
+      // (they would delay the tick and cool its caches).
+      if (probe) cpu0 = sched_getcpu();
     }
     // The probes' "before" side next to the window: context switches, then the CPU clock.
     rusage ru0{};
@@ -767,7 +771,7 @@ int robotMain(const std::vector<std::string>& args) {
       rusage ru1{};
       (void)getrusage(RUSAGE_THREAD, &ru1);
       const int cpu1 = sched_getcpu();
-      const KernelCounts k1 = readKernelCounts(-1, interrupts_fd, softirqs_fd, cpu0);
+      const KernelCounts k1 = k0.ok ? readKernelCounts(-1, interrupts_fd, softirqs_fd, cpu0) : KernelCounts{};
       nivcsw[i] = static_cast<std::int32_t>(ru1.ru_nivcsw - ru0.ru_nivcsw);
       nvcsw[i] = static_cast<std::int32_t>(ru1.ru_nvcsw - ru0.ru_nvcsw);
       minflt[i] = static_cast<std::int32_t>(ru1.ru_minflt - ru0.ru_minflt + ru1.ru_majflt - ru0.ru_majflt);
