@@ -7,7 +7,9 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
 
 #include <algorithm>
 #include <array>
@@ -150,12 +152,16 @@ __attribute__((noinline)) void prefaultStack() {
 // memcpy with non-temporal stores: the checkpoint's copy does not take cache
 // lines from the tick's working set (dst 16-byte aligned).
 void streamCopy(void* dst, const void* src, std::size_t bytes) {
+#if defined(__SSE2__)
   auto* d = static_cast<__m128i*>(dst);
   const auto* s = static_cast<const __m128i*>(src);
   const std::size_t n = bytes / 16;
   for (std::size_t k = 0; k < n; ++k) _mm_stream_si128(d + k, _mm_loadu_si128(s + k));
   _mm_sfence();
   std::memcpy(static_cast<unsigned char*>(dst) + n * 16, static_cast<const unsigned char*>(src) + n * 16, bytes - n * 16);
+#else
+  std::memcpy(dst, src, bytes);  // no portable non-temporal store elsewhere
+#endif
 }
 
 std::string printf1(const char* format, ...) __attribute__((format(printf, 1, 2)));
