@@ -40,15 +40,22 @@ struct SessionOptions {
   bool realtime = true;         // try SCHED_FIFO + mlockall in the robot (reported either way)
   // The robot wakes this long before each deadline, warms its caches and
   // spins to the deadline, so the tick does not start cold (issue 15). 0: off
-  // (--warm 0). Default 0.5 ms: the dry run's first (cold) pass takes
-  // ~130-180 us median, ~200-400 us p99 on the shared 2-core VM.
-  // warm_mode "dry": the next tick run ahead on the controller's saved state,
-  // the state restored (code, tables, stack and object all cached), repeated
-  // while another run fits before the deadline, then Controller::warm(); "touch": Controller::warm() only (one load per line of
-  // the controller object and of the ProMP tables the next tick uses).
-  // Neither counts in the work per tick (receive + tick).
+  // (--warm 0). Default 0.5 ms. warm_mode "dry": the datagrams already pending
+  // are received first (early_receive), then the tick is run ahead on the
+  // controller's saved state and the state restored (code, tables, stack and
+  // object all cached), repeated while another run fits before the deadline,
+  // then Controller::warm(); "touch": Controller::warm() only (one load per
+  // line of the controller object and of the ProMP tables the next tick uses).
+  // Neither counts in the work per tick (the window's receive + tick).
   double warm_us = 500;
   std::string warm_mode = "dry";
+  // The robot's attribution probes of its slow ticks (issue 15; robotMain's --probe): on by default.
+  bool probe = true;
+  // The robot's loop (issue 15): receive the pending datagrams in the warm
+  // step (the dry runs then run the tick's own work ahead; the window's
+  // receive is then usually empty), and its memory in huge pages. Both on by default.
+  bool early_receive = true;
+  bool huge_pages = true;
   bool udp_baseline = false;    // no-compensation baseline from a second UDP session
   std::string exe = "/proc/self/exe";  // the prescient-hil binary the roles run in
   std::string out_dir;          // children's logs and series; report.txt
@@ -98,6 +105,9 @@ struct SessionRun {
   Spread tick_us;                 // the controller's own total per tick
   Spread wake_late_us;            // wake-up - deadline
   std::string scheduling;         // what the robot got (SCHED_FIFO or not, mlockall)
+  std::vector<std::string> attribution;  // the probes' findings on the slow ticks (one line each; empty with --probe off)
+  std::uint64_t received_early = 0;      // datagrams received in the warm step (--early-receive)
+  std::uint64_t rerun_identical = 0, rerun_differs = 0;  // re-runs of the slow ticks: bit-identical to the real tick or not
   double startup_slack_s = 0;     // robot ready this long before the epoch
   // With a plant (SessionOptions::plant): what the robot process's plant reported.
   struct Plant {
