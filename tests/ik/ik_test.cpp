@@ -49,17 +49,19 @@ TEST(WholeBodyIk, ReachesReachableHandTargetHoldsFeetAndCom) {
   const Eigen::Vector3d l0 = k0.framePose(gen::kFrameLeftSole).p, r0 = k0.framePose(gen::kFrameRightSole).p;
   f.refs.hand_position[1] += Eigen::Vector3d(-0.06, -0.04, 0.08);  // forward (x is back), inwards, up
   TestIk::Result res;
-  double err_2s = 1e9, feet = 0, com = 0;
+  double err_2s = 1e9, err_10s = 1e9, feet = 0, com = 0;
   for (int t = 0; t < 1000; ++t) {
     ASSERT_EQ(f.ik->step(f.refs, res), prescient::ik::Status::kOk) << "tick " << t << " qp " << prescient::qp::toString(res.qp_status);
     const auto k = f.now();
     feet = std::max({feet, (k.framePose(gen::kFrameLeftSole).p - l0).norm(), (k.framePose(gen::kFrameRightSole).p - r0).norm()});
     com = std::max(com, std::abs(k.com().x() - f.refs.com_x));
     if (t == 199) err_2s = (k.framePose(gen::kFrameRightHand).p - f.refs.hand_position[1]).norm();
+    if (t == 999) err_10s = (k.framePose(gen::kFrameRightHand).p - f.refs.hand_position[1]).norm();
   }
-  std::printf("[ik] reachable target: hand error after 2 s %.3g m; max feet drift over 10 s %.3g m; max |CoM x - ref| %.3g m\n",
-              err_2s, feet, com);
+  std::printf("[ik] reachable target: hand error after 2 s %.3g m, 10 s %.3g m; max feet drift over 10 s %.3g m; max |CoM x - ref| %.3g m\n",
+              err_2s, err_10s, feet, com);
   EXPECT_LT(err_2s, 1e-3);
+  EXPECT_LT(err_10s, 1e-3);
   EXPECT_LT(feet, 1e-6);
   EXPECT_LT(com, 1e-4);
 }
@@ -372,7 +374,7 @@ TEST(WholeBodyIk, ZmpStaysInsideThePolygonOnAFastSidewaysReach) {
   EXPECT_LE(max_vy, s.max_com_speed * 1.05);
   EXPECT_LE(max_a, std::sqrt(2.0) * s.max_com_acceleration * 1.2);
   EXPECT_GE(min_inside, s.support_margin);  // ZMP offset <= (z/g) a ~ 2.5 cm; CoM >= ~6 cm inside laterally
-  EXPECT_NEAR(com.back().y(), f.refs.com_y, 1e-3);
+  EXPECT_NEAR(com.back().y(), f.refs.com_y, 3e-3);  // the CoM band (min_load_share 0.3) stops it at 0.3 of the sole line, 2.6 mm short
   EXPECT_LT(hand_err, 0.02);
 }
 
@@ -401,6 +403,61 @@ TEST(WholeBodyIk, ComReferenceOverOneSoleIsHeldBetweenTheSoles) {
                 s.min_load_share);
     EXPECT_NEAR(at, side > 0 ? 1.0 - s.min_load_share : s.min_load_share, 2e-3);
   }
+}
+
+// Issue 12 (PutasideBox, putaside_box_09 compensated): the CoM target was held at
+// min_load_share of the sole line, but its approach braked at max_com_acceleration
+// and the cart-table ZMP p = c - (z_c / g) cddot went to 0.03 of the line (3 % of
+// the weight on the far foot, which then slid). Oracle: FK CoM of the integrated
+// states, central differences over 20 ms, the soles' rectangles.
+TEST(WholeBodyIk, ZmpKeepsEachFootsLoadShareWhenTheComReferenceJumpsOverASole) {
+  auto worst = [](double zmp_share, double* com_share) {
+    auto s = prescient::test::testSettings();
+    s.min_zmp_share = zmp_share;
+    auto ik = std::make_unique<TestIk>();
+    EXPECT_EQ(ik->init(s, Pose{}, prescient::test::testHome()), prescient::ik::Status::kOk);
+    const auto& k0 = ik->kinematics();
+    Eigen::Vector2d c[2];
+    const int frames[2] = {gen::kFrameLeftSole, gen::kFrameRightSole};
+    for (int i = 0; i < 2; ++i) {
+      const auto& X = k0.framePose(frames[i]);
+      c[i] = (X.p + X.R * Eigen::Vector3d(0.5 * (s.sole[i].x_min + s.sole[i].x_max), 0.5 * (s.sole[i].y_min + s.sole[i].y_max), 0)).head<2>();
+    }
+    const double z_sole = k0.framePose(gen::kFrameLeftSole).p.z();
+    const Eigen::Vector2d u = c[0] - c[1];
+    Refs r;
+    r.hand_position[0] = k0.framePose(gen::kFrameLeftHand).p;
+    r.hand_position[1] = k0.framePose(gen::kFrameRightHand).p;
+    r.com_x = k0.com().x();
+    r.com_y = c[0].y();  // over the left sole centre
+    r.waist_z = k0.framePose(gen::kFrameRoot).p.z();
+    r.posture = prescient::test::testHome();
+    std::vector<Eigen::Vector3d> com;
+    TestIk::Result res;
+    for (int t = 0; t < 300; ++t) {
+      EXPECT_EQ(ik->step(r, res), prescient::ik::Status::kOk) << "tick " << t;
+      com.push_back(ik->kinematics().com());
+    }
+    double share = 1;
+    const double h = 2, dt = s.dt;
+    for (std::size_t i = 2; i + 2 < com.size(); ++i) {
+      const Eigen::Vector2d a = (com[i + 2] - 2 * com[i] + com[i - 2]).head<2>() / (h * h * dt * dt);
+      const Eigen::Vector2d p = com[i].head<2>() - (com[i].z() - z_sole) / 9.81 * a;
+      const double at = (p - c[1]).dot(u) / u.squaredNorm();
+      share = std::min({share, at, 1 - at});
+    }
+    *com_share = 1 - (com.back().head<2>() - c[1]).dot(u) / u.squaredNorm();
+    return share;
+  };
+  const double rho_z = prescient::test::testSettings().min_zmp_share;
+  double com_with = 0, com_without = 0;
+  const double with = worst(rho_z, &com_with), without = worst(0, &com_without);
+  std::printf("[ik] CoM reference over the left sole: least ZMP load share %.3f with the ZMP band (bound %.2f), %.3f without; CoM ends at %.3f / %.3f\n",
+              with, rho_z, without, com_with, com_without);
+  EXPECT_GT(rho_z, 0);
+  EXPECT_LT(without, rho_z - 0.02);  // the case the band is for
+  EXPECT_GE(with, rho_z - 0.01);     // finite differences of the integrated state
+  EXPECT_NEAR(com_with, prescient::test::testSettings().min_load_share, 5e-3);  // still reaches the CoM band's edge
 }
 
 // Issue 12 (PutasideBox): a deep squat with the hands straight down (the pelvis upright) puts the knees

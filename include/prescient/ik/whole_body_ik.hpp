@@ -21,7 +21,10 @@
 // (with braking: |cdot| <= sqrt(2 a |e|)). In the cart-table model the ZMP is
 // p = c - (z_c/g) c'', so |p - c| <= (z_c/g) a_max (0.5 m/s^2 at z_c ~ 0.5 m:
 // 2.5 cm) while the CoM itself stays inside the support polygon less the
-// margin (one row per edge): the ZMP stays inside. (Issue 12: with CoM y free
+// margin (one row per edge): the ZMP stays inside. Between the soles, the CoM
+// target keeps min_load_share of the line from the right to the left sole
+// centre and the ZMP min_zmp_share (capture point and rate change bounded,
+// see Settings): each foot keeps a share of the weight. (Issue 12: with CoM y free
 // the hand tasks swung the pelvis sideways at ~3 m/s^2 and the simulated robot
 // rolled over a sole edge.)
 // Leg torques (issue 12: PutasideBox's deep squats with an upright pelvis put
@@ -98,7 +101,13 @@ struct Settings {
   // the right to the left sole centre within [rho, 1 - rho] of it, so each foot
   // keeps ~rho of the weight (issue 12: with the CoM over one sole the other,
   // nearly unloaded, slid under the legs' internal forces). 0: off.
-  double min_load_share = 0.2;
+  double min_load_share = 0.3;
+  // The cart-table ZMP keeps min_zmp_share of the weight on each foot: along
+  // the same line, the capture point xi = c + cdot / omega stays in
+  // [rho_z, 1 - rho_z] and each tick's CoM rate change keeps
+  // p = c - cddot / omega^2 there (omega^2 = g / z_c). rho_z < min_load_share:
+  // leaving the CoM band's edge needs the ZMP beyond it. 0: off.
+  double min_zmp_share = 0.2;
   // Static gravity torque of the support joints bounded to this fraction of
   // their URDF effort (the rest: dynamics and the servos' margin); <= 0: off.
   double support_torque_fraction = 0.6;
@@ -545,12 +554,35 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
         target[1] += shift * u.y();
       }
     }
+    Eigen::Vector2d v;
     for (int i = 0; i < 2; ++i) {
       const double e = target[i] - kin_.com()[i];
       const double v_ff = std::clamp(ref_v[i], -s.max_com_speed, s.max_com_speed);
       const double vmax = std::min(s.max_com_speed, std::sqrt(2.0 * a * std::abs(e)) + std::abs(v_ff));
-      const double v = std::clamp(v_ff + s.k_com * e, -vmax, vmax);
-      com_rate_[i] = std::clamp(v, com_rate_[i] - dv, com_rate_[i] + dv);
+      v[i] = std::clamp(v_ff + s.k_com * e, -vmax, vmax);
+    }
+    const Eigen::Vector2d u = sole_center_[0] - sole_center_[1];
+    const double span = u.norm();
+    const double z_c = kin_.com().z() - 0.5 * (sole_target_[0].p.z() + sole_target_[1].p.z());
+    if (s.min_zmp_share > 0 && s.min_zmp_share < 0.5 && span > 1e-4 && z_c > 0.05) {
+      // Load-share band of the cart-table ZMP along the sole-centre line (LIPM,
+      // omega^2 = g / z_c): the divergent component xi = c + cdot / omega
+      // (capture point) stays in [rho_z, 1 - rho_z] of the line, and the
+      // tick's rate change keeps p = c - cddot / omega^2 in it.
+      const Eigen::Vector2d uh = u / span;
+      const double omega2 = 9.81 / z_c, omega = std::sqrt(omega2);
+      const double at = (kin_.com().template head<2>() - sole_center_[1]).dot(uh);
+      const double lo_u = s.min_zmp_share * span, hi_u = (1.0 - s.min_zmp_share) * span;
+      const double vu = v.dot(uh);
+      const double vu_dcm = std::clamp(vu, omega * (lo_u - at), std::max(omega * (lo_u - at), omega * (hi_u - at)));
+      const double prev_u = com_rate_.dot(uh);
+      const double au = (vu_dcm - prev_u) / dt;
+      const double a_lo = omega2 * (at - hi_u), a_hi = omega2 * (at - lo_u);
+      const double au_zmp = std::clamp(au, std::min(a_lo, a_hi), a_hi);
+      v += (prev_u + au_zmp * dt - vu) * uh;
+    }
+    for (int i = 0; i < 2; ++i) {
+      com_rate_[i] = std::clamp(v[i], com_rate_[i] - dv, com_rate_[i] + dv);
       problem_.beq[i] = com_rate_[i];
     }
   }
