@@ -460,6 +460,66 @@ TEST(WholeBodyIk, ZmpKeepsEachFootsLoadShareWhenTheComReferenceJumpsOverASole) {
   EXPECT_NEAR(com_with, prescient::test::testSettings().min_load_share, 5e-3);  // still reaches the CoM band's edge
 }
 
+// Issue 12 (PutasideBox, putaside_box_10 uncompensated): turning the upper body
+// by yawing the pelvis on the fixed feet moved every leg joint; the lagging
+// position-servoed legs pushed the loaded soles apart (2.9 mm of slip). The
+// pelvis' yaw rate is bounded (the torso's yaw joint takes the fast part of the
+// turn); a bound, not a cost: the hands still get there. Oracle: the root's
+// yaw from FK of the integrated states, differenced per tick.
+TEST(WholeBodyIk, PelvisYawRateIsBoundedInAFastTurnAndTheHandsStillArrive) {
+  struct Run {
+    double max_rate = 0, hand_err_turn = 0, hand_err_end = 0, torso_yaw = 0;
+  };
+  auto run = [](double bound) {
+    auto s = prescient::test::testSettings();
+    s.max_pelvis_yaw_rate = bound;
+    auto ik = std::make_unique<TestIk>();
+    EXPECT_EQ(ik->init(s, Pose{}, prescient::test::testHome()), prescient::ik::Status::kOk);
+    const auto& k0 = ik->kinematics();
+    const Eigen::Matrix3d R0 = k0.framePose(gen::kFrameRoot).R;
+    const Eigen::Vector3d pivot = k0.framePose(gen::kFrameRoot).p;
+    Refs r;
+    const Eigen::Vector3d h0[2] = {k0.framePose(gen::kFrameLeftHand).p, k0.framePose(gen::kFrameRightHand).p};
+    r.com_x = k0.com().x();
+    r.com_y = k0.com().y();
+    r.waist_z = pivot.z();
+    r.posture = prescient::test::testHome();
+    TestIk::Result res;
+    Run out;
+    double yaw_before = 0;
+    for (int t = 0; t < 1000; ++t) {
+      const double v = std::min(1.0, t / 100.0), sm = v * v * v * (10 - 15 * v + 6 * v * v);
+      const Eigen::Matrix3d Rz = Eigen::AngleAxisd(0.3 * sm, Eigen::Vector3d::UnitZ()).toRotationMatrix();  // the hands 0.3 rad about the root's vertical in 1 s
+      for (int h = 0; h < 2; ++h) r.hand_position[h] = pivot + Rz * (h0[h] - pivot);
+      EXPECT_EQ(ik->step(r, res), prescient::ik::Status::kOk) << "tick " << t;
+      const auto& k = ik->kinematics();
+      const Eigen::Matrix3d Rr = k.framePose(gen::kFrameRoot).R * R0.transpose();
+      const double yaw = std::atan2(Rr(1, 0), Rr(0, 0));
+      out.max_rate = std::max(out.max_rate, std::abs(yaw - yaw_before) / s.dt);
+      yaw_before = yaw;
+      double e = 0;
+      for (int h = 0; h < 2; ++h) e = std::max(e, (k.framePose(h == 0 ? gen::kFrameLeftHand : gen::kFrameRightHand).p - r.hand_position[h]).norm());
+      if (t < 100) out.hand_err_turn = std::max(out.hand_err_turn, e);
+      out.torso_yaw = std::max(out.torso_yaw, std::abs(ik->q()[2]));  // joint 2: torso_yaw
+      out.hand_err_end = e;
+    }
+    return out;
+  };
+  ASSERT_STREQ(prescient::test::TestRobot::joints()[2].name, "torso_yaw");
+  const double bound = prescient::test::testSettings().max_pelvis_yaw_rate;
+  const Run with = run(bound), without = run(0);
+  std::printf("[ik] hands turned 0.3 rad about the vertical in 1 s: pelvis yaw rate max %.4f rad/s with the bound (%.2f), %.4f without; "
+              "hand error during the turn %.4f / %.4f m, after 10 s %.2g / %.2g m; torso yaw max %.3f / %.3f rad\n",
+              with.max_rate, bound, without.max_rate, with.hand_err_turn, without.hand_err_turn, with.hand_err_end, without.hand_err_end,
+              with.torso_yaw, without.torso_yaw);
+  EXPECT_GT(bound, 0);
+  EXPECT_GT(without.max_rate, 2 * bound);  // the case the bound is for
+  EXPECT_LE(with.max_rate, bound * 1.03);  // FK of the integrated state: the feet projection adds 1.5 %
+  EXPECT_LT(with.hand_err_end, 1e-3);      // a bound slows the turn, it does not change where the hands converge
+  EXPECT_GT(with.torso_yaw, 2 * without.torso_yaw);  // the torso takes the fast part of the turn
+  EXPECT_LT(with.hand_err_turn, 0.03);  // the price: the hands lag more during the turn
+}
+
 // Issue 12 (PutasideBox): a deep squat with the hands straight down (the pelvis upright) puts the knees
 // ahead of the CoM; the static gravity torque of every leg joint (recomputed
 // here from FK: foot reaction at (c_x, y_sole), load share by the CoM's lateral

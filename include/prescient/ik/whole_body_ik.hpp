@@ -5,6 +5,7 @@
 //   s.t.    J_comxy nu = cxy_dot            (CoM x and y, 2 rows: rate- and acceleration-limited)
 //           J_lsole nu = -gamma e_lsole / dt, J_rsole nu = -gamma e_rsole / dt   (6 + 6 rows)
 //           max(-vmax', (qmin - q)/dt) <= qdot <= min(vmax', (qmax - q)/dt)
+//           |omega_base,z| <= max_pelvis_yaw_rate   (the pelvis' yaw on the fixed feet, see Settings)
 //             (vmax' = (1 - feet_velocity_margin) vmax on the legs: room for the feet projection)
 //           support polygon: n_e^T (c_xy + J_cxy nu dt) <= b_e - margin (one row per edge)
 //           leg torques: |tau_j + dtau_j/dnu nu dt| <= f tau_max,j  (static gravity torque, see below)
@@ -12,7 +13,7 @@
 // nu = [v_base; w_base; qdot] (world frame, see model/robot_model.hpp). Tasks:
 // both hand positions (w = 1), waist height (root z, 0.65), and joint
 // postures with per-joint weights (robotSettings<Robot>(): the generated
-// posture table, by role; iCub: head 1, torso 0.72, elbow/wrist 0.11). Each
+// posture table, by role; iCub: head 1, torso pitch/roll 0.72, torso yaw 0.15, elbow/wrist 0.11). Each
 // reference velocity is xdot = xdot_ref + K (x_ref - x).
 //
 // The paper constrains the ZMP. Here the CoM's ground projection follows its
@@ -108,6 +109,14 @@ struct Settings {
   // p = c - cddot / omega^2 there (omega^2 = g / z_c). rho_z < min_load_share:
   // leaving the CoM band's edge needs the ZMP beyond it. 0: off.
   double min_zmp_share = 0.2;
+  // Bound on the pelvis' yaw rate |omega_base,z| [rad/s] (a box bound on nu,
+  // so it slows a turn and never moves where it converges); <= 0: off. The legs
+  // close a chain through the floor: yawing the pelvis on the fixed feet moves
+  // every leg joint, and the position-servoed legs' lag pushed the loaded soles
+  // in opposite x directions (issue 12: PutasideBox's turn, 8-11 N per sole for
+  // 0.7 s, 2.9 mm of creep). With the bound the torso's yaw joint (posture
+  // weight 0.15, codegen/robot/icub_posture.tsv) takes the fast part of a turn.
+  double max_pelvis_yaw_rate = 0.1;
   // Static gravity torque of the support joints bounded to this fraction of
   // their URDF effort (the rest: dynamics and the servos' margin); <= 0: off.
   double support_torque_fraction = 0.6;
@@ -607,6 +616,10 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
     if (lo > hi) lo = hi = std::clamp(0.0, lo, hi);  // cannot happen inside the limits
     problem_.lb[6 + j] = lo;
     problem_.ub[6 + j] = hi;
+  }
+  if (s.max_pelvis_yaw_rate > 0) {  // nu[5]: the base's angular velocity about the world vertical
+    problem_.lb[5] = -s.max_pelvis_yaw_rate;
+    problem_.ub[5] = s.max_pelvis_yaw_rate;
   }
 
   // ---- general rows: support polygon, then self-collision ----
