@@ -8,7 +8,7 @@
 // Input: codegen/robot/icub_channels.tsv
 //   sha256 f28da0163f93f7181f0bb59bdea40f7dc8ceb0b422dc35224f16441a9818058e
 // Input: codegen/robot/icub_posture.tsv
-//   sha256 805de0c68334823d202d4dd16507cbc3767433a778d5c8e9da4f56abc8691dab
+//   sha256 643157848f716f7c1f71f108571086fff286b471e7bed6f1d1b0234cb90485ba
 // Input: iCub/meshes/upmc/collision/icub_simple_collision_chest.dae
 //   sha256 9a6887b720490227d45ab0116a95432bf8dbc8dcf7f2203b6cf1efa19a479e7a
 // Input: iCub/meshes/upmc/collision/icub_simple_collision_head.dae
@@ -425,7 +425,7 @@ inline constexpr model::Channel kChannelTable[kChannels > 0 ? kChannels : 1] = {
 inline constexpr double kPostureWeightTable[kDofs > 0 ? kDofs : 1] = {
     0.72,  // torso_pitch
     0.72,  // torso_roll
-    0.15,  // torso_yaw
+    0.72,  // torso_yaw
     1.0,  // neck_pitch
     1.0,  // neck_roll
     1.0,  // neck_yaw

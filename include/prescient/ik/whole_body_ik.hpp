@@ -13,7 +13,7 @@
 // nu = [v_base; w_base; qdot] (world frame, see model/robot_model.hpp). Tasks:
 // both hand positions (w = 1), waist height (root z, 0.65), and joint
 // postures with per-joint weights (robotSettings<Robot>(): the generated
-// posture table, by role; iCub: head 1, torso pitch/roll 0.72, torso yaw 0.15, elbow/wrist 0.11). Each
+// posture table, by role; iCub: the paper's head 1, torso 0.72, elbow/wrist 0.11). Each
 // reference velocity is xdot = xdot_ref + K (x_ref - x).
 //
 // The paper constrains the ZMP. Here the CoM's ground projection follows its
@@ -114,8 +114,8 @@ struct Settings {
   // close a chain through the floor: yawing the pelvis on the fixed feet moves
   // every leg joint, and the position-servoed legs' lag pushed the loaded soles
   // in opposite x directions (issue 12: PutasideBox's turn, 8-11 N per sole for
-  // 0.7 s, 2.9 mm of creep). With the bound the torso's yaw joint (posture
-  // weight 0.15, codegen/robot/icub_posture.tsv) takes the fast part of a turn.
+  // 0.7 s, 2.9 mm of creep). With the bound the torso's yaw joint takes more
+  // of the fast part of a turn, and the hands lag more during it.
   double max_pelvis_yaw_rate = 0.1;
   // Static gravity torque of the support joints bounded to this fraction of
   // their URDF effort (the rest: dynamics and the servos' margin); <= 0: off.
