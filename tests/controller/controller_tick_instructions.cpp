@@ -6,12 +6,15 @@
 // stage clock reads. Outside valgrind the client requests are no-ops.
 //   controller_tick_instructions [motions=all] [first=0]
 // PRESCIENT_CHOICES=FILE (outside valgrind): every tick's mode, engine mode,
-// task, alpha index, provisional/final, the engine's counters and the joint
-// commands (%.17g) to FILE, one line per tick, to diff the recognition
-// results and the command stream of two builds tick by tick.
+// task, alpha index, provisional/final, the engine's counters, a digest of
+// the bits of every S17/S18 distance sum and the joint commands (%.17g) to
+// FILE, one line per tick, to diff the recognition results, the sums and the
+// command stream of two builds tick by tick.
 #include <valgrind/callgrind.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <memory>
 
@@ -57,6 +60,17 @@ int main(int argc, char** argv) {
           const auto& c = e.counters();
           std::fprintf(choices, "%zu %d %d %d %d %d %d %u %u %u %u %u", m, j, static_cast<int>(o.mode), static_cast<int>(e.mode()), e.task(),
                        e.alphaIndex(), e.taskFinal() ? 1 : 0, c.recognised, c.reselections, c.conditioned, c.fallbacks, c.motions);
+          std::uint64_t digest = 1469598103934665603ull;  // FNV-1a over the sums' bits
+          auto mix = [&digest](double v) {
+            std::uint64_t b;
+            std::memcpy(&b, &v, sizeof b);
+            digest = (digest ^ b) * 1099511628211ull;
+          };
+          for (int k = 0; k < ReplayTicks::C::Engine::K; ++k) {
+            mix(e.distance(k));
+            for (int a = 0; a < ReplayTicks::C::Engine::A; ++a) mix(e.alphaDistance(k, a));
+          }
+          std::fprintf(choices, " %016llx", static_cast<unsigned long long>(digest));
           for (int q = 0; q < o.q.size(); ++q) std::fprintf(choices, " %.17g", o.q[q]);
           std::fprintf(choices, "\n");
         });
