@@ -177,6 +177,7 @@ class Engine {
   [[nodiscard]] Status observe(double operator_time, const Vector& y) noexcept {
     if (!initialised_) return Status::kNotInitialised;
     work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
+    pushes_computed_ = 0;
     if (!std::isfinite(operator_time) || !y.allFinite()) {
       ++counters_.rejected_non_finite;
       return Status::kRejectedNonFinite;
@@ -248,6 +249,7 @@ class Engine {
     last_time_ = operator_time;
     last_y_ = y;
     remember(operator_time, y);
+    computeOnsetAhead();
     return Status::kOk;
   }
 
@@ -271,8 +273,10 @@ class Engine {
       return Status::kIgnoredStale;
     }
     ++counters_.late;
+    pushes_computed_ = 0;
     if (mode_ == Mode::kRecognising) {
       push(t_star, y);
+      computeOnsetAhead();
       return Status::kOk;
     }
     const bool updating = obs_count_ < O && (!final_ || last_time_ - t0_ < settings_.alpha_update_seconds);
@@ -292,8 +296,10 @@ class Engine {
   void idle() noexcept {
     if (!initialised_) return;
     work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
+    pushes_computed_ = 0;
     if (mode_ == Mode::kRecognising || mode_ == Mode::kPredicting) {
       drainOnset(1);
+      computeOnsetAhead();
       advanceLagging();
     }
     if (mode_ == Mode::kPredicting) catchUp();
@@ -438,6 +444,7 @@ class Engine {
 
   void resetMotion() noexcept {
     obs_count_ = 0;
+    ahead_slot_ = -1;
     onset_left_ = 0;
     onset_slot_ = 0;
     pending_next_ = -1;
@@ -527,9 +534,32 @@ class Engine {
   /// Pushes up to `count` of the onset window's observations not pushed yet (oldest first).
   void drainOnset(int count) noexcept {
     for (; count > 0 && onset_left_ > 0; --count, --onset_left_) {
-      push(recent_t_[onset_slot_] - t0_, recent_y_.col(onset_slot_));
+      const bool ahead = ahead_slot_ == onset_slot_;
+      ahead_slot_ = -1;
+      push(recent_t_[onset_slot_] - t0_, recent_y_.col(onset_slot_), ahead);
       onset_slot_ = (onset_slot_ + 1) % kRecent;
     }
+  }
+
+  /// At the end of an observe(), observeLate() or idle() call that computed
+  /// fewer than two pushes' residuals: the S17 and S18 residuals of the next
+  /// onset-window observation to push, computed now and added to the sums by
+  /// its push. The residuals depend only on (t*, y), so the sums get the same
+  /// values in the same order, bit for bit; only the tick that computes them
+  /// changes. The (task, alpha) choice that follows the window's last push
+  /// then costs one push's residuals, not two, and no call computes more than
+  /// two (the onset's). Not with lazy_alpha_sums (its budget decides per push
+  /// which sums are updated).
+  void computeOnsetAhead() noexcept {
+    if (settings_.lazy_alpha_sums || pushes_computed_ >= 2 || onset_left_ == 0 || ahead_slot_ == onset_slot_) return;
+    if (mode_ != Mode::kRecognising && mode_ != Mode::kPredicting) return;
+    const double t_star = recent_t_[onset_slot_] - t0_;
+    const Vector y = recent_y_.col(onset_slot_);  // the copy push() gets
+    for (int k = 0; k < K; ++k) {
+      ahead_distance_[k] = residual(k, t_star / set_->mean_duration[k], y);  // as accumulateDistance()
+      for (int a = 0; a < set_->alpha_count[k]; ++a) ahead_alpha_[k][a] = alphaResidual(k, a, t_star, y);  // as push()
+    }
+    ahead_slot_ = onset_slot_;
   }
 
   /// (S17) + (S18): stores the observation and adds |y - Phi mu| to every task's
@@ -542,14 +572,21 @@ class Engine {
   /// to the same bits) when argminAlpha() needs it. While a sum is current it
   /// stays current if it is the chosen pair's, or lazy_alpha_sums is off, or it
   /// is within lazy_alpha_ratio x the best sum at the last choice.
-  void push(double t_star, const Vector& y) noexcept {
+  /// `ahead`: its residuals were computed by computeOnsetAhead().
+  void push(double t_star, const Vector& y, bool ahead = false) noexcept {
     const bool stored = obs_count_ < O;
+    if (!ahead) ++pushes_computed_;
     if (stored) {
       obs_y_.col(obs_count_) = y;
       obs_t_[obs_count_] = t_star;
       ++obs_count_;
     }
-    accumulateDistance(t_star, y);
+    if (ahead) {
+      for (int k = 0; k < K; ++k) distance_[k] += ahead_distance_[k];  // (S17)
+      ++distance_samples_;
+    } else {
+      accumulateDistance(t_star, y);
+    }
     // Once the task is fixed only its alpha^ can still change: its S18 sums alone.
     const int kFrom = final_ ? task_ : 0, kTo = final_ ? task_ + 1 : K;
     const int before = alpha_pushes_;
@@ -562,7 +599,7 @@ class Engine {
           continue;  // far from the best: becomes lazy
         else if (work_left_ <= 0 && !(k == task_ && a == alpha_index_))
           continue;  // this call's budget is spent: waits for a later call (or a choice that needs it)
-        alpha_distance_[k][a] += alphaResidual(k, a, t_star, y);  // (S18)
+        alpha_distance_[k][a] += ahead ? ahead_alpha_[k][a] : alphaResidual(k, a, t_star, y);  // (S18)
         ++alpha_done_[k][a];
       }
     advanceLagging();
@@ -841,6 +878,10 @@ class Engine {
   int recent_count_ = 0;
   int onset_slot_ = 0;  ///< ring slot of the next onset-window observation to push
   int onset_left_ = 0;  ///< onset-window observations not pushed yet
+  int ahead_slot_ = -1;  ///< ring slot whose residuals ahead_* hold (computeOnsetAhead()), -1: none
+  int pushes_computed_ = 0;  ///< pushes this call whose residuals it computed
+  double ahead_distance_[K] = {};
+  double ahead_alpha_[K][A] = {};
   double t0_ = 0.0;
   double still_time_ = 0.0;
 
