@@ -230,15 +230,16 @@ class Engine {
           mode_ = Mode::kDelayed;
           break;
         }
-        bool restarted = false;
+        bool restarted = false, caught_up = false;
         if (!final_ && (t_star >= settings_.recognition_seconds || obs_count_ == O)) {
           restarted = recognise();
+          caught_up = restarted;  // recognise() ran this call's catch-up batch: one per call, as after a reselection
           if (mode_ != Mode::kPredicting) break;
         } else if (updating) {
           restarted = reselect(!final_);
         }
         if (!restarted) condition(t_star, y);  // a restart re-conditions every stored observation, this one included
-        catchUp();
+        if (!caught_up) catchUp();
         if (updateStill(speed, dt) && t_star >= duration_) mode_ = Mode::kIdle;
         break;
       }
