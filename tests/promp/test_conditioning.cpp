@@ -13,6 +13,7 @@ using prescient::promp::conditionScalar;
 using prescient::promp::evaluateBasis;
 using prescient::promp::evaluateBasisDirect;
 using prescient::promp::evaluateBasisSeries;
+using prescient::promp::evaluateBasisWindow;
 
 TEST(Basis, RecurrenceMatchesDirectFormula) {
   for (int m : {2, 5, 20, 25, 60}) {
@@ -26,6 +27,37 @@ TEST(Basis, RecurrenceMatchesDirectFormula) {
         ASSERT_NEAR(a.sum(), 1.0, 1e-12);
         ASSERT_LE((a - b).cwiseAbs().maxCoeff(), 1e-12) << "m " << m << " w " << w << " v " << v;
         ASSERT_GE(a.minCoeff(), 0.0);
+      }
+    }
+  }
+}
+
+TEST(Basis, WindowOfSeventeenMatchesTheFullBasisWhenTheWidthIsAtMostTheSpacing) {
+  // The S17/S18 residuals' basis: the 17 functions nearest v, normalised over
+  // them, against the direct formula over all m (and 0 outside the window).
+  for (int m : {17, 18, 25, 40}) {
+    for (double widthFactor : {0.5, 1.0}) {
+      const double w = widthFactor / (m - 1);
+      Eigen::VectorXd b(m);
+      Eigen::Matrix<double, 17, 1> win;
+      for (int i = 0; i <= 2000; ++i) {
+        const double v = -0.05 + 1.1 * i / 2000.0;
+        const int lo = evaluateBasisWindow(v, w, m, win);
+        ASSERT_GE(lo, 0);
+        ASSERT_LE(lo, m - 17);
+        evaluateBasisDirect(v, w, b);
+        Eigen::VectorXd full(m);
+        evaluateBasis(v, w, full);
+        const double vc = v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+        for (int c = 0; c < m; ++c) {
+          const bool inside = c >= lo && c < lo + 17;
+          if (!inside) {  // every function left out is >= 8.5 spacings away
+            ASSERT_GE(std::abs(c - vc * (m - 1)), 8.5 - 1e-9) << "m " << m << " v " << v << " c " << c;
+          }
+          ASSERT_NEAR(inside ? win(c - lo) : 0.0, b(c), 1e-12) << "m " << m << " w " << w << " v " << v << " c " << c;
+          // and the full recurrence's values to rounding (what the residuals used before the window)
+          ASSERT_NEAR(inside ? win(c - lo) : 0.0, full(c), 2e-15) << "m " << m << " w " << w << " v " << v << " c " << c;
+        }
       }
     }
   }

@@ -69,6 +69,59 @@ inline void evaluateBasis(double phase, double width, Eigen::MatrixBase<Derived>
   out *= 1.0 / sum;
 }
 
+/// The W (odd) basis functions nearest phase v, c = lo .. lo + W - 1 (lo
+/// returned; the window is shifted inside [0, m) at the ends, m >= W),
+/// normalised over the window only: the S17/S18 residuals' basis, for
+/// width <= the centre spacing 1/(m-1), when every function left out is at
+/// least (W - 1)/2 + 1/2 spacings from v, i.e. below exp(-((W - 1)/2 + 1/2)^2 / 2)
+/// x the nearest one (2.1e-16 for W = 17): they move the result by rounding
+/// only. The same recurrences as evaluateBasis(), on W terms instead of m.
+template <int W>
+inline int evaluateBasisWindow(double phase, double width, int m, Eigen::Matrix<double, W, 1>& out) noexcept {
+  static_assert(W % 2 == 1, "odd window");
+  double v = phase;
+  if (!(v >= 0.0)) v = 0.0;  // also catches NaN
+  if (v > 1.0) v = 1.0;
+  const double d = 1.0 / double(m - 1);
+  const double inv2w2 = 1.0 / (2.0 * width * width);
+  int j = int(std::lround(v / d));
+  if (j < 0) j = 0;
+  if (j > m - 1) j = m - 1;
+  int lo = j - (W - 1) / 2;
+  if (lo > m - W) lo = m - W;
+  if (lo < 0) lo = 0;
+  const double dj = v - double(j) * d;
+  const double q = std::exp(-2.0 * d * d * inv2w2);
+  const double bj = std::exp(-dj * dj * inv2w2);
+  constexpr double kTiny = 1e-290;
+  out(j - lo) = bj;
+  double sum = bj;
+  double r = std::exp((2.0 * d * dj - d * d) * inv2w2);
+  double b = bj;
+  int c = j + 1;
+  for (; c < lo + W; ++c) {
+    b *= r;
+    r *= q;
+    if (b < kTiny) break;
+    out(c - lo) = b;
+    sum += b;
+  }
+  for (; c < lo + W; ++c) out(c - lo) = 0.0;
+  double l = std::exp((-2.0 * d * dj - d * d) * inv2w2);
+  b = bj;
+  c = j - 1;
+  for (; c >= lo; --c) {
+    b *= l;
+    l *= q;
+    if (b < kTiny) break;
+    out(c - lo) = b;
+    sum += b;
+  }
+  for (; c >= lo; --c) out(c - lo) = 0.0;
+  out *= 1.0 / sum;
+  return lo;
+}
+
 /// phi(v0 + h delta) for h = 0 .. cols-1 into the columns of `out` (m x cols),
 /// the same values as evaluateBasis() (to ~1e-13) at a fraction of the cost:
 /// along evenly spaced phases each Gaussian follows a constant-ratio
