@@ -514,7 +514,7 @@ TEST(WholeBodyIk, PelvisYawRateIsBoundedInAFastTurnAndTheHandsStillArrive) {
               with.torso_yaw, without.torso_yaw);
   EXPECT_GT(bound, 0);
   EXPECT_GT(without.max_rate, 2 * bound);  // the case the bound is for
-  EXPECT_LE(with.max_rate, bound * 1.05);  // FK of the integrated state: the feet projection adds 1.5 % (Nancy) to 3.4 % (Genova03)
+  EXPECT_LE(with.max_rate, bound * 1.05);  // FK of the integrated state: the feet projection adds 2.9 % (Nancy), 3.4 % (Genova03)
   EXPECT_LT(with.hand_err_end, 1e-3);      // a bound slows the turn, it does not change where the hands converge
   EXPECT_GT(with.torso_yaw, 2 * without.torso_yaw);  // the torso takes the fast part of the turn
   EXPECT_LT(with.hand_err_turn, 0.03);  // the price: the hands lag more during the turn
