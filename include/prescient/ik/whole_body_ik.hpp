@@ -65,6 +65,9 @@
 
 namespace prescient::ik {
 
+/// Gravitational acceleration [m/s^2] of the static leg torques and the cart-table ZMP.
+inline constexpr double kGravity = 9.81;
+
 enum class Status {
   kOk = 0,
   kHeld,             // QP infeasible or failed: posture held (qdot = 0), see qp_status
@@ -395,7 +398,7 @@ double WholeBodyIk<Robot, R>::supportTorque(const Kinematics& k, int j, double s
   const Eigen::Vector3d& o = k.bodyPose(b).p;
   const kinematics::Pose& sole = k.framePose(f == 0 ? Robot::kFrameLeftSole : Robot::kFrameRightSole);
   const double dx = k.com().x() - o.x(), dy = sole.p.y() - o.y();
-  return share * k.totalMass() * 9.81 * (a.x() * dy - a.y() * dx);
+  return share * k.totalMass() * kGravity * (a.x() * dy - a.y() * dx);
 }
 
 template <class Robot, int R>
@@ -435,7 +438,7 @@ void WholeBodyIk<Robot, R>::addTorqueRows() noexcept {
     const int j = pick[r], f = support_foot_[j], b = Robot::joints()[j].body;
     const Eigen::Vector3d& a = kin_.jointAxis(b);
     (void)kin_.pointJacobian(b, kin_.bodyPose(b).p, Jo_);
-    const double w = share[f] * kin_.totalMass() * 9.81;
+    const double w = share[f] * kin_.totalMass() * kGravity;
     // dtau/dnu = w (a_x d_y' - a_y d_x'), d_x' = J_cx - J_ox, d_y' = -J_oy (the sole holds still)
     problem_.A.row(kPolygonRows + r) = (w * dt) * (-a.x() * Jo_.row(1) - a.y() * (J3_.row(0) - Jo_.row(0)));
     const double limit = s.support_torque_fraction * Robot::joints()[j].max_effort;
@@ -553,8 +556,9 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
     const double a = s.max_com_acceleration, dv = a * dt;
     double target[2];
     for (int i = 0; i < 2; ++i) target[i] = lo[i] <= hi[i] ? std::clamp(ref[i], lo[i], hi[i]) : 0.5 * (lo[i] + hi[i]);
+    // The line from the right to the left sole centre: both load-share bands lie on it.
+    const Eigen::Vector2d pr = sole_center_[1], u = sole_center_[0] - sole_center_[1];
     if (s.min_load_share > 0 && s.min_load_share < 0.5) {  // between the soles (load share)
-      const Eigen::Vector2d pr = sole_center_[1], u = sole_center_[0] - sole_center_[1];
       const double uu = u.squaredNorm();
       if (uu > 1e-8) {
         const double at = (Eigen::Vector2d(target[0], target[1]) - pr).dot(u) / uu;
@@ -570,7 +574,6 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
       const double vmax = std::min(s.max_com_speed, std::sqrt(2.0 * a * std::abs(e)) + std::abs(v_ff));
       v[i] = std::clamp(v_ff + s.k_com * e, -vmax, vmax);
     }
-    const Eigen::Vector2d u = sole_center_[0] - sole_center_[1];
     const double span = u.norm();
     const double z_c = kin_.com().z() - 0.5 * (sole_target_[0].p.z() + sole_target_[1].p.z());
     if (s.min_zmp_share > 0 && s.min_zmp_share < 0.5 && span > 1e-4 && z_c > 0.05) {
@@ -579,8 +582,8 @@ Status WholeBodyIk<Robot, R>::step(const ReferencesT& r, Result& out) noexcept {
       // (capture point) stays in [rho_z, 1 - rho_z] of the line, and the
       // tick's rate change keeps p = c - cddot / omega^2 in it.
       const Eigen::Vector2d uh = u / span;
-      const double omega2 = 9.81 / z_c, omega = std::sqrt(omega2);
-      const double at = (kin_.com().template head<2>() - sole_center_[1]).dot(uh);
+      const double omega2 = kGravity / z_c, omega = std::sqrt(omega2);
+      const double at = (kin_.com().template head<2>() - pr).dot(uh);
       const double lo_u = s.min_zmp_share * span, hi_u = (1.0 - s.min_zmp_share) * span;
       const double vu = v.dot(uh);
       const double vu_dcm = std::clamp(vu, omega * (lo_u - at), std::max(omega * (lo_u - at), omega * (hi_u - at)));
