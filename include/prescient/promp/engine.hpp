@@ -19,10 +19,12 @@
 //   onset:       two pushes; the onset window's other observations (at most
 //                kRecent - 2) one per later observe(), all of them before a
 //                (task, alpha) is chosen
-//   a restart (new task or alpha^): N m^2 copies, then the stored observations
-//                are conditioned catch_up_per_observation per observe()
-//   at recognition (once): + N m^2 copies, then as predicting
-//   predicting:  + (1 + catch_up_per_observation) x (1 basis + N x 4 m^2)  (S19-S23)
+//   a restart (new task or alpha^): N m copies (the prior's covariance is read
+//                from the table by the first conditioning, not copied), then the
+//                stored observations are conditioned catch_up_per_observation per observe()
+//   at recognition (once): + N m copies, then as predicting
+//   predicting:  + (1 + catch_up_per_observation) x (1 basis + N x ~1.5 m^2)  (S19-S23:
+//                Sigma phi over the lower triangle twice, the downdate on it once)
 //                + 1 basis + 6 m for the divergence test                  (S29)
 // query(): (1 + H) basis evaluations + (1 + H) N m multiply-adds; with
 //   Horizon::kOnDemand (1 + H) basis evaluations + N m, and N m per horizon
@@ -409,7 +411,13 @@ class Engine {
   /// True once the task is fixed (T_obs reached); false while an early prediction's task is provisional.
   bool taskFinal() const noexcept { return final_; }
   const Means& conditionedMeans() const noexcept { return mu_hat_; }
-  const Covariance& conditionedCovariance(int n) const noexcept { return sigma_hat_[n]; }
+  /// Sigma^ of trajectory n (0 <= n < N), the full symmetric matrix (the
+  /// engine keeps one triangle: a copy, for tests and host tools).
+  Covariance conditionedCovariance(int n) const noexcept {
+    if (n < 0) n = 0;
+    if (n > N - 1) n = N - 1;
+    return prior_pending_ ? symmetricFromLower<M>(priorCovariance(n)) : symmetricFromLower<M>(sigma_hat_[n]);
+  }
   const Counters& counters() const noexcept { return counters_; }
   const Settings& settings() const noexcept { return settings_; }
 
@@ -418,6 +426,13 @@ class Engine {
   // tests/ only, engine_access.hpp there; not part of the API).
   friend struct EngineAccess;
   using TaskMeans = Eigen::Map<const Eigen::Matrix<double, N, M, Eigen::RowMajor>>;
+
+  /// The chosen task's prior Sigma_w of trajectory n as a column-major map of
+  /// the row-major table: the same matrix (validSet(): bitwise symmetric), whose
+  /// lower triangle the conditioning reads.
+  Eigen::Map<const Covariance> priorCovariance(int n) const noexcept {
+    return Eigen::Map<const Covariance>(&set_->cov_weights[task_ < 0 ? 0 : task_][n][0]);
+  }
 
   static bool validSet(const Set& s) noexcept {
     if (!(s.basis_width > 0.0) || !std::isfinite(s.basis_width)) return false;
@@ -429,6 +444,11 @@ class Engine {
       if (s.alpha_count[k] < 1 || s.alpha_count[k] > A) return false;
       for (int a = 0; a < s.alpha_count[k]; ++a)
         if (!(s.alphas[k][a] > 0.0) || !std::isfinite(s.alphas[k][a])) return false;
+      // Sigma_w bitwise symmetric (the trainer writes it so): the engine reads one triangle.
+      for (int n = 0; n < N; ++n)
+        for (int i = 0; i < M; ++i)
+          for (int j = 0; j < i; ++j)
+            if (!(s.cov_weights[k][n][i * M + j] == s.cov_weights[k][n][j * M + i])) return false;
     }
     return true;
   }
@@ -801,10 +821,8 @@ class Engine {
     alpha_index_ = a;
     alpha_ = settings_.oracle_alpha > 0.0 ? settings_.oracle_alpha : set_->alphas[k][a];  // (diagnostics: given)
     duration_ = alpha_ * set_->mean_duration[k];
-    for (int n = 0; n < N; ++n) {
-      mu_hat_.col(n) = Eigen::Map<const Weights>(&set_->mean_weights[k][n][0]);
-      sigma_hat_[n] = Eigen::Map<const Eigen::Matrix<double, M, M, Eigen::RowMajor>>(&set_->cov_weights[k][n][0]);
-    }
+    for (int n = 0; n < N; ++n) mu_hat_.col(n) = Eigen::Map<const Weights>(&set_->mean_weights[k][n][0]);
+    prior_pending_ = true;  // Sigma^ = the table's prior until the first conditioning writes sigma_hat_
     pending_next_ = obs_count_ - 1;
   }
 
@@ -848,9 +866,12 @@ class Engine {
     bool ok = true;
     for (int n = 0; n < N; ++n) {
       Weights mu = mu_hat_.col(n);
-      ok = conditionScalar<M>(mu, sigma_hat_[n], phi_, y(n), obs_variance_(n), s_) && ok;
+      // The first conditioning after adopt() reads the prior from the table and writes the posterior.
+      if (prior_pending_) ok = conditionLower<M>(mu, priorCovariance(n), sigma_hat_[n], phi_, y(n), obs_variance_(n), s_) && ok;
+      else ok = conditionLower<M>(mu, sigma_hat_[n], sigma_hat_[n], phi_, y(n), obs_variance_(n), s_) && ok;
       mu_hat_.col(n) = mu;
     }
+    prior_pending_ = false;
     if (ok) ++counters_.conditioned;
   }
 
@@ -863,7 +884,8 @@ class Engine {
     if (settings_.posterior_divergence) {
       for (int i = 0; i < 3 * set_->hand_count; ++i) {
         const int d = set_->hand_dims[i];
-        sigmaTimesPhi<M>(sigma_hat_[d], phi_, s_);
+        if (prior_pending_) lowerTimesPhi<M>(priorCovariance(d), phi_, s_);
+        else lowerTimesPhi<M>(sigma_hat_[d], phi_, s_);
         const double std = std::sqrt(phi_.dot(s_) > 0.0 ? phi_.dot(s_) : 0.0);
         if (std::abs(y(d) - mu_hat_.col(d).dot(phi_)) > std + settings_.fallback_margin) return true;
       }
@@ -923,7 +945,8 @@ class Engine {
   double alpha_ = 0.0;
   double duration_ = 1.0;
   Means mu_hat_ = Means::Zero();
-  Covariance sigma_hat_[N];
+  Covariance sigma_hat_[N];     ///< Sigma^ per trajectory: the lower triangle (the strict upper one is never read)
+  bool prior_pending_ = false;  ///< Sigma^ is still the chosen task's prior (adopt()): read from the table, sigma_hat_ not yet written
 
   Weights phi_ = Weights::Zero();
   Weights s_ = Weights::Zero();
