@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "basis_oracle.hpp"
@@ -9,7 +11,10 @@
 #include "prescient/promp/conditioning.hpp"
 
 namespace {
+using prescient::promp::conditionLower;
 using prescient::promp::conditionScalar;
+using prescient::promp::lowerTimesPhi;
+using prescient::promp::symmetricFromLower;
 using prescient::promp::evaluateBasis;
 using prescient::promp::evaluateBasisDirect;
 using prescient::promp::evaluateBasisSeries;
@@ -162,6 +167,116 @@ TEST(Conditioning, RejectsNonPositiveInnovationVariance) {
   b.setConstant(0.25);
   EXPECT_FALSE(conditionScalar<M>(mu, sigma, b, 3.0, 0.0, s));
   EXPECT_EQ(mu, (Eigen::Matrix<double, M, 1>::Ones()));
+}
+
+// The engine's one-triangle form: the strict upper triangle is poisoned with
+// NaN, so any read of it would show; against the full-matrix form and the
+// dense batch oracle.
+template <int M>
+Eigen::Matrix<double, M, M> poisonUpper(Eigen::Matrix<double, M, M> a) {
+  for (int j = 1; j < M; ++j)
+    for (int i = 0; i < j; ++i) a(i, j) = std::numeric_limits<double>::quiet_NaN();
+  return a;
+}
+
+TEST(Conditioning, LowerTriangleTimesPhiEqualsTheFullProduct) {
+  constexpr int M = 25;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.05, 1.05);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix<double, M, 1> mu, phi, s;
+    Eigen::Matrix<double, M, M> sigma;
+    randomPrior<M>(rng, mu, sigma);
+    evaluateBasis(u(rng), (trial % 2 ? 0.5 : 1.0) / (M - 1), phi);
+    lowerTimesPhi<M>(poisonUpper<M>(sigma), phi, s);
+    const Eigen::Matrix<double, M, 1> dense = sigma * phi;  // Eigen's product, every column
+    ASSERT_TRUE(s.allFinite());
+    EXPECT_LE((s - dense).cwiseAbs().maxCoeff(), 1e-15 * (1.0 + dense.cwiseAbs().maxCoeff())) << trial;
+  }
+}
+
+TEST(Conditioning, LowerTriangleEqualsFullFormAndBatch) {
+  for (int width_case = 0; width_case < 2; ++width_case) {
+    constexpr int M = 25;
+    std::mt19937 rng(42 + width_case);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int trial = 0; trial < 10; ++trial) {
+      Eigen::Matrix<double, M, 1> mu, s;
+      Eigen::Matrix<double, M, M> sigma;
+      randomPrior<M>(rng, mu, sigma);
+      const Eigen::VectorXd mu0 = mu;
+      const Eigen::MatrixXd sigma0 = sigma;
+      Eigen::Matrix<double, M, 1> mu_full = mu;
+      Eigen::Matrix<double, M, M> sigma_full = sigma, lower = poisonUpper<M>(sigma);
+      const int t = 5 + trial * 4;
+      const double var = 1e-3 * (1 + trial);
+      Eigen::MatrixXd phi(t, M);
+      Eigen::VectorXd y(t);
+      Eigen::Matrix<double, M, 1> b;
+      for (int i = 0; i < t; ++i) {
+        evaluateBasis(u(rng), (width_case ? 0.5 : 1.0) / (M - 1), b);
+        phi.row(i) = b.transpose();
+        y(i) = u(rng) - 0.5;
+        ASSERT_TRUE(conditionLower<M>(mu, lower, lower, b, y(i), var, s));
+        ASSERT_TRUE(conditionScalar<M>(mu_full, sigma_full, b, y(i), var, s));
+      }
+      const Eigen::Matrix<double, M, M> full = symmetricFromLower<M>(lower);
+      ASSERT_TRUE(full.allFinite());  // the poisoned triangle was never read into it
+      for (int j = 1; j < M; ++j)
+        for (int i = 0; i < j; ++i) ASSERT_TRUE(std::isnan(lower(i, j))) << "wrote the upper triangle";
+      EXPECT_LE((mu - mu_full).cwiseAbs().maxCoeff(), 1e-12) << trial;
+      EXPECT_LE((full - sigma_full).cwiseAbs().maxCoeff(), 1e-12) << trial;
+      Eigen::VectorXd muB;
+      Eigen::MatrixXd sigmaB;
+      batchCondition(mu0, sigma0, phi, y, var, muB, sigmaB);
+      EXPECT_LE((Eigen::VectorXd(mu) - muB).cwiseAbs().maxCoeff(), 1e-9) << trial;
+      EXPECT_LE((Eigen::MatrixXd(full) - sigmaB).cwiseAbs().maxCoeff(), 1e-9) << trial;
+    }
+  }
+}
+
+TEST(Conditioning, LowerTriangleFromThePriorEqualsCopyThenInPlaceBitForBit) {
+  // The engine's first conditioning after a (task, alpha) choice reads the
+  // prior table and writes the posterior: the same bits as copying it first.
+  constexpr int M = 25;
+  std::mt19937 rng(3);
+  Eigen::Matrix<double, M, 1> mu, mu2, s, b;
+  Eigen::Matrix<double, M, M> prior;
+  randomPrior<M>(rng, mu, prior);
+  mu2 = mu;
+  evaluateBasis(0.37, 1.0 / (M - 1), b);
+  Eigen::Matrix<double, M, M> out = Eigen::Matrix<double, M, M>::Constant(std::numeric_limits<double>::quiet_NaN());
+  Eigen::Matrix<double, M, M> copy = prior;
+  ASSERT_TRUE(conditionLower<M>(mu, prior, out, b, 0.2, 4e-4, s));
+  ASSERT_TRUE(conditionLower<M>(mu2, copy, copy, b, 0.2, 4e-4, s));
+  EXPECT_EQ(mu, mu2);
+  EXPECT_EQ(symmetricFromLower<M>(out), symmetricFromLower<M>(copy));
+  // a failed update (d <= 0) leaves mu and writes the prior's triangle
+  const Eigen::Matrix<double, M, 1> before = mu;
+  Eigen::Matrix<double, M, M> zero = Eigen::Matrix<double, M, M>::Zero(), out2 = poisonUpper<M>(Eigen::Matrix<double, M, M>::Ones());
+  EXPECT_FALSE(conditionLower<M>(mu, zero, out2, b, 0.2, 0.0, s));
+  EXPECT_EQ(mu, before);
+  EXPECT_EQ(symmetricFromLower<M>(out2), zero);
+}
+
+TEST(Conditioning, LowerTriangleStaysPsdAfterTenThousandObservations) {
+  constexpr int M = 25;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  Eigen::Matrix<double, M, 1> mu, s, b;
+  Eigen::Matrix<double, M, M> sigma;
+  randomPrior<M>(rng, mu, sigma);
+  for (int i = 0; i < 10000; ++i) {
+    evaluateBasis(u(rng), 0.5 / (M - 1), b);
+    ASSERT_TRUE(conditionLower<M>(mu, sigma, sigma, b, u(rng), 1e-6, s));
+  }
+  const Eigen::MatrixXd full = symmetricFromLower<M>(sigma);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(full);
+  const double trace = full.trace();
+  EXPECT_GT(trace, 0.0);
+  EXPECT_GE(es.eigenvalues().minCoeff(), -1e-12 * trace);
+  EXPECT_GE(full.diagonal().minCoeff(), 0.0);
+  EXPECT_TRUE(mu.allFinite());
 }
 
 }  // namespace

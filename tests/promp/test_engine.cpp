@@ -257,6 +257,53 @@ void expectBatchPosterior(const PrimitiveSet<Sizes>& set, const E& engine, int k
   expectBatchPosteriorOn(set, engine, k, used, obs, var);
 }
 
+TEST_F(Fixture, PosteriorIsThePriorTableUntilTheFirstConditioningThenTheBatchOracle) {
+  // A choice no longer copies the prior's covariance: until the first
+  // conditioning the posterior is read from the table (conditionedCovariance(),
+  // the S29 posterior test), and the first conditioning reads it there and
+  // writes the posterior's triangle.
+  std::mt19937 rng(21);
+  const int k = 3, a = 2;
+  const double duration = set->alphas[k][a] * set->mean_duration[k];
+  const W w = test::sampleWeights<Sizes>(*set, k, rng);
+  E::Settings s = syntheticSettings();
+  s.catch_up_per_observation = 0;  // the recognition tick conditions nothing: the prior stays
+  s.posterior_divergence = true;
+  s.fallback_margin = 1.0;
+  ASSERT_EQ(engine->init(*set, s), Status::kOk);
+  int i = 0;
+  for (; engine->mode() != Mode::kPredicting && i * kDt < kStill + 1.5; ++i)
+    ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  ASSERT_EQ(engine->mode(), Mode::kPredicting);
+  ASSERT_EQ(engine->task(), k);
+  EXPECT_EQ(engine->counters().conditioned, 0u);
+  constexpr int M = Sizes::kBasis;
+  for (int n = 0; n < Sizes::kTrajectories; ++n) {
+    const E::Covariance c = engine->conditionedCovariance(n);
+    for (int r = 0; r < M; ++r)
+      for (int q = 0; q < M; ++q) ASSERT_EQ(c(r, q), set->cov_weights[k][n][r * M + q]) << n << " " << r << " " << q;
+  }
+  // the next observation is conditioned from the prior (the S29 test reads it first)
+  ASSERT_EQ(engine->observe(i * kDt, at(w, i, duration)), Status::kOk);
+  ASSERT_EQ(engine->mode(), Mode::kPredicting);
+  EXPECT_EQ(engine->counters().conditioned, 1u);
+  EXPECT_EQ(engine->counters().fallbacks, 0u);
+  const double var = s.observation_std(0) * s.observation_std(0);
+  expectBatchPosteriorOn(*set, *engine, k, {i}, [&](int r) { return at(w, r, duration); }, var);
+  for (int n = 0; n < Sizes::kTrajectories; ++n) {
+    const E::Covariance c = engine->conditionedCovariance(n);
+    EXPECT_EQ(c, c.transpose()) << n;
+  }
+}
+
+TEST_F(Fixture, InitRejectsAPriorCovarianceThatIsNotBitwiseSymmetric) {
+  // The engine reads one triangle of Sigma_w: a table whose triangles differ is refused.
+  set->cov_weights[2][1][3 * Sizes::kBasis + 5] = std::nextafter(set->cov_weights[2][1][5 * Sizes::kBasis + 3], 1.0);
+  EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kInvalidArgument);
+  set->cov_weights[2][1][3 * Sizes::kBasis + 5] = set->cov_weights[2][1][5 * Sizes::kBasis + 3];
+  EXPECT_EQ(engine->init(*set, syntheticSettings()), Status::kOk);
+}
+
 E::Settings extendedSettings() {
   E::Settings s = syntheticSettings();
   s.early_seconds = 0.1;
