@@ -123,6 +123,10 @@ class Controller {
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
+    // Prefetch the prior a coming (task, alpha) choice copies while the rest of
+    // the tick runs (Engine::prefetchPrior(); changes no result, only when its
+    // tables reach the cache). Off: to measure what it saves (bench_controller).
+    bool prefetch_prior = true;
     // Transitions (transition.hpp): peak transient acceleration and speed per
     // channel kind, minimum and maximum duration. Cartesian [m/s^2, m/s]: the
     // operators' own peak hand acceleration in the datasets is 0.4-0.9 m/s^2
@@ -210,6 +214,8 @@ class Controller {
     has_prediction_ = false;
     pending_head_ = pending_count_ = 0;
     observations_dropped_ = 0;
+    prefetched_task_ = -1;
+    prefetched_motion_ = 0;
     last_arrival_ns_ = 0;
     tau_f_ns_ = 0;
     overruns_ = 0;
@@ -305,6 +311,15 @@ class Controller {
     ydot = predictedAt(operator_time + settings_.tick_s, next) ? ChannelVector((next - y) / settings_.tick_s) : ChannelVector::Zero();
     return true;
   }
+  /// Engine::prefetchPrior() of the likeliest next prior, once per motion and task.
+  void prefetchPrior() noexcept {
+    const int likely = engine_.likelyTask();
+    if (likely >= 0 && (likely != prefetched_task_ || engine_.counters().motions != prefetched_motion_)) {
+      engine_.prefetchPrior(likely);
+      prefetched_task_ = likely;
+      prefetched_motion_ = engine_.counters().motions;
+    }
+  }
   /// L: the tau_f quantile, plus the receiver's reorder hold (a packet is delivered that much after it arrived).
   std::int64_t playoutDelayNs() const noexcept {
     return link::saturatingAdd(delay_.quantile(settings_.playout.quantile), settings_.receiver.hold_ns);
@@ -343,6 +358,8 @@ class Controller {
   Observation pending_[kPending];
   int pending_head_ = 0, pending_count_ = 0;
   std::uint64_t observations_dropped_ = 0;
+  int prefetched_task_ = -1;  // the prior last prefetched (Engine::prefetchPrior()), in motion prefetched_motion_
+  std::uint32_t prefetched_motion_ = 0;
   Engine engine_;
   typename Engine::Prediction prediction_;
   bool has_prediction_ = false;
@@ -437,6 +454,10 @@ Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Ou
     --pending_count_;
   }
   if (!observed && settings_.compensation) engine_.idle();  // the engine's deferred work on a tick without packets
+  // The prior a coming (task, alpha) choice will copy, fetched while the rest
+  // of this tick runs (issue 15: its first touch from memory was ~13 us of the
+  // choice tick). Once per motion and task; changes no result.
+  if (settings_.compensation && settings_.prefetch_prior) prefetchPrior();
   const bool measured = settings_.measure_tau_b && taub_.valid();
   const double tau_b = measured ? static_cast<double>(taub_.estimateNs()) * 1e-9
                                 : (!settings_.measure_tau_b && settings_.estimate_tau_b && delay_.valid() ? static_cast<double>(delay_.median()) * 1e-9

@@ -325,6 +325,55 @@ class Engine {
     }
     return d;
   }
+  /// The task whose prior the next (task, alpha) choice is the likeliest to
+  /// copy (adopt(): its N m^2 covariances and N m mean weights), -1 when no
+  /// choice can come: while recognising, while an early prediction's task is
+  /// provisional, and while alpha^ is still re-estimated (its own task). The
+  /// task with the least S18 sum over (task, alpha) (joint_alpha) or S17 sum
+  /// so far: a guess for prefetchPrior(), it decides nothing. K A compares.
+  int likelyTask() const noexcept {
+    if (!initialised_) return -1;
+    if (mode_ == Mode::kPredicting && final_) return last_time_ - t0_ < settings_.alpha_update_seconds ? task_ : -1;
+    if (mode_ != Mode::kRecognising && mode_ != Mode::kPredicting) return -1;
+    if (settings_.oracle_task >= 0) return settings_.oracle_task;
+    int bk = 0;
+    if (settings_.joint_alpha) {
+      int ba = 0;
+      for (int k = 0; k < K; ++k)
+        for (int a = 0; a < set_->alpha_count[k]; ++a)
+          if (alpha_distance_[k][a] < alpha_distance_[bk][ba]) bk = k, ba = a;
+    } else {
+      for (int k = 1; k < K; ++k)
+        if (distance_[k] < distance_[bk]) bk = k;
+    }
+    return bk;
+  }
+
+  /// Prefetches task k's prior tables (the source of adopt()'s copy) and the
+  /// posterior they are copied into, without waiting for them: one prefetch
+  /// per 64-byte line (2 x (N m^2 + N m) doubles: 2 x 101 KB on the Multiple
+  /// Tasks set), so the memory
+  /// traffic overlaps the rest of the tick instead of stalling the choice's
+  /// copy. Issue 15: the first touch of a prior that no recent motion used
+  /// cost ~13 us of the choice tick (docs/BENCHMARKS.md, "Tick cost").
+  /// Changes nothing; an invalid k prefetches nothing.
+  void prefetchPrior(int k) const noexcept {
+    if (!initialised_ || k < 0 || k >= K) return;
+    prefetchLines(&set_->cov_weights[k][0][0], sizeof(set_->cov_weights[0]));
+    prefetchLines(&set_->mean_weights[k][0][0], sizeof(set_->mean_weights[0]));
+    // ... and what the copy and the conditionings after it write.
+    prefetchLines<true>(&sigma_hat_[0], sizeof(sigma_hat_));
+    prefetchLines<true>(&mu_hat_, sizeof(mu_hat_));
+  }
+  template <bool kWrite = false>
+  static void prefetchLines(const void* p, std::size_t bytes) noexcept {
+    const char* c = static_cast<const char*>(p);
+    for (std::size_t i = 0; i < bytes; i += 64) __builtin_prefetch(c + i, kWrite ? 1 : 0, 2);
+    // GCC 12 takes a function of nothing but prefetches for a (looping) const
+    // one and drops its calls: the empty volatile asm is a side effect that keeps them.
+    __asm__ volatile("");
+  }
+
   static std::uint64_t touchLines(const void* p, std::size_t bytes) noexcept {
     const volatile unsigned char* c = static_cast<const unsigned char*>(p);
     std::uint64_t d = 0;
