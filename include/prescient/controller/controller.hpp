@@ -455,8 +455,8 @@ Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Ou
   }
   if (!observed && settings_.compensation) engine_.idle();  // the engine's deferred work on a tick without packets
   // The prior a coming (task, alpha) choice will copy, fetched while the rest
-  // of this tick runs (issue 15: its first touch from memory was ~13 us of the
-  // choice tick). Once per motion and task; changes no result.
+  // of this tick runs (issue 15: the choice tick's cold data cost ~10 us of it).
+  // Once per motion and task; changes no result.
   if (settings_.compensation && settings_.prefetch_prior) prefetchPrior();
   const bool measured = settings_.measure_tau_b && taub_.valid();
   const double tau_b = measured ? static_cast<double>(taub_.estimateNs()) * 1e-9

@@ -354,8 +354,8 @@ class Engine {
   /// per 64-byte line (2 x (N m^2 + N m) doubles: 2 x 101 KB on the Multiple
   /// Tasks set), so the memory
   /// traffic overlaps the rest of the tick instead of stalling the choice's
-  /// copy. Issue 15: the first touch of a prior that no recent motion used
-  /// cost ~13 us of the choice tick (docs/BENCHMARKS.md, "Tick cost").
+  /// copy. Issue 15: the choice tick's cold data cost ~10 us of it
+  /// (docs/BENCHMARKS.md, "Tick cost").
   /// Changes nothing; an invalid k prefetches nothing.
   void prefetchPrior(int k) const noexcept {
     if (!initialised_ || k < 0 || k >= K) return;
