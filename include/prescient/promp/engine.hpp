@@ -351,19 +351,19 @@ class Engine {
     return bk;
   }
 
-  /// Prefetches task k's prior tables (the source of adopt()'s copy) and the
-  /// posterior they are copied into, without waiting for them: one prefetch
-  /// per 64-byte line (2 x (N m^2 + N m) doubles: 2 x 101 KB on the Multiple
-  /// Tasks set), so the memory
-  /// traffic overlaps the rest of the tick instead of stalling the choice's
-  /// copy. Issue 15: the choice tick's cold data cost ~10 us of it
-  /// (docs/BENCHMARKS.md, "Tick cost").
+  /// Prefetches task k's prior tables (what adopt() copies, the means, and
+  /// what the first conditioning after it reads, the covariances) and the
+  /// posterior that conditioning writes, without waiting for them: one
+  /// prefetch per 64-byte line (2 x (N m^2 + N m) doubles: 2 x 101 KB on the
+  /// Multiple Tasks set), so the memory traffic overlaps the rest of the tick
+  /// instead of stalling the choice's. Issue 15: the choice tick's cold data
+  /// cost ~10 us of it (docs/BENCHMARKS.md, "Tick cost").
   /// Changes nothing; an invalid k prefetches nothing.
   void prefetchPrior(int k) const noexcept {
     if (!initialised_ || k < 0 || k >= K) return;
     prefetchLines(&set_->cov_weights[k][0][0], sizeof(set_->cov_weights[0]));
     prefetchLines(&set_->mean_weights[k][0][0], sizeof(set_->mean_weights[0]));
-    // ... and what the copy and the conditionings after it write.
+    // ... and what the conditionings after it write.
     prefetchLines<true>(&sigma_hat_[0], sizeof(sigma_hat_));
     prefetchLines<true>(&mu_hat_, sizeof(mu_hat_));
   }
