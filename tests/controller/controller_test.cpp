@@ -357,7 +357,10 @@ TEST(Controller, LazyAlphaSumsGiveTheEagerRecognitionOnEveryTestMotion) {
           expected.push_back(o);
           eagerPeak = std::max<std::uint64_t>(eagerPeak, eager->prompCounters().alpha_residuals - before);
         },
-        [](ReplayTicks::C::Settings& s) { s.promp.lazy_alpha_sums = false; }));
+        [](ReplayTicks::C::Settings& s) {
+          s.promp.lazy_alpha_sums = false;
+          s.promp.defer_choice = false;  // its timing follows the residuals computed ahead, which the lazy sums do not use
+        }));
     int differing = 0;
     ASSERT_TRUE(motion.run(
         *lazy, *out, [&](int) { before = lazy->prompCounters().alpha_residuals; },
@@ -373,6 +376,7 @@ TEST(Controller, LazyAlphaSumsGiveTheEagerRecognitionOnEveryTestMotion) {
         },
         [](ReplayTicks::C::Settings& s) {
           s.promp.lazy_alpha_sums = true;
+          s.promp.defer_choice = false;
         }));
     EXPECT_EQ(differing, 0) << info.file;
     EXPECT_EQ(lazy->prompCounters().recognised, eager->prompCounters().recognised) << info.file;

@@ -678,3 +678,129 @@ TEST(LazyAlphaSums, SameChoicesAndSameSumsAsTheEagerOnes) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(DeferChoice, TheSameChoicesOneCallLaterAndNoCallPushesTwiceAndAdopts) {
+  // defer_choice moves a provisional (task, alpha) choice whose observe()
+  // already computed two pushes' S17/S18 residuals (the onset window's last
+  // observation and this one) to the next call. Against the engine without
+  // it, call by call (observe(), observeLate() for jittered ones, idle()
+  // after none, some or each deferring observation): every S17/S18 sum bit-identical after
+  // every call; the same sequence of (mode, task, alpha, final) states and
+  // counters, each change at the same call or one call later; no call of the
+  // deferring engine both computes two pushes and copies a prior or
+  // conditions (the engine without it does: the test can fail); a choice
+  // made by idle() leaves the posterior bit for bit as the choice made at
+  // once; at the end of each motion both posteriors agree to rounding.
+  const auto set = test::makeSyntheticSet<Sizes>(8765);
+  auto spread = std::make_unique<E>();
+  auto eager = std::make_unique<E>();
+  std::mt19937 rng(4242);
+  int push_residuals = 0;
+  for (int k = 0; k < Sizes::kTasks; ++k) push_residuals += set->alpha_count[k];
+  int deferred = 0, by_idle = 0, eager_heavy = 0;
+  struct State {
+    int mode, task, alpha, final_;
+    std::uint32_t recognised, reselections, fallbacks, motions;
+    bool operator==(const State& o) const {
+      return mode == o.mode && task == o.task && alpha == o.alpha && final_ == o.final_ && recognised == o.recognised &&
+             reselections == o.reselections && fallbacks == o.fallbacks && motions == o.motions;
+    }
+  };
+  auto state = [](const E& e) {
+    const auto& c = e.counters();
+    return State{int(e.mode()), e.task(), e.alphaIndex(), e.taskFinal() ? 1 : 0, c.recognised, c.reselections, c.fallbacks, c.motions};
+  };
+  for (int trial = 0; trial < 40; ++trial) {
+    E::Settings s = extendedSettings();
+    s.onset_window_seconds = 0.1;
+    s.early_min_displacement = 0.001;  // the choice as soon as the onset window is in: right after its two-push call
+    s.catch_up_per_observation = trial % 4 >= 2 ? 1 : 2;  // and the controller's split: one per observation, three per spare call
+    s.catch_up_per_idle = trial % 4 >= 2 ? 3 : -1;
+    s.normalised_distance = trial % 2 == 0;
+    s.max_mean_distance = s.normalised_distance ? 1e3 : 1.0;
+    s.defer_choice = true;
+    E::Settings e = s;
+    e.defer_choice = false;
+    ASSERT_EQ(spread->init(*set, s), Status::kOk);
+    ASSERT_EQ(eager->init(*set, e), Status::kOk);
+    const int k = trial % Sizes::kTasks;
+    const int a = int(rng() % unsigned(set->alpha_count[k]));
+    const double duration = set->alphas[k][a] * set->mean_duration[k];
+    const W w = test::sampleWeights<Sizes>(*set, k, rng);
+    const int n = int((kStill + 3.0) / kDt);
+    std::normal_distribution<double> jitter(0.0, 1.5), noise(0.0, 0.002);
+    std::vector<std::pair<double, int>> arrivals;
+    for (int i = 0; i < n; ++i) arrivals.push_back({i + (trial % 4 == 3 ? std::abs(jitter(rng)) : 0.0), i});
+    std::sort(arrivals.begin(), arrivals.end());
+    std::vector<E::Vector> ys(n);
+    for (int i = 0; i < n; ++i) {
+      ys[i] = test::evaluate<Sizes>(*set, w, i * kDt, kStill, duration);
+      for (int c = 0; c < Sizes::kTrajectories; ++c) ys[i](c) += noise(rng);
+    }
+    std::vector<std::pair<int, State>> cs, ce;  // (call, state) at each change
+    int call = 0, newest = -1;
+    auto step = [&](const std::function<void(E&)>& f) {
+      const E::Counters before = spread->counters();
+      f(*spread);
+      const E::Counters eager_before = eager->counters();
+      f(*eager);
+      const auto& c = spread->counters();
+      const int pushes = int((c.alpha_residuals - before.alpha_residuals + unsigned(push_residuals) - 1) / unsigned(push_residuals));
+      EXPECT_LE(pushes, 2) << "trial " << trial << " call " << call;
+      if (pushes == 2) {
+        EXPECT_EQ(c.priors, before.priors) << "trial " << trial << " call " << call << ": two pushes and a prior";
+        EXPECT_EQ(c.conditioned, before.conditioned) << "trial " << trial << " call " << call << ": two pushes and a conditioning";
+      }
+      const auto& ec = eager->counters();
+      if ((ec.alpha_residuals - eager_before.alpha_residuals + unsigned(push_residuals) - 1) / unsigned(push_residuals) == 2 &&
+          ec.priors > eager_before.priors)
+        ++eager_heavy;
+      for (int kk = 0; kk < Sizes::kTasks; ++kk) {
+        ASSERT_EQ(spread->distance(kk), eager->distance(kk)) << "trial " << trial << " call " << call;
+        for (int aa = 0; aa < set->alpha_count[kk]; ++aa)
+          ASSERT_EQ(spread->alphaDistance(kk, aa), eager->alphaDistance(kk, aa)) << "trial " << trial << " call " << call;
+      }
+      const State ts = state(*spread), te = state(*eager);
+      if (cs.empty() || !(cs.back().second == ts)) cs.push_back({call, ts});
+      if (ce.empty() || !(ce.back().second == te)) ce.push_back({call, te});
+      ++call;
+    };
+    for (const auto& [arrival, i] : arrivals) {
+      (void)arrival;
+      const bool in_order = i > newest;
+      if (in_order) newest = i;
+      const Mode before_mode = spread->mode();
+      step([&](E& en) { (void)(in_order ? en.observe(i * kDt, ys[i]) : en.observeLate(i * kDt, ys[i])); });
+      if (before_mode == Mode::kRecognising && spread->mode() == Mode::kRecognising && eager->mode() == Mode::kPredicting) ++deferred;
+      // Spare calls: trial % 3 == 0 none, 1 after a quarter of the observations, 2 right after each deferral.
+      const bool was_deferred = spread->mode() == Mode::kRecognising && eager->mode() == Mode::kPredicting;
+      if ((trial % 3 == 1 && rng() % 4 == 0) || (trial % 3 == 2 && was_deferred)) {
+        step([](E& en) { en.idle(); });
+        if (was_deferred && spread->mode() == Mode::kPredicting) {
+          ++by_idle;  // the idle() made the deferred choice and ran both catch-up batches: as if chosen at once
+          ASSERT_TRUE(spread->conditionedMeans() == eager->conditionedMeans()) << "trial " << trial;
+          ASSERT_EQ(spread->backlog(), eager->backlog()) << "trial " << trial;
+        }
+      }
+    }
+    ASSERT_EQ(cs.size(), ce.size()) << "trial " << trial;
+    for (std::size_t c = 0; c < cs.size(); ++c) {
+      EXPECT_TRUE(cs[c].second == ce[c].second) << "trial " << trial << " change " << c;
+      EXPECT_GE(cs[c].first, ce[c].first) << "trial " << trial << " change " << c;
+      EXPECT_LE(cs[c].first, ce[c].first + 1) << "trial " << trial << " change " << c;
+    }
+    if (spread->mode() == Mode::kPredicting && eager->mode() == Mode::kPredicting && spread->backlog() == 0 && eager->backlog() == 0) {
+      EXPECT_LT((spread->conditionedMeans() - eager->conditionedMeans()).cwiseAbs().maxCoeff(), 1e-9) << "trial " << trial;
+    }
+  }
+  std::printf("[defer_choice] %d choices deferred, made by idle() %d; the engine without it: %d calls with two pushes and a prior\n",
+              deferred, by_idle, eager_heavy);
+  EXPECT_GT(deferred, 0) << "no choice was deferred: the path was not exercised";
+  EXPECT_GT(by_idle, 0);
+  EXPECT_GT(deferred, by_idle) << "no deferred choice was made by an observe()";
+  EXPECT_GT(eager_heavy, 0) << "the engine without defer_choice never pushed twice and adopted: the bound tests nothing";
+}
+
+}  // namespace

@@ -108,6 +108,7 @@ class Controller {
     p.joint_alpha = true;
     p.posterior_divergence = true;
     p.catch_up_per_observation = 2;  // a restart's backlog over more observations: bounds the tick (README, tick benchmark)
+    p.defer_choice = true;  // the first choice right after the onset waits a call: bounds the tick (docs/BENCHMARKS.md, "Tick cost")
     return p;
   }
 

@@ -20,7 +20,11 @@
 //                kRecent - 2) one per later observe(), all of them before a
 //                (task, alpha) is chosen
 //   a restart (new task or alpha^): N m^2 copies, then the stored observations
-//                are conditioned catch_up_per_observation per observe()
+//                are conditioned catch_up_per_observation per observe(),
+//                catch_up_per_idle per idle()
+//   defer_choice: a provisional choice due in a call that computed two pushes
+//                waits for the next call (the same sums, so the same choice):
+//                no call computes two pushes and copies a prior
 //   at recognition (once): + N m^2 copies, then as predicting
 //   predicting:  + (1 + catch_up_per_observation) x (1 basis + N x 4 m^2)  (S19-S23)
 //                + 1 basis + 6 m for the divergence test                  (S29)
@@ -66,6 +70,7 @@ class Engine {
     double max_mean_distance = 0.10;     ///< S17 mean |y - Phi mu| per sample (units of y) above which no task is close enough
     double fallback_margin = 0.05;      ///< S29: Delta sigma = learned std + this margin (m)
     int catch_up_per_observation = 8;     ///< stored observations conditioned per observe() after recognition
+    int catch_up_per_idle = -1;           ///< ... per idle() call; < 0: catch_up_per_observation
     Vector observation_std = Vector::Constant(0.02);  ///< sqrt(Sigma*_y) per trajectory (S20); 2 cm: best of 2 mm-5 cm on the PutasideBox leave-one-out
     // Extensions of the paper's single recognition at T_obs. The defaults are
     // the paper's method; controller::defaultPrompSettings() turns them on.
@@ -85,6 +90,18 @@ class Engine {
     // 180 residuals; docs/BENCHMARKS.md, "Tick cost").
     bool lazy_alpha_sums = false;
     double lazy_alpha_ratio = 1.5;  ///< a sum stays current while <= this x the best sum at the last choice
+    // Work, not results: a provisional (task, alpha) choice due in an observe()
+    // call that already computed two pushes' S17/S18 residuals (the first
+    // choice right after the onset, the onset window's last observation and
+    // this one) waits for the next call, which makes it from the same sums,
+    // so the same choice, one call later. That call does the choice's
+    // catch-up too when it is an idle() (then every sum and the posterior are
+    // bit for bit those of the choice made at once, from the end of that
+    // call on); an observe() or observeLate() that makes it skips its
+    // catch-up batch instead (the prior copy took its place). With
+    // lazy_alpha_sums (no residuals computed ahead) more calls compute two
+    // pushes, so its choices come later than the eager sums'. Off by default.
+    bool defer_choice = false;
     int lazy_alpha_budget = 64;     ///< S18 residuals per observe() / idle() call: past it the current sums wait too (caught up by later calls, or by a choice that needs them)
     // Diagnostics of the HIL replay's oracle runs (hil/replay, --oracle; off
     // by default, never for a robot): what S17/S18 and the onset would decide
@@ -144,6 +161,7 @@ class Engine {
     std::uint32_t late = 0;          ///< late (out-of-order) observations used (S17/S18 sums, S19-S23)
     std::uint32_t late_ignored = 0;   ///< late observations from before the motion's start, or with no motion under way
     std::uint32_t alpha_residuals = 0;  ///< S18 residuals evaluated (work counter: lazy_alpha_sums saves these)
+    std::uint32_t priors = 0;           ///< priors adopted (N m^2 copies: every (task, alpha) choice that restarted the conditioning; work counter)
   };
 
   /// Binds the tables (which must outlive the engine) and the settings; resets the state.
@@ -179,6 +197,7 @@ class Engine {
     if (!initialised_) return Status::kNotInitialised;
     work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
     pushes_computed_ = 0;
+    const bool resolved = makeDeferredChoice();  // (defer_choice) its prior copy takes this call's catch-up batch
     if (!std::isfinite(operator_time) || !y.allFinite()) {
       ++counters_.rejected_non_finite;
       return Status::kRejectedNonFinite;
@@ -209,9 +228,11 @@ class Engine {
         if (t_star >= settings_.recognition_seconds || obs_count_ == O) {
           recognise();
         } else if (settings_.early_seconds >= 0.0 && t_star >= settings_.early_seconds && onset_left_ == 0 && moved(y)) {
-          if (reselect(true)) {  // provisional (task, alpha): predicting before T_obs
+          if (settings_.defer_choice && pushes_computed_ >= 2) {
+            choice_deferred_ = true;  // two pushes computed already: the next call chooses, from these sums
+          } else if (reselect(true)) {  // provisional (task, alpha): predicting before T_obs
             mode_ = Mode::kPredicting;
-            catchUp();
+            catchUp(settings_.catch_up_per_observation);
           }
         } else if (still) {
           mode_ = Mode::kIdle;
@@ -240,7 +261,7 @@ class Engine {
           restarted = reselect(!final_);
         }
         if (!restarted) condition(t_star, y);  // a restart re-conditions every stored observation, this one included
-        if (!caught_up) catchUp();
+        if (!caught_up && !resolved) catchUp(settings_.catch_up_per_observation);
         if (updateStill(speed, dt) && t_star >= duration_) mode_ = Mode::kIdle;
         break;
       }
@@ -269,6 +290,7 @@ class Engine {
       return Status::kRejectedNonFinite;
     }
     if (has_last_ && operator_time > last_time_) return observe(operator_time, y);  // not late after all
+    (void)makeDeferredChoice();  // (defer_choice) then as predicting: this observation conditioned, no catch-up
     const double t_star = operator_time - t0_;
     if ((mode_ != Mode::kRecognising && mode_ != Mode::kPredicting) || !(t_star >= 0.0)) {
       ++counters_.late_ignored;
@@ -299,12 +321,14 @@ class Engine {
     if (!initialised_) return;
     work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
     pushes_computed_ = 0;
+    const bool resolved = makeDeferredChoice();
     if (mode_ == Mode::kRecognising || mode_ == Mode::kPredicting) {
       drainOnset(1);
       computeOnsetAhead();
       advanceLagging();
     }
-    if (mode_ == Mode::kPredicting) catchUp();
+    if (resolved) catchUp(settings_.catch_up_per_observation);  // the batch the choice's own call would have run (defer_choice)
+    if (mode_ == Mode::kPredicting) catchUp(settings_.catch_up_per_idle < 0 ? settings_.catch_up_per_observation : settings_.catch_up_per_idle);
   }
 
   /// Reads (one load per 64-byte line) the tables and state the next
@@ -435,7 +459,7 @@ class Engine {
 
   static bool validSettings(const Settings& s) noexcept {
     return s.onset_speed > 0.0 && s.end_speed >= 0.0 && s.end_still_seconds >= 0.0 && s.recognition_seconds > 0.0 &&
-           s.max_mean_distance > 0.0 && s.fallback_margin >= 0.0 && s.catch_up_per_observation >= 0 &&
+           s.max_mean_distance > 0.0 && s.fallback_margin >= 0.0 && s.catch_up_per_observation >= 0 && s.catch_up_per_idle >= -1 &&
            s.observation_std.allFinite() && (s.observation_std.array() > 0.0).all() && std::isfinite(s.early_seconds) &&
            s.onset_window_seconds >= 0.0 && s.onset_window_seconds <= 10.0 &&
            s.early_min_displacement >= 0.0 && s.alpha_update_seconds >= 0.0 && s.switch_hysteresis >= 0.0 &&
@@ -445,6 +469,7 @@ class Engine {
   }
 
   void resetMotion() noexcept {
+    choice_deferred_ = false;
     obs_count_ = 0;
     ahead_slot_ = -1;
     onset_left_ = 0;
@@ -776,6 +801,21 @@ class Engine {
     return settings_.joint_alpha ? alpha_distance_[k][a] : distance_[k];
   }
 
+  /// The provisional choice the previous call deferred (defer_choice), made
+  /// now, before this call changes any sum: the sums it sees are the ones
+  /// that call left, so it is the choice that call would have made. Returns
+  /// true when it adopted a (task, alpha) (then predicting; the caller
+  /// decides the catch-up). The lazy sums' per-call budget starts afresh
+  /// after it, as it would have in a call of its own.
+  bool makeDeferredChoice() noexcept {
+    if (!choice_deferred_) return false;
+    choice_deferred_ = false;
+    if (mode_ != Mode::kRecognising || !reselect(true)) return false;  // (mode: always recognising here)
+    mode_ = Mode::kPredicting;
+    work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
+    return true;
+  }
+
   /// Re-selects (task, alpha) with hysteresis; on a change restarts the
   /// conditioning from the new prior. Returns true when it restarted. A
   /// candidate farther than max_mean_distance is never adopted.
@@ -797,6 +837,7 @@ class Engine {
 
   /// Prior of (task k, alpha index a); every stored observation pending (catchUp()).
   void adopt(int k, int a) noexcept {
+    ++counters_.priors;
     task_ = k;
     alpha_index_ = a;
     alpha_ = settings_.oracle_alpha > 0.0 ? settings_.oracle_alpha : set_->alphas[k][a];  // (diagnostics: given)
@@ -824,15 +865,15 @@ class Engine {
     final_ = true;
     ++counters_.recognised;
     mode_ = Mode::kPredicting;
-    if (restart) catchUp();
+    if (restart) catchUp(settings_.catch_up_per_observation);
     return restart;
   }
 
-  /// Conditions up to catch_up_per_observation pending stored observations, the
+  /// Conditions up to `count` pending stored observations, the
   /// newest first (the Gaussian updates commute, so the order only changes
   /// which ones count while the backlog lasts: the recent ones matter most).
-  void catchUp() noexcept {
-    for (int i = 0; i < settings_.catch_up_per_observation && pending_next_ >= 0; ++i, --pending_next_)
+  void catchUp(int count) noexcept {
+    for (int i = 0; i < count && pending_next_ >= 0; ++i, --pending_next_)
       condition(obs_t_[pending_next_], obs_y_.col(pending_next_));
   }
 
@@ -909,6 +950,7 @@ class Engine {
   int obs_count_ = 0;
   int pending_next_ = -1;  ///< stored observations [0, pending_next_] still to condition (newest first)
   bool final_ = false;    ///< task fixed (T_obs reached)
+  bool choice_deferred_ = false;  ///< defer_choice: the previous call left its provisional choice to the next call
 
   double distance_[K] = {};
   double alpha_distance_[K][A] = {};
