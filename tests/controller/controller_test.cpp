@@ -8,8 +8,11 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "common/demo_csv.hpp"
 #include "controller/replay_ticks.hpp"
@@ -390,6 +393,110 @@ TEST(Controller, LazyAlphaSumsGiveTheEagerRecognitionOnEveryTestMotion) {
   std::printf("S18 residuals over the 41 motions: lazy %llu (at most %llu in a tick), eager %llu (at most %llu)\n",
               static_cast<unsigned long long>(lazyResiduals), static_cast<unsigned long long>(lazyPeak),
               static_cast<unsigned long long>(eagerResiduals), static_cast<unsigned long long>(eagerPeak));
+}
+
+TEST(Controller, SpreadScheduleMakesTheSameChoicesWithBoundedWorkPerTick) {
+  // The controller's engine schedule (defaultPrompSettings(): defer_choice,
+  // one catch-up conditioning per observation and three per spare tick)
+  // against the one before it (no deferral, two and two) on each of the 41
+  // Multiple Tasks test motions: every S17/S18 sum is bit-identical on every
+  // tick, and the engine makes the same sequence of (task, alpha, final)
+  // choices, recognitions, restarts, fall-backs and motions, each at the
+  // same tick or one tick later. Work per tick, counted by the engine
+  // (pushes: S18 residuals / one push's; conditionings; priors copied):
+  // a tick that computes two pushes conditions nothing and copies no prior,
+  // one that computes one push does at most two of those, any other tick at
+  // most five. The old schedule breaks that bound (the test can fail).
+  const auto tests = hil::loadDatasetSplit(PRESCIENT_DATASETS_DIR, "multiple_tasks", "test");
+  ASSERT_EQ(tests.size(), 41u);
+  using prescient::test::ReplayTicks;
+  using Eng = ReplayTicks::C::Engine;
+  int push_residuals = 0;
+  for (int k = 0; k < Eng::K; ++k) push_residuals += mt::kSet.alpha_count[k];
+  struct Tick {
+    int mode, task, alpha, final_, counts[4];
+    std::uint64_t sums;
+    bool operator!=(const Tick& o) const {
+      return mode != o.mode || task != o.task || alpha != o.alpha || final_ != o.final_ || std::memcmp(counts, o.counts, sizeof counts) != 0;
+    }
+  };
+  auto state = [](const Eng& e) {
+    const auto& c = e.counters();
+    Tick t{static_cast<int>(e.mode()), e.task(), e.alphaIndex(), e.taskFinal() ? 1 : 0,
+           {static_cast<int>(c.recognised), static_cast<int>(c.reselections), static_cast<int>(c.fallbacks), static_cast<int>(c.motions)}, 1469598103934665603ull};
+    auto mix = [&t](double v) {
+      std::uint64_t b;
+      std::memcpy(&b, &v, sizeof b);
+      t.sums = (t.sums ^ b) * 1099511628211ull;
+    };
+    for (int k = 0; k < Eng::K; ++k) {
+      mix(e.distance(k));
+      for (int a = 0; a < Eng::A; ++a) mix(e.alphaDistance(k, a));
+    }
+    return t;
+  };
+  // Collapsed runs of the same choice state: (first tick, state).
+  using Changes = std::vector<std::pair<int, Tick>>;
+  auto run = [&](const ReplayTicks& motion, ReplayTicks::C& ctl, bool spread, std::vector<Tick>& ticks, Changes& changes,
+                 std::vector<int>& modes, int& over_bound, int& two_push_ticks) {
+    auto out = std::make_unique<ReplayTicks::C::Output>();
+    typename Eng::Counters before{};
+    return motion.run(
+        ctl, *out, [&](int) { before = ctl.prompCounters(); },
+        [&](int j, const ReplayTicks::C::Output& o) {
+          const auto& c = ctl.prompCounters();
+          const int pushes = static_cast<int>((c.alpha_residuals - before.alpha_residuals + push_residuals - 1) / push_residuals);
+          const int other = static_cast<int>(c.conditioned - before.conditioned + c.priors - before.priors);
+          if (pushes == 2) ++two_push_ticks;
+          if (pushes > 2 || (pushes == 2 && other > 0) || (pushes == 1 && other > 2) || other > 5) {
+            if (spread && over_bound == 0)
+              ADD_FAILURE() << "tick " << j << ": " << pushes << " pushes, " << c.conditioned - before.conditioned << " conditionings, "
+                            << c.priors - before.priors << " priors";
+            ++over_bound;
+          }
+          const Tick t = state(ctl.engine());
+          ticks.push_back(t);
+          if (changes.empty() || changes.back().second != t) changes.push_back({j, t});
+          modes.push_back(static_cast<int>(o.mode));
+        },
+        [spread](ReplayTicks::C::Settings& s) {
+          if (spread) return;  // the controller's defaults
+          s.promp.defer_choice = false;
+          s.promp.catch_up_per_observation = 2;
+          s.promp.catch_up_per_idle = -1;
+        });
+  };
+  auto spread = std::make_unique<ReplayTicks::C>();
+  auto before = std::make_unique<ReplayTicks::C>();
+  int spread_over = 0, before_over = 0, spread_two = 0, before_two = 0, later = 0, choices = 0, mode_ticks = 0, ticks_all = 0;
+  for (const auto& [info, d] : tests) {
+    const ReplayTicks motion(d);
+    std::vector<Tick> ts, tb;
+    Changes cs, cb;
+    std::vector<int> ms, mb;
+    ASSERT_TRUE(run(motion, *before, false, tb, cb, mb, before_over, before_two));
+    ASSERT_TRUE(run(motion, *spread, true, ts, cs, ms, spread_over, spread_two));
+    ASSERT_EQ(ts.size(), tb.size());
+    for (std::size_t j = 0; j < ts.size(); ++j) {
+      ASSERT_EQ(ts[j].sums, tb[j].sums) << info.file << " tick " << j << ": an S17/S18 sum differs";
+      mode_ticks += ms[j] != mb[j];
+    }
+    ticks_all += static_cast<int>(ts.size());
+    ASSERT_EQ(cs.size(), cb.size()) << info.file << ": another number of choice changes";
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      EXPECT_FALSE(cs[i].second != cb[i].second) << info.file << " change " << i << " (tick " << cs[i].first << " vs " << cb[i].first << ")";
+      EXPECT_GE(cs[i].first, cb[i].first) << info.file;
+      EXPECT_LE(cs[i].first, cb[i].first + 1) << info.file;
+      later += cs[i].first != cb[i].first;
+    }
+    choices += static_cast<int>(cs.size());
+  }
+  std::printf("spread schedule: %d choice-state changes, %d of them one tick later; controller mode differs on %d of %d ticks; "
+              "ticks over the work bound %d (before: %d); two-push ticks %d (before: %d)\n",
+              choices, later, mode_ticks, ticks_all, spread_over, before_over, spread_two, before_two);
+  EXPECT_EQ(spread_over, 0);
+  EXPECT_GT(before_over, 0) << "the old schedule never broke the bound: the bound tests nothing";
+  EXPECT_GT(later, 0) << "no choice was deferred: defer_choice was not exercised";
 }
 
 TEST(Controller, GoldenComparisonFailsOnAnEmptyOrTruncatedGolden) {

@@ -107,7 +107,12 @@ class Controller {
     p.max_mean_distance = 3.0;  // mean residual per sample and trajectory, in learned std (+ observation std)
     p.joint_alpha = true;
     p.posterior_divergence = true;
-    p.catch_up_per_observation = 2;  // a restart's backlog over more observations: bounds the tick (README, tick benchmark)
+    // A restart's backlog over more observations, and most of it on the ticks
+    // without a packet (50 Hz packets, 100 Hz ticks): an observation tick then
+    // pushes once and conditions twice at most, the tick bound (issue 15;
+    // docs/BENCHMARKS.md, "Tick cost"; the same choices: controller_test).
+    p.catch_up_per_observation = 1;
+    p.catch_up_per_idle = 3;
     p.defer_choice = true;  // the first choice right after the onset waits a call: bounds the tick (docs/BENCHMARKS.md, "Tick cost")
     return p;
   }
