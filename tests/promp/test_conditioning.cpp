@@ -141,23 +141,31 @@ TEST(Conditioning, SequentialEqualsBatch) {
   }
 }
 
+// 10,000 updates of one prior, in the full form (which must stay exactly
+// symmetric) and on the lower triangle (the engine's): Sigma^ stays PSD to
+// round-off, its diagonal non-negative (the clamp), mu finite.
 TEST(Conditioning, StaysSymmetricPsdAfterTenThousandObservations) {
   constexpr int M = 25;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Eigen::Matrix<double, M, 1> mu, s, b;
-  Eigen::Matrix<double, M, M> sigma;
-  randomPrior<M>(rng, mu, sigma);
-  for (int i = 0; i < 10000; ++i) {
-    evaluateBasis(u(rng), 0.5 / (M - 1), b);
-    ASSERT_TRUE(conditionScalar<M>(mu, sigma, b, u(rng), 1e-6, s));
+  for (const bool lower : {false, true}) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Eigen::Matrix<double, M, 1> mu, s, b;
+    Eigen::Matrix<double, M, M> sigma;
+    randomPrior<M>(rng, mu, sigma);
+    for (int i = 0; i < 10000; ++i) {
+      evaluateBasis(u(rng), 0.5 / (M - 1), b);
+      if (lower) ASSERT_TRUE(conditionLower<M>(mu, sigma, sigma, b, u(rng), 1e-6, s));
+      else ASSERT_TRUE(conditionScalar<M>(mu, sigma, b, u(rng), 1e-6, s));
+    }
+    if (!lower) ASSERT_EQ(Eigen::MatrixXd(sigma), Eigen::MatrixXd(sigma.transpose()));
+    const Eigen::MatrixXd full = lower ? Eigen::MatrixXd(symmetricFromLower<M>(sigma)) : Eigen::MatrixXd(sigma);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(full);
+    const double trace = full.trace();
+    EXPECT_GT(trace, 0.0) << (lower ? "lower" : "full");
+    EXPECT_GE(es.eigenvalues().minCoeff(), -1e-12 * trace) << (lower ? "lower" : "full");
+    EXPECT_GE(full.diagonal().minCoeff(), 0.0) << (lower ? "lower" : "full");
+    EXPECT_TRUE(mu.allFinite());
   }
-  ASSERT_EQ(Eigen::MatrixXd(sigma), Eigen::MatrixXd(sigma.transpose()));
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(sigma);
-  const double trace = sigma.trace();
-  EXPECT_GT(trace, 0.0);
-  EXPECT_GE(es.eigenvalues().minCoeff(), -1e-12 * trace);
-  EXPECT_TRUE(mu.allFinite());
 }
 
 TEST(Conditioning, RejectsNonPositiveInnovationVariance) {
@@ -257,26 +265,6 @@ TEST(Conditioning, LowerTriangleFromThePriorEqualsCopyThenInPlaceBitForBit) {
   EXPECT_FALSE(conditionLower<M>(mu, zero, out2, b, 0.2, 0.0, s));
   EXPECT_EQ(mu, before);
   EXPECT_EQ(symmetricFromLower<M>(out2), zero);
-}
-
-TEST(Conditioning, LowerTriangleStaysPsdAfterTenThousandObservations) {
-  constexpr int M = 25;
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Eigen::Matrix<double, M, 1> mu, s, b;
-  Eigen::Matrix<double, M, M> sigma;
-  randomPrior<M>(rng, mu, sigma);
-  for (int i = 0; i < 10000; ++i) {
-    evaluateBasis(u(rng), 0.5 / (M - 1), b);
-    ASSERT_TRUE(conditionLower<M>(mu, sigma, sigma, b, u(rng), 1e-6, s));
-  }
-  const Eigen::MatrixXd full = symmetricFromLower<M>(sigma);
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(full);
-  const double trace = full.trace();
-  EXPECT_GT(trace, 0.0);
-  EXPECT_GE(es.eigenvalues().minCoeff(), -1e-12 * trace);
-  EXPECT_GE(full.diagonal().minCoeff(), 0.0);
-  EXPECT_TRUE(mu.allFinite());
 }
 
 }  // namespace
