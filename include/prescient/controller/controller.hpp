@@ -129,7 +129,7 @@ class Controller {
     bool compensation = true;     // false: plain delayed teleoperation (the baseline)
     double overrun_budget_us = 1000.0;  // a tick longer than this is counted as an overrun
     int max_observations_per_tick = 1;  // ProMP observations per tick (50 Hz packets, 100 Hz ticks: 0.5 on average)
-    // Prefetch the prior a coming (task, alpha) choice copies while the rest of
+    // Prefetch the prior a coming (task, alpha) choice adopts while the rest of
     // the tick runs (Engine::prefetchPrior(); changes no result, only when its
     // tables reach the cache). Off: to measure what it saves (bench_controller).
     bool prefetch_prior = true;
@@ -460,7 +460,7 @@ Status Controller<Sizes, Robot, kMaxCollisionRows>::tick(std::int64_t now_ns, Ou
     --pending_count_;
   }
   if (!observed && settings_.compensation) engine_.idle();  // the engine's deferred work on a tick without packets
-  // The prior a coming (task, alpha) choice will copy, fetched while the rest
+  // The prior a coming (task, alpha) choice will adopt, fetched while the rest
   // of this tick runs (issue 15: the choice tick's cold data cost ~10 us of it).
   // Once per motion and task; changes no result.
   if (settings_.compensation && settings_.prefetch_prior) prefetchPrior();

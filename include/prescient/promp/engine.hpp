@@ -100,7 +100,7 @@ class Engine {
     // catch-up too when it is an idle() (then every sum and the posterior are
     // bit for bit those of the choice made at once, from the end of that
     // call on); an observe() or observeLate() that makes it skips its
-    // catch-up batch instead (the prior copy took its place). With
+    // catch-up batch instead (the adoption took its place). With
     // lazy_alpha_sums (no residuals computed ahead) more calls compute two
     // pushes, so its choices come later than the eager sums'. Off by default.
     bool defer_choice = false;
@@ -199,7 +199,7 @@ class Engine {
     if (!initialised_) return Status::kNotInitialised;
     work_left_ = settings_.lazy_alpha_sums ? settings_.lazy_alpha_budget : INT32_MAX;
     pushes_computed_ = 0;
-    const bool resolved = makeDeferredChoice();  // (defer_choice) its prior copy takes this call's catch-up batch
+    const bool resolved = makeDeferredChoice();  // (defer_choice) its adoption takes this call's catch-up batch
     if (!std::isfinite(operator_time) || !y.allFinite()) {
       ++counters_.rejected_non_finite;
       return Status::kRejectedNonFinite;
@@ -352,7 +352,8 @@ class Engine {
     return d;
   }
   /// The task whose prior the next (task, alpha) choice is the likeliest to
-  /// copy (adopt(): its N m^2 covariances and N m mean weights), -1 when no
+  /// adopt (its N m mean weights, copied, and N m^2 covariances, read by the
+  /// first conditioning), -1 when no
   /// choice can come: while recognising, while an early prediction's task is
   /// provisional, and while alpha^ is still re-estimated (its own task). The
   /// task with the least S18 sum over (task, alpha) (joint_alpha) or S17 sum
