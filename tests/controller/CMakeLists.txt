@@ -45,6 +45,14 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
     target_link_libraries(controller_tick_instructions PRIVATE prescient::runtime prescient_hil_replay)
     target_compile_definitions(controller_tick_instructions PRIVATE PRESCIENT_DATASETS_DIR="${CMAKE_BINARY_DIR}/datasets")
     add_dependencies(controller_tick_instructions datasets)
+    # Bounded work per tick (issue 15): over Multiple Tasks test motions 9 and
+    # 10 no controller tick executes 2x the median tick's instructions. Motion
+    # 10 holds the worst tick of all 41 motions (tick 133, the onset's two
+    # pushes: 658,380 against a median of 340,527, ratio 1.93; the full sweep,
+    # `toolchain/callgrind-ticks.sh controller`, takes ~10 min, this ~16 s).
+    add_test(NAME controller_tick_instructions_bounded
+      COMMAND bash ${PROJECT_SOURCE_DIR}/toolchain/callgrind-ticks.sh --build ${CMAKE_BINARY_DIR} --ratio-below 2.0 controller 2 9)
+    set_tests_properties(controller_tick_instructions_bounded PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 3)
   endif()
 endif()
 # Fault injection on the tick (issue 13): clock jumps, delay spikes, silence
