@@ -81,6 +81,36 @@ TEST(Kinematics, RejectsNonFiniteInputAndKeepsPreviousResults) {
   EXPECT_EQ(kin.frameJacobian(gen::kFrames, J), Status::kBadIndex);
 }
 
+// The IK re-anchors its base from the left sole's pose in the base frame,
+// computed along the leg's chain only: it must be the whole forward pass's
+// frame pose bit for bit (the command stream depends on it), for every frame.
+TEST(Kinematics, ChainFramePoseIsTheForwardPassBitForBit) {
+  std::mt19937_64 rng(5);
+  NancyKinematics kin;
+  int frames_checked = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const NancyKinematics::JointVector q = randomQ(rng);
+    Pose base;  // the identity (the IK's use) on even trials, a general pose on odd ones
+    if (trial % 2 == 1) {
+      base.R = Eigen::AngleAxisd(0.7 * trial, Eigen::Vector3d(3, -1, 2).normalized()).toRotationMatrix();
+      base.p = Eigen::Vector3d(0.3, 0.1 * trial, -0.4);
+    }
+    ASSERT_EQ(kin.update(base, q), Status::kOk);
+    for (int f = 0; f < gen::kFrames; ++f) {
+      const Pose chain = kin.chainFramePose(f, base, q);
+      for (int i = 0; i < 9; ++i) ASSERT_EQ(chain.R.data()[i], kin.framePose(f).R.data()[i]) << "frame " << f << " trial " << trial;
+      for (int i = 0; i < 3; ++i) ASSERT_EQ(chain.p[i], kin.framePose(f).p[i]) << "frame " << f << " trial " << trial;
+      ++frames_checked;
+    }
+  }
+  EXPECT_EQ(frames_checked, 200 * gen::kFrames);
+  // A bad index gives the base pose (and touches nothing).
+  Pose base;
+  base.p = Eigen::Vector3d(1, 2, 3);
+  EXPECT_EQ(kin.chainFramePose(-1, base, randomQ(rng)).p, base.p);
+  EXPECT_EQ(kin.chainFramePose(gen::kFrames, base, randomQ(rng)).p, base.p);
+}
+
 TEST(Kinematics, FrameJacobianMatchesFiniteDifferencesOfFk) {
   std::mt19937_64 rng(11);
   NancyKinematics kin;

@@ -286,9 +286,9 @@ void WholeBodyIk<Robot, R>::anchorBase() noexcept {
   // The floating base is not actuated: it is where the stance foot puts it.
   // Re-anchor it so the left sole is exactly at its target (this removes the
   // integration drift of the base; the right sole is held by its equality).
-  kinematics::Pose identity;
-  (void)kin_.update(identity, q_);
-  const kinematics::Pose& sole = kin_.framePose(Robot::kFrameLeftSole);  // in the base frame
+  // The sole in the base frame: its leg's chain only (the same bits as a whole
+  // forward pass at the identity base; q_ is finite, the QP's solution is checked).
+  const kinematics::Pose sole = kin_.chainFramePose(Robot::kFrameLeftSole, kinematics::Pose{}, q_);
   base_.R.noalias() = sole_target_[0].R * sole.R.transpose();
   base_.p = sole_target_[0].p - base_.R * sole.p;
   (void)kin_.update(base_, q_);

@@ -44,6 +44,25 @@ struct BodyTreeView {
   const Eigen::Vector3d* axis = nullptr;
 };
 
+/// One step of the forward pass: the pose of a body hanging from P at origin
+/// (origin_R, origin_p) and turned by q about its unit axis a (own frame),
+/// X = P * origin * Rot(a, q); its joint axis in the world into *world_axis
+/// (may be null).
+inline void childPose(const Pose& P, const Eigen::Matrix3d& origin_R, const Eigen::Vector3d& origin_p,
+                      const Eigen::Vector3d& a, double q, Pose& X, Eigen::Vector3d* world_axis) noexcept {
+  // Joint frame in the world, then the rotation about the joint axis
+  // (Rodrigues: R = I + s K + (1 - c) K^2, K = [axis]x).
+  const Eigen::Matrix3d Rj = P.R * origin_R;
+  const double s = std::sin(q), c = std::cos(q), v = 1.0 - c;
+  Eigen::Matrix3d Rq;
+  Rq << c + v * a.x() * a.x(), v * a.x() * a.y() - s * a.z(), v * a.x() * a.z() + s * a.y(),
+      v * a.x() * a.y() + s * a.z(), c + v * a.y() * a.y(), v * a.y() * a.z() - s * a.x(),
+      v * a.x() * a.z() - s * a.y(), v * a.y() * a.z() + s * a.x(), c + v * a.z() * a.z();
+  X.p = P.p + P.R * origin_p;
+  X.R.noalias() = Rj * Rq;
+  if (world_axis) world_axis->noalias() = Rj * a;  // the axis is invariant under its own rotation
+}
+
 /// The forward pass, the one implementation of forward kinematics in the
 /// project: X_b = X_parent(b) * origin_b * Rot(axis_b, q[dof_b]) for every
 /// body (pose[0] = base), and each joint's axis in the world, world_axis[b]
@@ -51,21 +70,9 @@ struct BodyTreeView {
 inline void bodyPoses(const BodyTreeView& tree, const Pose& base, const double* q, Pose* pose,
                       Eigen::Vector3d* world_axis) noexcept {
   pose[0] = base;
-  for (int b = 1; b < tree.bodies; ++b) {
-    const Pose& P = pose[tree.parent[b]];
-    // Joint frame in the world, then the rotation about the joint axis
-    // (Rodrigues: R = I + s K + (1 - c) K^2, K = [axis]x).
-    const Eigen::Matrix3d Rj = P.R * tree.origin_R[b];
-    const Eigen::Vector3d& a = tree.axis[b];
-    const double s = std::sin(q[tree.dof[b]]), c = std::cos(q[tree.dof[b]]), v = 1.0 - c;
-    Eigen::Matrix3d Rq;
-    Rq << c + v * a.x() * a.x(), v * a.x() * a.y() - s * a.z(), v * a.x() * a.z() + s * a.y(),
-        v * a.x() * a.y() + s * a.z(), c + v * a.y() * a.y(), v * a.y() * a.z() - s * a.x(),
-        v * a.x() * a.z() - s * a.y(), v * a.y() * a.z() + s * a.x(), c + v * a.z() * a.z();
-    pose[b].p = P.p + P.R * tree.origin_p[b];
-    pose[b].R.noalias() = Rj * Rq;
-    if (world_axis) world_axis[b].noalias() = Rj * a;  // the axis is invariant under its own rotation
-  }
+  for (int b = 1; b < tree.bodies; ++b)
+    childPose(pose[tree.parent[b]], tree.origin_R[b], tree.origin_p[b], tree.axis[b], q[tree.dof[b]], pose[b],
+              world_axis ? &world_axis[b] : nullptr);
 }
 
 /// Kinematics of the robot described by `Robot` (a generated traits struct,
@@ -99,6 +106,13 @@ class Kinematics {
   const Eigen::Vector3d& com() const noexcept { return com_; }
   double totalMass() const noexcept { return total_mass_; }
 
+  /// The pose of `frame` for the base pose `base` and joints q, through the
+  /// bodies of its chain only (root to the frame's body, not all kBodies): the
+  /// same steps as update()'s forward pass, so the same bits as update(base, q)
+  /// followed by framePose(frame). Changes no state; needs no update(). A bad
+  /// index gives the base pose; q and base must be finite (the caller's).
+  Pose chainFramePose(int frame, const Pose& base, const JointVector& q) const noexcept;
+
   /// 6 x (6 + kDofs) Jacobian of a named frame (Robot's kFrame* index).
   [[nodiscard]] Status frameJacobian(int frame, FrameJacobian& J) const noexcept;
   /// 3 x (6 + kDofs) Jacobian of a world point rigidly attached to `body`.
@@ -111,6 +125,12 @@ class Kinematics {
     Eigen::Matrix3d R;
     R << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
     return R;
+  }
+
+  // Frame f's pose on its body's pose B.
+  void framePoseOn(const Pose& B, int f, Pose& X) const noexcept {
+    X.R.noalias() = B.R * frame_R_[f];
+    X.p = B.p + B.R * frame_p_[f];
   }
 
   // Model data copied once into aligned fixed-size form (no heap).
@@ -166,11 +186,7 @@ template <class Robot>
 Status Kinematics<Robot>::update(const Pose& base, const JointVector& q) noexcept {
   if (!q.allFinite() || !base.R.allFinite() || !base.p.allFinite()) return Status::kNonFiniteInput;
   bodyPoses(BodyTreeView{kBodies, parent_, dof_, origin_R_, origin_p_, axis_local_}, base, q.data(), body_, axis_);
-  for (int f = 0; f < kFrames; ++f) {
-    const Pose& B = body_[frame_body_[f]];
-    frame_[f].R.noalias() = B.R * frame_R_[f];
-    frame_[f].p = B.p + B.R * frame_p_[f];
-  }
+  for (int f = 0; f < kFrames; ++f) framePoseOn(body_[frame_body_[f]], f, frame_[f]);
   // Subtree mass moments, leaves to root (parents precede children).
   for (int b = 0; b < kBodies; ++b) {
     subtree_mass_[b] = mass_[b];
@@ -183,6 +199,24 @@ Status Kinematics<Robot>::update(const Pose& base, const JointVector& q) noexcep
   com_ = total_mass_ > 0 ? Eigen::Vector3d(subtree_moment_[0] / total_mass_) : body_[0].p;
   updated_ = true;
   return Status::kOk;
+}
+
+template <class Robot>
+Pose Kinematics<Robot>::chainFramePose(int frame, const Pose& base, const JointVector& q) const noexcept {
+  if (frame < 0 || frame >= kFrames) return base;
+  int chain[kBodies];  // the frame's body and its ancestors, leaf first (body 0 excluded)
+  int n = 0;
+  for (int b = frame_body_[frame]; b > 0 && n < kBodies; b = parent_[b]) chain[n++] = b;
+  Pose P = base;
+  while (n > 0) {
+    const int b = chain[--n];
+    Pose X;
+    childPose(P, origin_R_[b], origin_p_[b], axis_local_[b], q[dof_[b]], X, nullptr);
+    P = X;
+  }
+  Pose F;
+  framePoseOn(P, frame, F);
+  return F;
 }
 
 template <class Robot>
