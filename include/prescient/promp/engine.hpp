@@ -490,7 +490,7 @@ class Engine {
   Covariance conditionedCovariance(int n) const noexcept {
     if (n < 0) n = 0;
     if (n > N - 1) n = N - 1;
-    return prior_pending_ ? symmetricFromLower<M>(priorCovariance(n)) : symmetricFromLower<M>(sigma_hat_[n]);
+    return withCovariance(n, [](const auto& S) { return symmetricFromLower<M>(S); });
   }
   const Counters& counters() const noexcept { return counters_; }
   const Settings& settings() const noexcept { return settings_; }
@@ -506,6 +506,17 @@ class Engine {
   /// lower triangle the conditioning reads.
   Eigen::Map<const Covariance> priorCovariance(int n) const noexcept {
     return Eigen::Map<const Covariance>(&set_->cov_weights[task_ < 0 ? 0 : task_][n][0]);
+  }
+
+  /// f(Sigma^ of trajectory n) as the conditioning reads it (its lower
+  /// triangle): the chosen task's prior straight from the table while
+  /// prior_pending_ (the first conditioning after adopt() has not written
+  /// sigma_hat_ yet), else sigma_hat_[n]. f is instantiated for each storage,
+  /// so each keeps its own fixed-size code.
+  template <class F>
+  decltype(auto) withCovariance(int n, F&& f) const noexcept {
+    if (prior_pending_) return f(priorCovariance(n));
+    return f(sigma_hat_[n]);
   }
 
   static bool validSet(const Set& s) noexcept {
@@ -958,8 +969,9 @@ class Engine {
     for (int n = 0; n < N; ++n) {
       Weights mu = mu_hat_.col(n);
       // The first conditioning after adopt() reads the prior from the table and writes the posterior.
-      if (prior_pending_) ok = conditionLower<M>(mu, priorCovariance(n), sigma_hat_[n], phi_, y(n), obs_variance_(n), s_) && ok;
-      else ok = conditionLower<M>(mu, sigma_hat_[n], sigma_hat_[n], phi_, y(n), obs_variance_(n), s_) && ok;
+      ok = withCovariance(n, [&](const auto& from) {
+             return conditionLower<M>(mu, from, sigma_hat_[n], phi_, y(n), obs_variance_(n), s_);
+           }) && ok;
       mu_hat_.col(n) = mu;
     }
     prior_pending_ = false;
@@ -975,8 +987,7 @@ class Engine {
     if (settings_.posterior_divergence) {
       for (int i = 0; i < 3 * set_->hand_count; ++i) {
         const int d = set_->hand_dims[i];
-        if (prior_pending_) lowerTimesPhi<M>(priorCovariance(d), phi_, s_);
-        else lowerTimesPhi<M>(sigma_hat_[d], phi_, s_);
+        withCovariance(d, [&](const auto& S) { lowerTimesPhi<M>(S, phi_, s_); });
         const double std = std::sqrt(phi_.dot(s_) > 0.0 ? phi_.dot(s_) : 0.0);
         if (std::abs(y(d) - mu_hat_.col(d).dot(phi_)) > std + settings_.fallback_margin) return true;
       }
