@@ -48,8 +48,8 @@ if(PRESCIENT_HOST_TOOLS AND NOT CMAKE_CROSSCOMPILING)
     # Bounded work per tick (issue 15): over Multiple Tasks test motions 9 and
     # 10 no controller tick executes 2x the median tick's instructions. Motion
     # 10 holds the worst tick of all 41 motions (tick 133, the onset's two
-    # pushes: 647,439 against a median of 329,562, ratio 1.965; the full sweep,
-    # `toolchain/callgrind-ticks.sh controller`, takes ~10 min, this ~16 s).
+    # pushes; current counts in docs/BENCHMARKS.md, "Instructions per tick").
+    # The full sweep, `toolchain/callgrind-ticks.sh controller`, takes ~10 min, this ~16 s.
     add_test(NAME controller_tick_instructions_bounded
       COMMAND bash ${PROJECT_SOURCE_DIR}/toolchain/callgrind-ticks.sh --build ${CMAKE_BINARY_DIR} --ratio-below 2.0 controller 2 9)
     set_tests_properties(controller_tick_instructions_bounded PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 3)

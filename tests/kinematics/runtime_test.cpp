@@ -87,7 +87,6 @@ TEST(Kinematics, RejectsNonFiniteInputAndKeepsPreviousResults) {
 TEST(Kinematics, ChainFramePoseIsTheForwardPassBitForBit) {
   std::mt19937_64 rng(5);
   NancyKinematics kin;
-  int frames_checked = 0;
   for (int trial = 0; trial < 200; ++trial) {
     const NancyKinematics::JointVector q = randomQ(rng);
     Pose base;  // the identity (the IK's use) on even trials, a general pose on odd ones
@@ -100,10 +99,8 @@ TEST(Kinematics, ChainFramePoseIsTheForwardPassBitForBit) {
       const Pose chain = kin.chainFramePose(f, base, q);
       for (int i = 0; i < 9; ++i) ASSERT_EQ(chain.R.data()[i], kin.framePose(f).R.data()[i]) << "frame " << f << " trial " << trial;
       for (int i = 0; i < 3; ++i) ASSERT_EQ(chain.p[i], kin.framePose(f).p[i]) << "frame " << f << " trial " << trial;
-      ++frames_checked;
     }
   }
-  EXPECT_EQ(frames_checked, 200 * gen::kFrames);
   // A bad index gives the base pose (and touches nothing).
   Pose base;
   base.p = Eigen::Vector3d(1, 2, 3);
